@@ -1,0 +1,451 @@
+"""DeepMimic motion clips (``pybullet_data/data/motions/humanoid3d_*.txt``) as :class:`MotionClip`.
+
+A clip is JSON ``{"Loop": "wrap" | "none", "Frames": [[...44 numbers...], ...]}``; each frame is
+
+    duration [s], root position xyz [m], root orientation (w, x, y, z),
+    chest, neck, right hip (quaternions), right knee [rad], right ankle, right shoulder
+    (quaternions), right elbow [rad], left hip, left knee, left ankle, left shoulder, left elbow
+
+and animates PyBullet's DeepMimic humanoid (``pybullet_data/humanoid/humanoid.urdf``, loaded
+with ``globalScaling=0.25`` by PyBullet's DeepMimic environment). Clips are **y up**, and the
+humanoid faces **+x** (the walk's root moves 1.24 m along +x, ~0 along z; the right hip sits
+at local +z = forward x up). Positions are converted with ``(x, y, z) -> (x, -z, y)``, i.e. a
++90° rotation about x, to bodymap's z up, x forward, right side -y.
+
+The skeleton's joint offsets are read from the URDF; the head, heel and toe points are taken
+from the URDF's collision geometry (neck sphere centre, sole corners of the foot box).
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import xml.etree.ElementTree as ET
+from dataclasses import dataclass
+from functools import lru_cache
+from pathlib import Path
+
+import numpy as np
+
+from bodymap.errors import MotionFileError, RobotLoadError
+from bodymap.motion.skeleton import MotionClip, Skeleton, axes_matrix, quat_from_axis_angle
+
+__all__ = [
+    "DEEPMIMIC_FIELDS",
+    "DEEPMIMIC_SCALE",
+    "FRAME_LENGTH",
+    "Y_UP_TO_Z_UP",
+    "DeepMimicPoses",
+    "deepmimic_positions",
+    "humanoid_skeleton",
+    "humanoid_urdf_path",
+    "load_deepmimic",
+    "read_deepmimic",
+]
+
+#: The scale PyBullet's DeepMimic environment loads ``humanoid.urdf`` with (a 1.6 m human).
+DEEPMIMIC_SCALE = 0.25
+
+#: Clip (y up, facing +x) to bodymap (z up, facing +x): ``p_bodymap = Y_UP_TO_Z_UP @ p_clip``.
+Y_UP_TO_Z_UP = axes_matrix(up="y", forward="x")
+
+#: ``(field, first index, width)`` of each part of a frame, in file order.
+DEEPMIMIC_FIELDS: tuple[tuple[str, int, int], ...] = (
+    ("duration", 0, 1),
+    ("root_position", 1, 3),
+    ("root", 4, 4),
+    ("chest", 8, 4),
+    ("neck", 12, 4),
+    ("right_hip", 16, 4),
+    ("right_knee", 20, 1),
+    ("right_ankle", 21, 4),
+    ("right_shoulder", 25, 4),
+    ("right_elbow", 29, 1),
+    ("left_hip", 30, 4),
+    ("left_knee", 34, 1),
+    ("left_ankle", 35, 4),
+    ("left_shoulder", 39, 4),
+    ("left_elbow", 43, 1),
+)
+#: Numbers in one frame.
+FRAME_LENGTH = 44
+
+_QUAT_FIELDS = tuple((n, i) for n, i, w in DEEPMIMIC_FIELDS if w == 4)
+_ANGLE_FIELDS = tuple((n, i) for n, i, w in DEEPMIMIC_FIELDS if w == 1 and n != "duration")
+
+
+def _field_of(index: int) -> str:
+    for name, start, width in DEEPMIMIC_FIELDS:
+        if start <= index < start + width:
+            if width == 1:
+                return name
+            part = "xyz"[index - start] if name == "root_position" else "wxyz"[index - start]
+            return f"{name}.{part}"
+    return "?"
+
+
+# --------------------------------------------------------------------------- poses
+
+
+@dataclass(frozen=True, eq=False)
+class DeepMimicPoses:
+    """The numbers of a DeepMimic clip, checked, with quaternions normalised.
+
+    Everything is in the clip's own frame (y up); quaternions are ``(w, x, y, z)``.
+
+    Attributes:
+        durations: (T,) duration of each frame [s] (the last is usually 0).
+        root_position: (T, 3) root (pelvis) position [m].
+        rotations: joint name -> (T, 4) unit quaternion; ``"root"`` is the world orientation
+            of the pelvis, the others are local rotations of spherical joints.
+        angles: joint name -> (T,) revolute angle [rad] (knees, elbows).
+        loop: True for ``"Loop": "wrap"``.
+        source: the file read.
+        max_quat_norm_error: largest ``| |q| - 1 |`` found before normalising.
+    """
+
+    durations: np.ndarray
+    root_position: np.ndarray
+    rotations: dict[str, np.ndarray]
+    angles: dict[str, np.ndarray]
+    loop: bool
+    source: str
+    max_quat_norm_error: float
+
+    @property
+    def frames(self) -> int:
+        """Number of frames T."""
+        return int(self.durations.shape[0])
+
+    @property
+    def times(self) -> np.ndarray:
+        """(T,) start time of each frame [s]: cumulative durations, from 0."""
+        return np.concatenate(([0.0], np.cumsum(self.durations[:-1])))
+
+
+def _frame_lines(text: str) -> list[int]:
+    """Best-effort 1-based line where each element of ``"Frames"`` starts (for messages)."""
+    key = text.find('"Frames"')
+    start = text.find("[", key) if key >= 0 else -1
+    if start < 0:
+        return []
+    lines: list[int] = []
+    line = text.count("\n", 0, start) + 1
+    depth = 0
+    in_str = escaped = in_scalar = False
+    for ch in text[start:]:
+        if ch == "\n":
+            line += 1
+        if in_str:
+            if escaped:
+                escaped = False
+            elif ch == "\\":
+                escaped = True
+            elif ch == '"':
+                in_str = False
+            continue
+        if depth == 1 and not in_scalar and not ch.isspace() and ch not in ",]":
+            lines.append(line)  # an element of Frames starts here
+            in_scalar = ch not in "[{"
+        if ch == '"':
+            in_str = True
+        elif ch in "[{":
+            depth += 1
+        elif ch in "]}":
+            depth -= 1
+            if depth == 0:
+                break
+        if in_scalar and depth == 1 and ch in ",]":
+            in_scalar = False
+    return lines
+
+
+def load_deepmimic(
+    path: str | os.PathLike[str], *, quat_norm_range: tuple[float, float] = (0.5, 1.5)
+) -> DeepMimicPoses:
+    """Read and check a DeepMimic clip.
+
+    Args:
+        path: the ``.txt`` (JSON) clip.
+        quat_norm_range: quaternions whose norm lies in this range are normalised (DeepMimic
+            itself normalises: PyBullet's shipped clips have norms from 0.58 to 1.12); zero or
+            other norms are rejected.
+
+    Raises:
+        MotionFileError: unreadable or malformed JSON (with line and column), missing
+            ``Frames``, a frame of the wrong length (frame number, line, count), a non-number,
+            NaN or infinity (frame, index, field), a negative duration, a quaternion of zero or
+            out-of-range norm (frame, field, norm), an unknown ``Loop`` value.
+    """
+    path = Path(path)
+    try:
+        text = path.read_text(encoding="utf-8")
+    except (OSError, UnicodeDecodeError) as exc:
+        raise MotionFileError(f"{path}: cannot read DeepMimic clip: {exc}") from exc
+    try:
+        data = json.loads(text)
+    except json.JSONDecodeError as exc:
+        raise MotionFileError(
+            f"{path}: line {exc.lineno}, column {exc.colno}: not valid JSON "
+            f"(truncated or malformed clip): {exc.msg}"
+        ) from None
+    if not isinstance(data, dict) or "Frames" not in data:
+        raise MotionFileError(f'{path}: expected a JSON object with a "Frames" list')
+    frames = data["Frames"]
+    if not isinstance(frames, list) or not frames:
+        raise MotionFileError(f'{path}: field "Frames" must be a non-empty list of frames')
+    loop_value = data.get("Loop", "none")
+    if loop_value not in ("wrap", "none"):
+        raise MotionFileError(f'{path}: field "Loop" is {loop_value!r}; valid: "wrap", "none"')
+
+    def where(i: int) -> str:
+        lines = _frame_lines(text)
+        at = f" (line {lines[i]})" if i < len(lines) else ""
+        return f"{path}: frame {i}{at}"
+
+    for i, frame in enumerate(frames):
+        if not isinstance(frame, list):
+            raise MotionFileError(f"{where(i)}: expected a list of {FRAME_LENGTH} numbers")
+        if len(frame) != FRAME_LENGTH:
+            raise MotionFileError(
+                f"{where(i)}: has {len(frame)} numbers, expected {FRAME_LENGTH} "
+                "(duration, root xyz, 9 quaternions wxyz, 4 joint angles)"
+            )
+        for k, v in enumerate(frame):
+            if type(v) is not float and type(v) is not int:
+                raise MotionFileError(
+                    f"{where(i)}, index {k} ({_field_of(k)}): {v!r} is not a number"
+                )
+    arr = np.array(frames, dtype=float)  # (T, 44)
+    bad = np.argwhere(~np.isfinite(arr))
+    if bad.size:
+        i, k = (int(x) for x in bad[0])
+        raise MotionFileError(
+            f"{where(i)}, index {k} ({_field_of(k)}): value {arr[i, k]} is not finite"
+        )
+    neg = np.flatnonzero(arr[:, 0] < 0.0)
+    if neg.size:
+        i = int(neg[0])
+        raise MotionFileError(f"{where(i)}, index 0 (duration): {arr[i, 0]} s is negative")
+
+    lo, hi = quat_norm_range
+    rotations: dict[str, np.ndarray] = {}
+    worst = 0.0
+    for name, start in _QUAT_FIELDS:
+        q = arr[:, start : start + 4]
+        norm = np.linalg.norm(q, axis=1)
+        out = np.flatnonzero(~((norm >= lo) & (norm <= hi)))
+        if out.size:
+            i = int(out[0])
+            raise MotionFileError(
+                f"{where(i)}, indices {start}-{start + 3} ({name} quaternion w,x,y,z): norm "
+                f"{norm[i]:.6g} is {'zero' if norm[i] == 0 else 'not close to 1'}; "
+                f"accepted norms: {lo}..{hi}"
+            )
+        worst = max(worst, float(np.max(np.abs(norm - 1.0))))
+        rotations[name] = q / norm[:, None]
+    angles = {name: arr[:, start].copy() for name, start in _ANGLE_FIELDS}
+    return DeepMimicPoses(
+        durations=arr[:, 0].copy(),
+        root_position=arr[:, 1:4].copy(),
+        rotations=rotations,
+        angles=angles,
+        loop=loop_value == "wrap",
+        source=str(path),
+        max_quat_norm_error=worst,
+    )
+
+
+# --------------------------------------------------------------------------- skeleton
+
+
+def humanoid_urdf_path() -> Path:
+    """``pybullet_data/humanoid/humanoid.urdf``, the model DeepMimic clips animate."""
+    import pybullet_data  # lazy: only needed to find the file
+
+    return Path(pybullet_data.getDataPath()) / "humanoid" / "humanoid.urdf"
+
+
+def _floats(text: str | None, n: int, what: str, urdf: Path) -> np.ndarray:
+    try:
+        vals = np.array([float(x) for x in (text or "").split()])
+    except ValueError:
+        raise RobotLoadError(f"{urdf}: {what} {text!r} is not {n} numbers") from None
+    if vals.shape != (n,):
+        raise RobotLoadError(f"{urdf}: {what} {text!r} is not {n} numbers")
+    return vals
+
+
+@dataclass(frozen=True, eq=False)
+class _HumanoidModel:
+    skeleton: Skeleton
+    axes: dict[str, np.ndarray]  # revolute joint -> unit axis in its own frame
+    spherical: tuple[str, ...]
+
+
+@lru_cache(maxsize=8)
+def _humanoid_model(urdf: Path, scale: float) -> _HumanoidModel:
+    try:
+        # pybullet_data's humanoid.urdf ends in a NUL byte, which XML parsers reject
+        root = ET.fromstring(urdf.read_bytes().rstrip(b"\x00\r\n\t "))
+    except (OSError, ET.ParseError) as exc:
+        raise RobotLoadError(f"{urdf}: cannot read URDF: {exc}") from exc
+    links = {ln.get("name"): ln for ln in root.iter("link")}
+    names: list[str] = []
+    parents: list[int] = []
+    offsets: list[np.ndarray] = []
+    axes: dict[str, np.ndarray] = {}
+    spherical: list[str] = []
+    index: dict[str, int] = {}
+    joints = list(root.iter("joint"))
+    child_links = {j.find("child").get("link") for j in joints}  # type: ignore[union-attr]
+    base = [n for n in links if n not in child_links]
+    if len(base) != 1:
+        raise RobotLoadError(f"{urdf}: expected one base link, found {base}")
+    index[base[0]] = -1  # the massless "base" link; its fixed "root" child becomes joint 0
+    pending = joints
+    while pending:
+        rest = []
+        for j in pending:
+            parent = j.find("parent").get("link")  # type: ignore[union-attr]
+            child = j.find("child").get("link")  # type: ignore[union-attr]
+            if parent not in index:
+                rest.append(j)
+                continue
+            origin = j.find("origin")
+            xyz = _floats(
+                origin.get("xyz") if origin is not None else "0 0 0", 3, "origin xyz", urdf
+            )
+            rpy = _floats(
+                origin.get("rpy") if origin is not None else "0 0 0", 3, "origin rpy", urdf
+            )
+            if np.any(rpy != 0.0):
+                raise RobotLoadError(
+                    f"{urdf}: joint {j.get('name')!r} has rpy {rpy}; only 0 0 0 is supported"
+                )
+            kind = j.get("type")
+            if index[parent] == -1:
+                if kind != "fixed" or np.any(xyz != 0.0):
+                    raise RobotLoadError(f"{urdf}: the base link's joint must be fixed at 0 0 0")
+            elif kind not in ("fixed", "spherical", "revolute", "continuous"):
+                raise RobotLoadError(
+                    f"{urdf}: joint {j.get('name')!r} has unsupported type {kind!r}"
+                )
+            index[child] = len(names)
+            names.append(child)
+            parents.append(index[parent])
+            offsets.append(xyz * scale)
+            if kind == "spherical":
+                spherical.append(child)
+            elif kind in ("revolute", "continuous"):
+                ax = j.find("axis")
+                axes[child] = _floats(ax.get("xyz") if ax is not None else "1 0 0", 3, "axis", urdf)
+        if len(rest) == len(pending):
+            raise RobotLoadError(
+                f"{urdf}: joints not connected to the base: {[j.get('name') for j in rest]}"
+            )
+        pending = rest
+
+    def collision(link: str, tag: str) -> tuple[np.ndarray, ET.Element]:
+        el = links[link].find("collision")
+        geom = el.find(f"geometry/{tag}") if el is not None else None
+        if el is None or geom is None:
+            raise RobotLoadError(f"{urdf}: link {link!r} has no {tag} collision geometry")
+        origin = el.find("origin")
+        return _floats(
+            origin.get("xyz") if origin is not None else "0 0 0", 3, "origin", urdf
+        ), geom
+
+    extras: list[tuple[str, str, np.ndarray]] = []
+    centre, _ = collision("neck", "sphere")
+    extras.append(("head", "neck", centre))
+    for side in ("right", "left"):
+        centre, box = collision(f"{side}_ankle", "box")
+        size = _floats(box.get("size"), 3, "box size", urdf)
+        sole = centre[1] - size[1] / 2  # the box's bottom face, local -y
+        heel = np.array([centre[0] - size[0] / 2, sole, centre[2]])
+        toe = np.array([centre[0] + size[0] / 2, sole, centre[2]])
+        extras += [(f"{side}_heel", f"{side}_ankle", heel), (f"{side}_toe", f"{side}_ankle", toe)]
+    # (name, parent name, offset): URDF joints in file order, each extra point after its parent
+    entries = [(n, names[p] if p >= 0 else "", off) for n, p, off in zip(names, parents, offsets)]
+    for name, parent, off in extras:
+        at = [e[0] for e in entries].index(parent) + 1
+        while at < len(entries) and entries[at][1] == parent and entries[at][0] not in names:
+            at += 1  # after extras already placed under the same parent
+        entries.insert(at, (name, parent, off * scale))
+    final_names = [e[0] for e in entries]
+    final_parents = [final_names.index(e[1]) if e[1] else -1 for e in entries]
+    skeleton = Skeleton(tuple(final_names), tuple(final_parents), np.array([e[2] for e in entries]))
+    return _HumanoidModel(skeleton, axes, tuple(spherical))
+
+
+def humanoid_skeleton(
+    urdf_path: str | os.PathLike[str] | None = None, scale: float = DEEPMIMIC_SCALE
+) -> Skeleton:
+    """The DeepMimic humanoid's joint tree, offsets in metres in the clip's frame (y up).
+
+    Joints are the URDF's links (``root`` = pelvis, then chest, neck, hips, knees, ankles,
+    shoulders, elbows, wrists) plus ``head`` (centre of the neck link's sphere) and
+    ``*_heel`` / ``*_toe`` (back and front of the foot box's sole), each right after its parent.
+    """
+    urdf = Path(urdf_path) if urdf_path is not None else humanoid_urdf_path()
+    return _humanoid_model(urdf, float(scale)).skeleton
+
+
+def deepmimic_positions(
+    poses: DeepMimicPoses,
+    urdf_path: str | os.PathLike[str] | None = None,
+    scale: float = DEEPMIMIC_SCALE,
+) -> np.ndarray:
+    """(T, J, 3) joint positions [m] in the **clip's** frame (y up), by quaternion FK.
+
+    Joint order is :func:`humanoid_skeleton`'s.
+    """
+    urdf = Path(urdf_path) if urdf_path is not None else humanoid_urdf_path()
+    model = _humanoid_model(urdf, float(scale))
+    sk = model.skeleton
+    rot = np.zeros((poses.frames, len(sk.joint_names), 4))
+    rot[..., 0] = 1.0
+    for j, name in enumerate(sk.joint_names):
+        if name in poses.rotations:
+            rot[:, j] = poses.rotations[name]
+        elif name in model.axes:
+            if name not in poses.angles:
+                raise MotionFileError(f"{poses.source}: no angle for revolute joint {name!r}")
+            rot[:, j] = quat_from_axis_angle(model.axes[name], poses.angles[name])
+    return sk.forward(poses.root_position, rot)
+
+
+def read_deepmimic(
+    path: str | os.PathLike[str],
+    *,
+    urdf_path: str | os.PathLike[str] | None = None,
+    scale: float = DEEPMIMIC_SCALE,
+    quat_norm_range: tuple[float, float] = (0.5, 1.5),
+) -> MotionClip:
+    """A DeepMimic clip as a :class:`MotionClip` in bodymap's frame (z up, x forward) [m].
+
+    Args:
+        path: the clip (``pybullet_data/data/motions/humanoid3d_walk.txt``, ...).
+        urdf_path: the humanoid; default ``pybullet_data/humanoid/humanoid.urdf``.
+        scale: URDF scale (PyBullet's DeepMimic environment uses 0.25).
+        quat_norm_range: see :func:`load_deepmimic`.
+
+    Frame times are the cumulative durations; ``frame_time`` is the median duration of all
+    but the last frame (whose duration is 0 in most shipped clips).
+    """
+    poses = load_deepmimic(path, quat_norm_range=quat_norm_range)
+    pos = deepmimic_positions(poses, urdf_path, scale) @ Y_UP_TO_Z_UP.T
+    durations = poses.durations[:-1] if poses.frames > 1 else poses.durations
+    positive = durations[durations > 0.0]
+    frame_time = float(np.median(positive)) if positive.size else 1.0 / 30.0
+    sk = humanoid_skeleton(urdf_path, scale)
+    return MotionClip(
+        joint_names=sk.joint_names,
+        parents=sk.parents,
+        positions=pos,
+        times=poses.times,
+        frame_time=frame_time,
+        source=str(path),
+        loop=poses.loop,
+    )
