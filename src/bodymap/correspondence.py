@@ -1,0 +1,342 @@
+"""Correspondence matrices (paper Sec. IV) with named rows and columns.
+
+``C`` is n x m: row i is a demonstrator DOF, column j an imitator DOF, and ``w_ij`` says how
+imitator DOF j depends on demonstrator DOF i. Induced targets are row-vector products
+(eqs. 3, 4): ``S_target = S^a @ C`` and ``A_target = A^a @ C``; the corrective term
+``eps_j`` (eq. 6) is 0 for an all-zero column and 1 otherwise.
+
+The file format is TOML, one table of non-zero weights per demonstrator DOF::
+
+    name = "fig7-v-arm"
+    demonstrator = "v"
+    imitator = "humanoid"
+    rows = ["LA.theta", "LA.phi", "RA.theta", "RA.phi"]
+    columns = ["torso.theta", ...]
+
+    [weights."LA.theta"]
+    "LS.theta" = 1.0
+    "LE.theta" = 0.5
+"""
+
+from __future__ import annotations
+
+import math
+import os
+import sys
+from collections.abc import Iterable, Mapping, Sequence
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any, Protocol
+
+import numpy as np
+
+from bodymap.body import mirror_name
+from bodymap.errors import CorrespondenceError, ShapeError, UnknownNameError
+from bodymap.fileio import write_text
+
+if sys.version_info >= (3, 11):
+    import tomllib
+else:  # pragma: no cover
+    import tomli as tomllib
+
+
+class HasDofs(Protocol):
+    """Anything with a name and DOF names: a :class:`~bodymap.body.Body` or a URDF robot."""
+
+    name: str
+    dof_names: Sequence[str]
+
+
+def _names_of(x: HasDofs | Sequence[str]) -> tuple[tuple[str, ...], str | None]:
+    if hasattr(x, "dof_names"):
+        return tuple(x.dof_names), getattr(x, "name", None)  # type: ignore[union-attr]
+    return tuple(x), None  # type: ignore[arg-type]
+
+
+@dataclass(frozen=True, eq=False)
+class Correspondence:
+    """An n x m correspondence matrix with named rows (demonstrator DOFs) and columns.
+
+    Attributes:
+        matrix: Weights, shape (n, m).
+        rows: Demonstrator DOF names (n,).
+        columns: Imitator DOF names (m,).
+        demonstrator: Name of the demonstrator body, if known.
+        imitator: Name of the imitator body, if known.
+        name: A label for the mapping.
+    """
+
+    matrix: np.ndarray
+    rows: tuple[str, ...]
+    columns: tuple[str, ...]
+    demonstrator: str | None = None
+    imitator: str | None = None
+    name: str = ""
+
+    def __post_init__(self) -> None:
+        m = np.array(self.matrix, dtype=float)
+        object.__setattr__(self, "matrix", m)
+        object.__setattr__(self, "rows", tuple(self.rows))
+        object.__setattr__(self, "columns", tuple(self.columns))
+        expected = (len(self.rows), len(self.columns))
+        if m.shape != expected:
+            raise ShapeError(f"correspondence {self.name!r}: matrix has shape {m.shape}; expected "
+                             f"{expected} (demonstrator DOFs x imitator DOFs)")
+        for what, names in (("row", self.rows), ("column", self.columns)):
+            dup = sorted({n for n in names if names.count(n) > 1})
+            if dup:
+                raise CorrespondenceError(f"correspondence {self.name!r}: duplicate {what} "
+                                          f"names {dup}")
+        bad = np.argwhere(~np.isfinite(m))
+        if len(bad):
+            i, j = bad[0]
+            raise CorrespondenceError(
+                f"correspondence {self.name!r}: weight [{self.rows[i]}, {self.columns[j]}] is "
+                f"{float(m[i, j])!r}; weights must be finite")
+        m.setflags(write=False)
+        eps = (np.sum(m * m, axis=0) != 0).astype(float)
+        eps.setflags(write=False)
+        object.__setattr__(self, "_eps", eps)
+
+    # ------------------------------------------------------------------ the paper's quantities
+    @property
+    def shape(self) -> tuple[int, int]:
+        return self.matrix.shape  # type: ignore[return-value]
+
+    @property
+    def eps(self) -> np.ndarray:
+        """Corrective term (eq. 6), shape (m,): 0 where column j is all zero, else 1."""
+        return self._eps  # type: ignore[attr-defined]
+
+    def target_state(self, demonstrator_state: np.ndarray) -> np.ndarray:
+        """Induced state target ``S^a @ C`` (eq. 3); (n,) -> (m,) or (T, n) -> (T, m)."""
+        return self._apply(demonstrator_state, "demonstrator state")
+
+    def target_action(self, demonstrator_action: np.ndarray) -> np.ndarray:
+        """Induced action target ``A^a @ C`` (eq. 4); (n,) -> (m,) or (T, n) -> (T, m)."""
+        return self._apply(demonstrator_action, "demonstrator action")
+
+    def _apply(self, v: np.ndarray, what: str) -> np.ndarray:
+        v = np.asarray(v, dtype=float)
+        if v.shape[-1:] != (len(self.rows),):
+            raise ShapeError(f"{what} has shape {v.shape}; expected (..., {len(self.rows)}) "
+                             f"for correspondence {self.name!r}")
+        return v @ self.matrix
+
+    def weight(self, row: str, column: str) -> float:
+        return float(self.matrix[self.row_index(row), self.column_index(column)])
+
+    def row_index(self, name: str) -> int:
+        try:
+            return self.rows.index(name)
+        except ValueError:
+            raise UnknownNameError(f"demonstrator DOF ({self.demonstrator or 'rows'})", name,
+                                   self.rows) from None
+
+    def column_index(self, name: str) -> int:
+        try:
+            return self.columns.index(name)
+        except ValueError:
+            raise UnknownNameError(f"imitator DOF ({self.imitator or 'columns'})", name,
+                                   self.columns) from None
+
+    def nonzero(self) -> list[tuple[str, str, float]]:
+        """The non-zero weights as ``(row, column, weight)`` in row-major order."""
+        return [(self.rows[i], self.columns[j], float(self.matrix[i, j]))
+                for i, j in zip(*np.nonzero(self.matrix))]
+
+    def check_bodies(self, demonstrator: HasDofs, imitator: HasDofs) -> None:
+        """Raise :class:`CorrespondenceError` unless the rows and columns are these bodies' DOFs."""
+        for role, body, names, declared in (
+            ("demonstrator", demonstrator, self.rows, self.demonstrator),
+            ("imitator", imitator, self.columns, self.imitator),
+        ):
+            dofs, bname = _names_of(body)
+            if declared is not None and bname is not None and declared != bname:
+                raise CorrespondenceError(
+                    f"correspondence {self.name!r} is for {role} {declared!r}, not {bname!r}")
+            if tuple(names) != dofs:
+                missing = [n for n in names if n not in dofs]
+                if missing:
+                    raise UnknownNameError(f"{role} DOF of {bname!r}", missing[0], dofs)
+                raise CorrespondenceError(
+                    f"correspondence {self.name!r}: {role} DOFs {list(names)} do not match "
+                    f"{bname!r}'s DOFs {list(dofs)} (same names, same order expected)")
+
+    def __eq__(self, other: object) -> bool:
+        return (isinstance(other, Correspondence) and self.rows == other.rows
+                and self.columns == other.columns and self.demonstrator == other.demonstrator
+                and self.imitator == other.imitator and self.name == other.name
+                and np.array_equal(self.matrix, other.matrix))
+
+    def __repr__(self) -> str:
+        return (f"Correspondence({self.name!r}, {self.demonstrator} -> {self.imitator}, "
+                f"{len(self.rows)}x{len(self.columns)}, {np.count_nonzero(self.matrix)} non-zero)")
+
+    # ------------------------------------------------------------------ builders
+    @classmethod
+    def from_weights(cls, demonstrator: HasDofs | Sequence[str], imitator: HasDofs | Sequence[str],
+                     weights: Mapping[tuple[str, str], float] | Iterable[tuple[str, str, float]],
+                     name: str = "") -> Correspondence:
+        """Build from named weights ``{(demonstrator DOF, imitator DOF): w}`` (or triples).
+
+        This covers one-to-one, one-to-many, many-to-one and many-to-many mappings.
+        """
+        rows, dname = _names_of(demonstrator)
+        cols, iname = _names_of(imitator)
+        ri = {n: i for i, n in enumerate(rows)}
+        ci = {n: j for j, n in enumerate(cols)}
+        items = weights.items() if isinstance(weights, Mapping) else (
+            ((r, c), w) for r, c, w in weights)
+        m = np.zeros((len(rows), len(cols)))
+        for (r, c), w in items:
+            if r not in ri:
+                raise UnknownNameError(f"demonstrator DOF ({dname or 'rows'})", r, rows)
+            if c not in ci:
+                raise UnknownNameError(f"imitator DOF ({iname or 'columns'})", c, cols)
+            if not math.isfinite(w):
+                raise CorrespondenceError(f"weight [{r}, {c}] is {w!r}; weights must be finite")
+            m[ri[r], ci[c]] = w
+        return cls(m, rows, cols, dname, iname, name)
+
+    @classmethod
+    def identity(cls, body: HasDofs, imitator: HasDofs | None = None, name: str = "identity"
+                 ) -> Correspondence:
+        """Weight 1 between DOFs of the same name (the identity matrix when bodies are equal)."""
+        other = body if imitator is None else imitator
+        cols, _ = _names_of(other)
+        rows, _ = _names_of(body)
+        common = [n for n in rows if n in set(cols)]
+        return cls.from_weights(body, other, {(n, n): 1.0 for n in common}, name)
+
+    @classmethod
+    def mirror(cls, body: HasDofs, theta_weight: float = -1.0, name: str = "mirror"
+               ) -> Correspondence:
+        """Left/right swap by name (``LS.theta`` -> ``RS.theta``, ``FL1.phi`` -> ``FR1.phi``).
+
+        Azimuths get ``theta_weight`` (-1: for bodies built with bodymap's conventions this is
+        the reflection in the sagittal x-z plane, the paper's "weight of minus one"), polar
+        angles weight 1; unpaired DOFs (torso, head) map to themselves with the same signs.
+        """
+        rows, _ = _names_of(body)
+        present = set(rows)
+        w = {}
+        for n in rows:
+            m = mirror_name(n)
+            if m not in present:
+                m = n
+            w[(n, m)] = theta_weight if n.endswith(".theta") else 1.0
+        return cls.from_weights(body, body, w, name)
+
+    def inverted(self, columns: Iterable[str] | None = None, name: str | None = None
+                 ) -> Correspondence:
+        """Sign inversion: weights of the given imitator columns (default all) times -1."""
+        m = self.matrix.copy()
+        idx = range(len(self.columns)) if columns is None else [self.column_index(c) for c in columns]
+        for j in idx:
+            m[:, j] *= -1.0
+        return self._with(m, name or f"{self.name}-inverted")
+
+    def partial(self, drop_rows: Iterable[str] = (), drop_columns: Iterable[str] = (),
+                name: str | None = None) -> Correspondence:
+        """Partial mapping: zero the given rows (ignored demonstrator DOFs) and columns."""
+        m = self.matrix.copy()
+        for r in drop_rows:
+            m[self.row_index(r), :] = 0.0
+        for c in drop_columns:
+            m[:, self.column_index(c)] = 0.0
+        return self._with(m, name or f"{self.name}-partial")
+
+    def compose(self, other: Correspondence, name: str | None = None) -> Correspondence:
+        """``self`` then ``other``: the (n x k) @ (k x m) product; self's columns = other's rows."""
+        if self.columns != other.rows:
+            raise CorrespondenceError(
+                f"cannot compose {self.name!r} with {other.name!r}: the first's columns "
+                f"{list(self.columns)[:8]}... must equal the second's rows {list(other.rows)[:8]}...")
+        return Correspondence(self.matrix @ other.matrix, self.rows, other.columns,
+                              self.demonstrator, other.imitator,
+                              name or f"{self.name}+{other.name}")
+
+    def scaled(self, factor: float) -> Correspondence:
+        return self._with(self.matrix * factor, self.name)
+
+    def _with(self, m: np.ndarray, name: str) -> Correspondence:
+        return Correspondence(m, self.rows, self.columns, self.demonstrator, self.imitator, name)
+
+    # ------------------------------------------------------------------ file format
+    def to_dict(self) -> dict[str, Any]:
+        d: dict[str, Any] = {"format": "bodymap-correspondence/1", "name": self.name}
+        if self.demonstrator is not None:
+            d["demonstrator"] = self.demonstrator
+        if self.imitator is not None:
+            d["imitator"] = self.imitator
+        d["rows"] = list(self.rows)
+        d["columns"] = list(self.columns)
+        weights: dict[str, dict[str, float]] = {}
+        for r, c, w in self.nonzero():
+            weights.setdefault(r, {})[c] = w
+        d["weights"] = weights
+        return d
+
+    def to_toml(self) -> str:
+        import tomli_w
+
+        header = ("# bodymap correspondence matrix (paper Sec. IV): rows are demonstrator DOFs,\n"
+                  "# columns imitator DOFs; [weights.ROW] lists the non-zero weights of a row.\n")
+        return header + tomli_w.dumps(self.to_dict())
+
+    def save(self, path: str | os.PathLike[str]) -> None:
+        """Write the TOML file atomically."""
+        write_text(path, self.to_toml())
+
+    @classmethod
+    def from_dict(cls, d: Mapping[str, Any], source: str = "<dict>") -> Correspondence:
+        def need(key: str, typ: type) -> Any:
+            if key not in d:
+                raise CorrespondenceError(f"{source}: missing key {key!r}")
+            v = d[key]
+            if not isinstance(v, typ):
+                raise CorrespondenceError(f"{source}: {key!r} must be a {typ.__name__}, got "
+                                          f"{type(v).__name__}")
+            return v
+
+        rows = need("rows", list)
+        cols = need("columns", list)
+        weights = d.get("weights", {})
+        if not isinstance(weights, Mapping):
+            raise CorrespondenceError(f"{source}: 'weights' must be a table of tables")
+        triples = []
+        for r, row in weights.items():
+            if not isinstance(row, Mapping):
+                raise CorrespondenceError(f"{source}: weights.{r} must be a table "
+                                          "{imitator DOF = weight}")
+            for c, w in row.items():
+                if isinstance(w, bool) or not isinstance(w, (int, float)):
+                    raise CorrespondenceError(f"{source}: weight [{r}, {c}] = {w!r} is not a number")
+                triples.append((r, c, float(w)))
+        c = cls.from_weights(rows, cols, triples, name=str(d.get("name", "")))
+        return Correspondence(c.matrix, c.rows, c.columns, d.get("demonstrator"),
+                              d.get("imitator"), c.name)
+
+    @classmethod
+    def load(cls, path: str | os.PathLike[str]) -> Correspondence:
+        """Read a TOML file written by :meth:`save` (or by hand)."""
+        p = Path(path)
+        try:
+            text = p.read_text()
+        except OSError as e:
+            raise CorrespondenceError(f"{p}: cannot read correspondence file: {e.strerror}") from None
+        try:
+            d = tomllib.loads(text)
+        except tomllib.TOMLDecodeError as e:
+            raise CorrespondenceError(f"{p}: not valid TOML: {e}") from None
+        try:
+            return cls.from_dict(d, str(p))
+        except (UnknownNameError, ShapeError) as e:
+            raise CorrespondenceError(f"{p}: {e}") from None
+        except CorrespondenceError as e:
+            msg = str(e)
+            raise CorrespondenceError(msg if msg.startswith(str(p)) else f"{p}: {msg}") from None
+
+
+__all__ = ["Correspondence", "HasDofs"]
