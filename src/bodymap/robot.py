@@ -1,0 +1,602 @@
+"""Any URDF robot as an imitator: a Pinocchio model with bodymap's names, limits and order.
+
+A :class:`Robot` wraps a Pinocchio model of a URDF file and speaks bodymap's language:
+
+* **DOFs** are the file's 1-DOF joints (revolute, continuous, prismatic) in *PyBullet's
+  order*: a depth-first walk from the root link, children in the order their joints appear
+  in the file. This is also the order of ``getJointInfo`` over the non-fixed joints, so a
+  state vector means the same thing to the control model and to the simulated world.
+  Pinocchio orders sibling sub-trees alphabetically by joint name instead (urdfdom keeps
+  joints in a sorted map), so for the a1 (file order FR, FL, RR, RL) the two differ; the
+  mapping is precomputed once and costs one fancy index per update.
+* A **state** is an array of shape (m,), one value per DOF, [rad] or [m]. A floating-base
+  robot also has a **base pose**, an array of shape (7,): position xyz [m] in the world,
+  then the unit quaternion xyzw of the root link (PyBullet's and Pinocchio's convention).
+* **Velocity-space quantities** (Jacobian columns) follow the same order: for a fixed base
+  the m DOFs; for a floating base first the 6 free-flyer velocities of Pinocchio (linear,
+  then angular, both expressed in the root link's frame), then the m DOFs. ``nv`` is their
+  number.
+* **Absolute state** (DESIGN.md §4): the sum of the joint angles along the path to the root
+  over joints whose axes are parallel in the reference (zero) pose, ``absolute_state(s) =
+  T @ s`` with the constant matrix :attr:`Robot.absolute_matrix`.
+
+Kinematics is computed once per state by :meth:`Robot.update`; the queries after it
+(:meth:`Robot.frame_position`, :meth:`Robot.com`, :meth:`Robot.com_jacobian`,
+:meth:`Robot.frame_jacobian`) only read or finish what the update left in Pinocchio's data.
+"""
+
+from __future__ import annotations
+
+import logging
+import math
+import os
+import sys
+import tempfile
+import xml.etree.ElementTree as ET
+from collections.abc import Iterator, Sequence
+from contextlib import contextmanager
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+import pinocchio as pin
+
+from bodymap.errors import ConfigError, RobotLoadError, ShapeError, UnknownNameError
+
+__all__ = [
+    "DEFAULT_EFFORT_LIMIT",
+    "DEFAULT_VELOCITY_LIMIT",
+    "NEUTRAL_BASE",
+    "Robot",
+    "UrdfJoint",
+    "pybullet_data_path",
+    "read_urdf_tree",
+]
+
+log = logging.getLogger(__name__)
+
+#: Velocity limit used when the file gives none, 0, or an infinite one: [rad/s] or [m/s].
+DEFAULT_VELOCITY_LIMIT = 10.0
+#: Effort limit used when the file gives none, 0, or an infinite one: [N m] or [N].
+DEFAULT_EFFORT_LIMIT = 100.0
+#: The identity base pose: position (0, 0, 0) [m], quaternion xyzw (0, 0, 0, 1).
+NEUTRAL_BASE = np.array([0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 1.0])
+
+_MOVABLE = ("revolute", "continuous", "prismatic")
+_URDF_TYPES = ("revolute", "continuous", "prismatic", "fixed", "floating", "planar")
+_PARALLEL_TOL = 1e-6  # 1 - |cos| below which two joint axes count as parallel
+
+
+def pybullet_data_path(rel: str | os.PathLike[str]) -> Path:
+    """Absolute path of a file shipped with ``pybullet_data`` (e.g. ``"a1/a1.urdf"``).
+
+    Raises:
+        RobotLoadError: the file is not in ``pybullet_data``.
+    """
+    import pybullet_data
+
+    root = Path(pybullet_data.getDataPath())
+    path = root / rel
+    if not path.is_file():
+        raise RobotLoadError(f"{rel} is not in pybullet_data ({root})")
+    return path
+
+
+# ---------------------------------------------------------------------------- URDF tree
+@dataclass(frozen=True)
+class UrdfJoint:
+    """One ``<joint>`` of a URDF file, as written."""
+
+    name: str
+    type: str
+    parent: str
+    child: str
+
+
+@dataclass(frozen=True)
+class UrdfTree:
+    """The kinematic tree of a URDF file.
+
+    Attributes:
+        robot_name: The ``<robot name=...>`` attribute.
+        root: The root link (the one link that is no joint's child).
+        links: Link names in PyBullet's order: the root, then each joint's child link in
+            depth-first order (children in file order), i.e. PyBullet's link indices + 1.
+        joints: Joints in the same order (``joints[k].child == links[k + 1]``).
+    """
+
+    robot_name: str
+    root: str
+    links: tuple[str, ...]
+    joints: tuple[UrdfJoint, ...]
+
+
+def read_urdf_tree(path: str | os.PathLike[str]) -> UrdfTree:
+    """Parse the link/joint tree of a URDF file (no meshes, no inertias).
+
+    Raises:
+        RobotLoadError: not readable, not XML, not a ``<robot>``, or not one rooted tree.
+    """
+    path = Path(path)
+    try:
+        root_el = ET.parse(path).getroot()
+    except OSError as exc:
+        raise RobotLoadError(f"cannot read URDF {path}: {exc.strerror or exc}") from exc
+    except ET.ParseError as exc:
+        raise RobotLoadError(f"URDF {path} is not well-formed XML: {exc}") from exc
+    if root_el.tag != "robot":
+        raise RobotLoadError(f"URDF {path}: root element is <{root_el.tag}>, expected <robot>")
+    links = [el.get("name", "") for el in root_el.findall("link")]
+    joints: list[UrdfJoint] = []
+    for el in root_el.findall("joint"):
+        parent, child = el.find("parent"), el.find("child")
+        if parent is None or child is None:
+            raise RobotLoadError(f"URDF {path}: joint {el.get('name')!r} lacks <parent> or <child>")
+        joints.append(UrdfJoint(el.get("name", ""), el.get("type", ""),
+                                parent.get("link", ""), child.get("link", "")))
+    children: dict[str, list[UrdfJoint]] = {name: [] for name in links}
+    is_child: set[str] = set()
+    for j in joints:
+        for link in (j.parent, j.child):
+            if link not in children:
+                raise RobotLoadError(f"URDF {path}: joint {j.name!r} refers to unknown link {link!r}")
+        children[j.parent].append(j)
+        is_child.add(j.child)
+    roots = [name for name in links if name not in is_child]
+    if len(roots) != 1:
+        raise RobotLoadError(f"URDF {path}: expected one root link, found {roots or 'none'}")
+    order_links, order_joints = [roots[0]], []
+    stack = list(reversed(children[roots[0]]))
+    while stack:  # depth-first, children in file order: PyBullet's link order
+        j = stack.pop()
+        order_joints.append(j)
+        order_links.append(j.child)
+        stack.extend(reversed(children[j.child]))
+    if len(order_joints) != len(joints):
+        raise RobotLoadError(f"URDF {path}: the joints do not form one tree (a cycle?)")
+    return UrdfTree(root_el.get("name", path.stem), roots[0], tuple(order_links), tuple(order_joints))
+
+
+@contextmanager
+def _captured_c_stderr() -> Iterator[list[str]]:
+    """Collect what C/C++ code writes to file descriptor 2 (urdfdom prints its reasons there).
+
+    The text is appended to the yielded list when the block exits. Process-wide while active.
+    """
+    out: list[str] = []
+    sys.stderr.flush()
+    saved = os.dup(2)
+    with tempfile.TemporaryFile() as tmp:
+        os.dup2(tmp.fileno(), 2)
+        try:
+            yield out
+        finally:
+            os.dup2(saved, 2)
+            os.close(saved)
+            tmp.seek(0)
+            out.append(tmp.read().decode(errors="replace"))
+
+
+def _parser_reasons(text: str) -> list[str]:
+    """The ``Error: ...`` lines of urdfdom's output, without the source locations."""
+    return [line.strip()[len("Error:"):].strip() for line in text.splitlines()
+            if line.strip().startswith("Error:")]
+
+
+def _build_model(path: Path, floating_base: bool, tree: UrdfTree) -> pin.Model:
+    try:
+        with _captured_c_stderr() as said:
+            if floating_base:
+                model = pin.buildModelFromUrdf(str(path), pin.JointModelFreeFlyer())
+            else:
+                model = pin.buildModelFromUrdf(str(path))
+    except Exception as exc:  # Pinocchio raises ValueError / RuntimeError
+        reasons = _parser_reasons("".join(said))
+        odd = [f"joint {j.name!r} has type {j.type!r}" for j in tree.joints if j.type not in _URDF_TYPES]
+        msg = f"Pinocchio cannot load URDF {path}: {exc}"
+        if reasons:
+            msg += " Parser: " + "; ".join(reasons) + "."
+        if odd:
+            msg += (" Not URDF joint types (PyBullet accepts 'spherical', Pinocchio and URDF do"
+                    " not): " + ", ".join(odd) + ".")
+        raise RobotLoadError(msg) from exc
+    noise = "".join(said).strip()
+    if noise:
+        log.warning("Pinocchio on %s: %s", path, noise)
+    return model
+
+
+def _limit_or_default(values: np.ndarray, default: float) -> tuple[np.ndarray, np.ndarray]:
+    """Replace 0, negative, infinite or huge limits with ``default``; also return the mask."""
+    bad = ~np.isfinite(values) | (values <= 0.0) | (values >= 1e300)
+    return np.where(bad, default, values), bad
+
+
+# ---------------------------------------------------------------------------- Robot
+class Robot:
+    """A URDF robot: Pinocchio kinematics with bodymap's DOF names, order and limits.
+
+    Build one with :meth:`Robot.from_urdf`. Attributes (all read-only by convention):
+
+    Attributes:
+        name: Robot name (the file's ``<robot name>`` unless given).
+        path: The URDF file.
+        floating_base: Whether the root is a free-flyer (base pose part of the configuration).
+        model, data: The Pinocchio model and its data (Pinocchio's own joint order).
+        dof_names: DOF names, shape (m,), in PyBullet's joint order.
+        joint_names: The file's joint names of the DOFs, same order.
+        joint_types: ``"revolute" | "continuous" | "prismatic"`` per DOF.
+        lower, upper: Position limits, shape (m,) [rad] or [m]; ``-inf``/``inf`` for
+            continuous joints.
+        velocity_limit: Shape (m,) [rad/s] or [m/s], from the file;
+            :data:`DEFAULT_VELOCITY_LIMIT` where it gives none, 0 or an infinite value.
+        effort_limit: Shape (m,) [N m] or [N]; :data:`DEFAULT_EFFORT_LIMIT` likewise.
+        defaulted_velocity, defaulted_effort: Boolean masks, shape (m,): which limits are defaults.
+        link_names: Every link, in PyBullet's order (root first; PyBullet link index + 1).
+        feet: Names of the contact links (see :meth:`from_urdf`).
+        absolute_matrix: ``T``, shape (m, m), entries in {-1, 0, 1}; see :meth:`absolute_state`.
+        absolute_offset: Zeros, shape (m,) (interface shared with :class:`bodymap.body.Body`).
+        nv: Number of velocity coordinates: m, plus 6 for a floating base.
+    """
+
+    def __init__(self, path: Path, model: pin.Model, tree: UrdfTree, floating_base: bool,
+                 dof_names: Sequence[str] | None, name: str | None, feet: Sequence[str] | None,
+                 up: Sequence[float], default_velocity_limit: float,
+                 default_effort_limit: float) -> None:
+        self.path = path
+        self.model = model
+        self.data = model.createData()
+        self.floating_base = floating_base
+        self.name = name or tree.robot_name
+        self.root_link = tree.root
+
+        movable = [j for j in tree.joints if j.type in _MOVABLE]
+        unsupported = [f"{j.name!r} ({j.type})" for j in tree.joints
+                       if j.type not in _MOVABLE and j.type != "fixed"]
+        if unsupported:
+            raise RobotLoadError(
+                f"URDF {path}: bodymap's Robot handles 1-DOF joints only (revolute, continuous,"
+                f" prismatic; a free root via floating_base=True); found {', '.join(unsupported)}")
+        self.joint_names = tuple(j.name for j in movable)
+        self.joint_types = tuple(j.type for j in movable)
+        m = len(movable)
+        if dof_names is None:
+            self.dof_names = self.joint_names
+        else:
+            self.dof_names = tuple(dof_names)
+            if len(self.dof_names) != m:
+                raise ConfigError(
+                    f"dof_names has {len(self.dof_names)} names; {path.name} has {m} movable "
+                    f"joints: {', '.join(self.joint_names)}")
+        if len(set(self.dof_names)) != m:
+            raise ConfigError(f"dof_names are not unique: {self.dof_names}")
+        self._dof_index = {n: i for i, n in enumerate(self.dof_names)}
+        self._joint_index = {n: i for i, n in enumerate(self.joint_names)}
+
+        # --- index maps between bodymap's order and Pinocchio's q / v
+        pin_ids = []
+        for jn in self.joint_names:
+            if not model.existJointName(jn):
+                raise RobotLoadError(f"URDF {path}: Pinocchio has no joint {jn!r}")
+            pin_ids.append(model.getJointId(jn))
+        self._pin_ids = np.array(pin_ids, dtype=int)
+        n_base_q, n_base_v = (7, 6) if floating_base else (0, 0)
+        if model.nv != n_base_v + m:
+            raise RobotLoadError(f"URDF {path}: Pinocchio model has nv={model.nv}, expected "
+                                 f"{n_base_v + m} ({m} 1-DOF joints)")
+        self.nv = model.nv
+        idx_q = np.array([model.joints[i].idx_q for i in pin_ids], dtype=int)
+        idx_v = np.array([model.joints[i].idx_v for i in pin_ids], dtype=int)
+        nq_j = np.array([model.joints[i].nq for i in pin_ids], dtype=int)
+        self.continuous = nq_j == 2  # Pinocchio stores (cos, sin) for unbounded joints
+        self._bounded = np.flatnonzero(~self.continuous)
+        self._unbounded = np.flatnonzero(self.continuous)
+        self._q_bounded = idx_q[self._bounded]
+        self._q_cos = idx_q[self._unbounded]
+        self._q_sin = self._q_cos + 1
+        self._any_unbounded = bool(self._unbounded.size)
+        self.idx_v = idx_v  # Pinocchio v index of each DOF
+        col = np.concatenate([np.arange(n_base_v), idx_v])  # our column k = Pinocchio column col[k]
+        self._col = None if np.array_equal(col, np.arange(self.nv)) else col
+        self._q = pin.neutral(model)
+        self._nbq = n_base_q
+
+        # --- limits
+        lo = model.lowerPositionLimit[idx_q].copy()
+        hi = model.upperPositionLimit[idx_q].copy()
+        lo[self.continuous] = -np.inf
+        hi[self.continuous] = np.inf
+        self.lower, self.upper = lo, hi
+        self.velocity_limit, self.defaulted_velocity = _limit_or_default(
+            model.velocityLimit[idx_v].copy(), default_velocity_limit)
+        self.effort_limit, self.defaulted_effort = _limit_or_default(
+            model.effortLimit[idx_v].copy(), default_effort_limit)
+        self.absolute_offset = np.zeros(m)
+
+        # --- frames: every link (BODY frame), then the other frames by name
+        self.link_names = tree.links
+        body_frames = {f.name: k for k, f in enumerate(model.frames) if f.type == pin.FrameType.BODY}
+        self._frame = {f.name: k for k, f in enumerate(model.frames)}
+        self._frame.update(body_frames)  # a link name wins over a joint of the same name
+        missing = [ln for ln in self.link_names if ln not in body_frames]
+        if missing:
+            raise RobotLoadError(f"URDF {path}: Pinocchio has no frame for links {missing}")
+        self._link_fids = [body_frames[ln] for ln in self.link_names]
+        self._up = np.asarray(up, dtype=float)
+        if self._up.shape != (3,) or not np.linalg.norm(self._up) > 0:
+            raise ConfigError(f"up must be a non-zero 3-vector, got {up!r}")
+        self._up = self._up / np.linalg.norm(self._up)
+
+        self._com_valid = False
+        self._updated = False
+        self._leaf_links = tuple(ln for ln in self.link_names
+                                 if not any(j.parent == ln for j in tree.joints))
+        self.absolute_matrix = self._compute_absolute_matrix()
+        self.feet = self._choose_feet(feet)
+        self.update(self.neutral_state())
+
+    # ------------------------------------------------------------------ construction
+    @classmethod
+    def from_urdf(cls, path: str | os.PathLike[str], floating_base: bool = False,
+                  dof_names: Sequence[str] | None = None, name: str | None = None, *,
+                  feet: Sequence[str] | None = None, up: Sequence[float] = (0.0, 0.0, 1.0),
+                  default_velocity_limit: float = DEFAULT_VELOCITY_LIMIT,
+                  default_effort_limit: float = DEFAULT_EFFORT_LIMIT) -> Robot:
+        """Load a URDF file with Pinocchio.
+
+        Args:
+            path: The URDF file.
+            floating_base: Attach the root link to the world with a free-flyer joint (a
+                walking robot) instead of fixing it (a mounted arm).
+            dof_names: Names to use for the m movable joints, in PyBullet's order (e.g.
+                ``SEG.theta`` for a joint the file calls ``SEG_theta``); default the file's.
+            name: Robot name; default the file's ``<robot name>``.
+            feet: Contact links. Default: for a floating base, the leaf links that are lowest
+                along ``up`` at the zero pose (within 1 cm or 5 % of the robot's height);
+                for a fixed base, none.
+            up: The world's up direction as seen in the root link's frame, used only to find
+                the feet; ``(0, 1, 0)`` for a y-up file such as laikago's.
+            default_velocity_limit: Used where the file gives no velocity limit, [rad/s] or [m/s].
+            default_effort_limit: Used where the file gives no effort limit, [N m] or [N].
+
+        Raises:
+            RobotLoadError: missing or unreadable file, a file Pinocchio rejects (the message
+                names the file and gives the parser's reasons), or joints other than 1-DOF.
+            UnknownNameError: a name in ``feet`` is not a link.
+            ConfigError: ``dof_names`` of the wrong length or not unique; a bad ``up``.
+        """
+        p = Path(path)
+        if not p.is_file():
+            raise RobotLoadError(f"URDF file {p} does not exist" if not p.exists()
+                                 else f"URDF path {p} is not a file")
+        tree = read_urdf_tree(p)
+        model = _build_model(p, floating_base, tree)
+        return cls(p, model, tree, floating_base, dof_names, name, feet, up,
+                   float(default_velocity_limit), float(default_effort_limit))
+
+    def _compute_absolute_matrix(self) -> np.ndarray:
+        m = self.n_dofs
+        model, data = self.model, self.data
+        q = pin.neutral(model)
+        pin.computeJointJacobians(model, data, q)
+        axes = np.zeros((m, 3))
+        revolute = np.zeros(m, dtype=bool)
+        for k, (jid, iv) in enumerate(zip(self._pin_ids, self.idx_v)):
+            ang = data.J[3:, iv]
+            if np.linalg.norm(ang) > 0.5:
+                revolute[k] = True
+                axes[k] = ang / np.linalg.norm(ang)
+        dof_of_joint = {int(j): k for k, j in enumerate(self._pin_ids)}
+        T = np.eye(m)
+        for i in range(m):
+            if not revolute[i]:
+                continue
+            anc = int(model.parents[int(self._pin_ids[i])])
+            while anc > 0:
+                j = dof_of_joint.get(anc)
+                if j is not None and revolute[j]:
+                    c = float(axes[i] @ axes[j])
+                    if abs(c) > 1.0 - _PARALLEL_TOL:
+                        T[i, j] = math.copysign(1.0, c)
+                anc = int(model.parents[anc])
+        return T
+
+    def _choose_feet(self, feet: Sequence[str] | None) -> tuple[str, ...]:
+        if feet is not None:
+            for f in feet:
+                if f not in self.link_names:
+                    raise UnknownNameError(f"link of robot {self.name!r}", f, self.link_names)
+            return tuple(feet)
+        if not self.floating_base:
+            return ()
+        self.update(self.neutral_state())
+        heights = self.link_positions() @ self._up
+        leaf = np.array([ln in self._leaf_links for ln in self.link_names])
+        extent = float(heights.max() - heights.min())
+        tol = max(0.01, 0.05 * extent)
+        low = heights[leaf].min()
+        return tuple(ln for ln, h, is_leaf in zip(self.link_names, heights, leaf)
+                     if is_leaf and h <= low + tol)
+
+    # ------------------------------------------------------------------ names and vectors
+    @property
+    def n_dofs(self) -> int:
+        """Number of DOFs m."""
+        return len(self.dof_names)
+
+    def dof_index(self, name: str) -> int:
+        """Index of DOF ``name`` (or of the file's joint ``name``) in the state vector."""
+        i = self._dof_index.get(name)
+        if i is None:
+            i = self._joint_index.get(name)
+            if i is None:
+                raise UnknownNameError(f"DOF of robot {self.name!r}", name, self.dof_names)
+        return i
+
+    def neutral_state(self) -> np.ndarray:
+        """The URDF's zero pose, shape (m,): all joints 0 (may lie outside the limits, e.g. a1's calves)."""
+        return np.zeros(self.n_dofs)
+
+    def rest_state(self) -> np.ndarray:
+        """0 clipped into each DOF's range, shape (m,) (as :meth:`bodymap.body.Body.rest_state`)."""
+        return np.clip(np.zeros(self.n_dofs), self.lower, self.upper)
+
+    def state(self, values: dict[str, float] | None = None, base: np.ndarray | None = None) -> np.ndarray:
+        """A state vector from ``{dof name: value}`` on top of ``base`` (default :meth:`rest_state`)."""
+        s = self.rest_state() if base is None else np.array(base, dtype=float)
+        for n, v in (values or {}).items():
+            s[self.dof_index(n)] = v
+        return s
+
+    def check_state(self, state: np.ndarray, what: str = "state") -> np.ndarray:
+        """``state`` as a float array of shape (..., m); :class:`ShapeError` otherwise."""
+        s = np.asarray(state, dtype=float)
+        if s.shape[-1:] != (self.n_dofs,):
+            raise ShapeError(f"{what} for robot {self.name!r} has shape {s.shape}; "
+                             f"expected (..., {self.n_dofs}) (one value per DOF)")
+        return s
+
+    def clip(self, state: np.ndarray) -> np.ndarray:
+        """``state`` clipped into [lower, upper], shape (..., m)."""
+        return np.clip(self.check_state(state), self.lower, self.upper)
+
+    def within_limits(self, state: np.ndarray, tol: float = 0.0) -> bool:
+        s = self.check_state(state)
+        return bool(np.all(s >= self.lower - tol) and np.all(s <= self.upper + tol))
+
+    def absolute_state(self, state: np.ndarray) -> np.ndarray:
+        """``T @ state`` for (m,) or ``state @ T.T`` for (n, m) arrays [rad].
+
+        ``T[i, j]`` is 1 where revolute joint j is on the path from joint i to the root
+        (i itself included) and its axis, in the zero pose, points the same way as i's;
+        -1 where it points the opposite way (a rotation about -a is one about a, negated,
+        so the entry does not depend on how the file happens to sign the axis); 0 otherwise.
+        A prismatic DOF's absolute value is itself.
+        """
+        return self.check_state(state) @ self.absolute_matrix.T
+
+    absolute = absolute_state  # the name used by bodymap.body.Body
+
+    # ------------------------------------------------------------------ q <-> state
+    def to_q(self, state: np.ndarray, base: np.ndarray | None = None) -> np.ndarray:
+        """Pinocchio configuration, shape (nq,), from a state (m,) and base pose (7,)."""
+        self._fill_q(self.check_state(state), base)
+        return self._q.copy()
+
+    def from_q(self, q: np.ndarray) -> tuple[np.ndarray, np.ndarray | None]:
+        """``(state (m,), base pose (7,) or None)`` from a Pinocchio configuration (nq,)."""
+        q = np.asarray(q, dtype=float)
+        if q.shape != (self.model.nq,):
+            raise ShapeError(f"q for robot {self.name!r} has shape {q.shape}; expected ({self.model.nq},)")
+        s = np.empty(self.n_dofs)
+        s[self._bounded] = q[self._q_bounded]
+        s[self._unbounded] = np.arctan2(q[self._q_sin], q[self._q_cos])
+        return s, (q[:7].copy() if self.floating_base else None)
+
+    def _fill_q(self, state: np.ndarray, base: np.ndarray | None) -> None:
+        q = self._q
+        if state.shape != (self.n_dofs,):
+            raise ShapeError(f"state for robot {self.name!r} has shape {state.shape}; "
+                             f"expected ({self.n_dofs},)")
+        q[self._q_bounded] = state[self._bounded]
+        if self._any_unbounded:
+            a = state[self._unbounded]
+            q[self._q_cos] = np.cos(a)
+            q[self._q_sin] = np.sin(a)
+        if self.floating_base:
+            if base is None:
+                q[:7] = NEUTRAL_BASE
+            else:
+                q[:7] = base
+                q[3:7] /= math.sqrt(q[3] * q[3] + q[4] * q[4] + q[5] * q[5] + q[6] * q[6])
+        elif base is not None:
+            raise ConfigError(f"robot {self.name!r} has a fixed base; got a base pose")
+
+    # ------------------------------------------------------------------ kinematics
+    def update(self, state: np.ndarray, base: np.ndarray | None = None) -> None:
+        """Compute kinematics for a state, once; the queries below then read it.
+
+        Args:
+            state: Shape (m,) [rad] or [m], float64.
+            base: Floating base only: pose (7,), position xyz [m] then quaternion xyzw
+                (normalised here); default the identity. Must be None for a fixed base.
+        """
+        self._fill_q(np.asarray(state, dtype=float), base)
+        pin.computeJointJacobians(self.model, self.data, self._q)  # forward kinematics + joint Jacobians
+        pin.updateFramePlacements(self.model, self.data)
+        self._com_valid = False
+
+    @property
+    def q(self) -> np.ndarray:
+        """The Pinocchio configuration of the last :meth:`update` (a view; do not modify)."""
+        return self._q
+
+    def frame_id(self, name: str) -> int:
+        """Pinocchio frame index of a link (or joint) name, to pass to the queries."""
+        fid = self._frame.get(name)
+        if fid is None:
+            raise UnknownNameError(f"link of robot {self.name!r}", name, self.link_names)
+        return fid
+
+    def frame_position(self, name: str | int) -> np.ndarray:
+        """World position (3,) [m] of a link's (or joint's) frame origin."""
+        fid = name if isinstance(name, int) else self.frame_id(name)
+        return self.data.oMf[fid].translation.copy()
+
+    def frame_rotation(self, name: str | int) -> np.ndarray:
+        """World orientation (3, 3) of a link's (or joint's) frame."""
+        fid = name if isinstance(name, int) else self.frame_id(name)
+        return self.data.oMf[fid].rotation.copy()
+
+    def link_positions(self) -> np.ndarray:
+        """World position of every link origin, shape (n_links, 3) [m], in :attr:`link_names` order."""
+        oMf = self.data.oMf
+        return np.array([oMf[f].translation for f in self._link_fids])
+
+    def foot_positions(self) -> np.ndarray:
+        """World positions of :attr:`feet`, shape (n_feet, 3) [m]."""
+        oMf = self.data.oMf
+        return np.array([oMf[self._frame[f]].translation for f in self.feet]).reshape(-1, 3)
+
+    def _ensure_com(self) -> None:
+        if not self._com_valid:
+            pin.jacobianCenterOfMass(self.model, self.data, True)  # uses the joint Jacobians; sets com too
+            self._com_valid = True
+
+    def com(self) -> np.ndarray:
+        """Centre of mass in the world, (3,) [m]."""
+        self._ensure_com()
+        return self.data.com[0].copy()
+
+    def com_jacobian(self) -> np.ndarray:
+        """d com / d v, shape (3, nv) [m per unit of v], columns in bodymap's velocity order."""
+        self._ensure_com()
+        J = self.data.Jcom
+        return J.copy() if self._col is None else J[:, self._col]
+
+    def frame_jacobian(self, name: str | int) -> np.ndarray:
+        """Frame Jacobian, shape (6, nv), LOCAL_WORLD_ALIGNED: rows linear [m] then angular;
+        columns in bodymap's velocity order."""
+        fid = name if isinstance(name, int) else self.frame_id(name)
+        J = pin.getFrameJacobian(self.model, self.data, fid, pin.LOCAL_WORLD_ALIGNED)
+        return J if self._col is None else J[:, self._col]
+
+    @property
+    def total_mass(self) -> float:
+        """Total mass [kg]."""
+        return float(pin.computeTotalMass(self.model))
+
+    def __repr__(self) -> str:
+        base = "floating" if self.floating_base else "fixed"
+        return f"Robot({self.name!r}, {self.n_dofs} DOFs, {base} base, file={self.path.name})"
+
+    def describe(self) -> str:
+        """One line per DOF: name, file joint, type, limits."""
+        lines = [repr(self)]
+        for k, n in enumerate(self.dof_names):
+            lines.append(f"  {k:2d} {n:32s} {self.joint_types[k]:10s} [{self.lower[k]:+.3f}, "
+                         f"{self.upper[k]:+.3f}] v<={self.velocity_limit[k]:g} "
+                         f"effort<={self.effort_limit[k]:g}")
+        if self.feet:
+            lines.append("  feet: " + ", ".join(self.feet))
+        return "\n".join(lines)
