@@ -406,12 +406,14 @@ def deepmimic_positions(
     sk = model.skeleton
     rot = np.zeros((poses.frames, len(sk.joint_names), 4))
     rot[..., 0] = 1.0
+    missing = [n for n in model.spherical if n not in poses.rotations]
+    missing += [n for n in model.axes if n not in poses.angles]
+    if missing:
+        raise MotionFileError(f"{poses.source}: no rotation for joints {missing} of {urdf}")
     for j, name in enumerate(sk.joint_names):
         if name in poses.rotations:
             rot[:, j] = poses.rotations[name]
         elif name in model.axes:
-            if name not in poses.angles:
-                raise MotionFileError(f"{poses.source}: no angle for revolute joint {name!r}")
             rot[:, j] = quat_from_axis_angle(model.axes[name], poses.angles[name])
     return sk.forward(poses.root_position, rot)
 
