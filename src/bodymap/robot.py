@@ -119,9 +119,12 @@ def read_urdf_tree(path: str | os.PathLike[str]) -> UrdfTree:
     """
     path = Path(path)
     try:
-        root_el = ET.parse(path).getroot()
+        raw = path.read_bytes()
     except OSError as exc:
         raise RobotLoadError(f"cannot read URDF {path}: {exc.strerror or exc}") from exc
+    try:
+        # NUL bytes are dropped as urdfdom's TinyXML does (pybullet_data's humanoid.urdf ends in one)
+        root_el = ET.fromstring(raw.replace(b"\x00", b""))
     except ET.ParseError as exc:
         raise RobotLoadError(f"URDF {path} is not well-formed XML: {exc}") from exc
     if root_el.tag != "robot":
@@ -183,7 +186,7 @@ def _parser_reasons(text: str) -> list[str]:
             if line.strip().startswith("Error:")]
 
 
-def _build_model(path: Path, floating_base: bool, tree: UrdfTree) -> pin.Model:
+def _build_model(path: Path, floating_base: bool) -> pin.Model:
     try:
         with _captured_c_stderr() as said:
             if floating_base:
@@ -192,7 +195,12 @@ def _build_model(path: Path, floating_base: bool, tree: UrdfTree) -> pin.Model:
                 model = pin.buildModelFromUrdf(str(path))
     except Exception as exc:  # Pinocchio raises ValueError / RuntimeError
         reasons = _parser_reasons("".join(said))
-        odd = [f"joint {j.name!r} has type {j.type!r}" for j in tree.joints if j.type not in _URDF_TYPES]
+        try:
+            tree = read_urdf_tree(path)
+        except RobotLoadError:
+            tree = None
+        odd = ([f"joint {j.name!r} has type {j.type!r}" for j in tree.joints
+                if j.type not in _URDF_TYPES] if tree else [])
         msg = f"Pinocchio cannot load URDF {path}: {exc}"
         if reasons:
             msg += " Parser: " + "; ".join(reasons) + "."
@@ -328,7 +336,14 @@ class Robot:
         self._up = self._up / np.linalg.norm(self._up)
 
         self._com_valid = False
-        self._updated = False
+        # mass welded to the world (fixed base): Pinocchio's CoM leaves it out; added back here
+        fixed = model.inertias[0]
+        self._fixed_mass = 0.0 if floating_base else float(fixed.mass)
+        moving = float(sum(model.inertias[i].mass for i in range(1, model.njoints)))
+        total = moving + self._fixed_mass
+        self._moving_share = moving / total if total > 0 else 1.0
+        self._fixed_moment = (self._fixed_mass * np.asarray(fixed.lever) / total if total > 0
+                              else np.zeros(3))
         self._leaf_links = tuple(ln for ln in self.link_names
                                  if not any(j.parent == ln for j in tree.joints))
         self.absolute_matrix = self._compute_absolute_matrix()
@@ -369,8 +384,8 @@ class Robot:
         if not p.is_file():
             raise RobotLoadError(f"URDF file {p} does not exist" if not p.exists()
                                  else f"URDF path {p} is not a file")
+        model = _build_model(p, floating_base)  # first, so that Pinocchio's reasons are reported
         tree = read_urdf_tree(p)
-        model = _build_model(p, floating_base, tree)
         return cls(p, model, tree, floating_base, dof_names, name, feet, up,
                    float(default_velocity_limit), float(default_effort_limit))
 
@@ -564,15 +579,25 @@ class Robot:
             self._com_valid = True
 
     def com(self) -> np.ndarray:
-        """Centre of mass in the world, (3,) [m]."""
+        """Centre of mass of the whole robot in the world, (3,) [m].
+
+        For a fixed base this includes the links welded to the world (the root link), which
+        Pinocchio's own ``centerOfMass`` leaves out.
+        """
         self._ensure_com()
-        return self.data.com[0].copy()
+        if self._fixed_mass == 0.0:
+            return self.data.com[0].copy()
+        return self._moving_share * self.data.com[0] + self._fixed_moment
 
     def com_jacobian(self) -> np.ndarray:
-        """d com / d v, shape (3, nv) [m per unit of v], columns in bodymap's velocity order."""
+        """d com / d v of the whole robot, shape (3, nv) [m per unit of v], columns in
+        bodymap's velocity order."""
         self._ensure_com()
         J = self.data.Jcom
-        return J.copy() if self._col is None else J[:, self._col]
+        J = J.copy() if self._col is None else J[:, self._col]
+        if self._fixed_mass != 0.0:
+            J *= self._moving_share
+        return J
 
     def frame_jacobian(self, name: str | int) -> np.ndarray:
         """Frame Jacobian, shape (6, nv), LOCAL_WORLD_ALIGNED: rows linear [m] then angular;
@@ -584,7 +609,7 @@ class Robot:
     @property
     def total_mass(self) -> float:
         """Total mass [kg]."""
-        return float(pin.computeTotalMass(self.model))
+        return float(sum(self.model.inertias[i].mass for i in range(self.model.njoints)))
 
     def __repr__(self) -> str:
         base = "floating" if self.floating_base else "fixed"
