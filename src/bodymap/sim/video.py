@@ -1,0 +1,178 @@
+"""Offscreen video of a PyBullet world: TinyRenderer frames to an animated GIF or an MP4.
+
+TinyRenderer (``p.ER_TINY_RENDERER``) is PyBullet's software rasteriser and needs no display.
+GIFs are written with Pillow (which comes with matplotlib); MP4 needs ``imageio`` with its
+ffmpeg plugin (``pip install imageio[ffmpeg]``), imported only when asked for. The file is
+written once, atomically, when the recorder closes without an error: an interrupted or
+failed run leaves no file that looks complete.
+"""
+
+from __future__ import annotations
+
+import os
+import tempfile
+from collections.abc import Sequence
+from pathlib import Path
+from typing import TYPE_CHECKING
+
+import numpy as np
+import pybullet as p
+
+from bodymap.errors import ConfigError
+from bodymap.fileio import atomic_open
+
+if TYPE_CHECKING:
+    from bodymap.sim.pybullet_world import PyBulletWorld
+
+__all__ = ["VideoRecorder", "render_frame"]
+
+
+def render_frame(world: PyBulletWorld, size: tuple[int, int] = (320, 240),
+                 target: Sequence[float] = (0.0, 0.0, 0.3), distance: float = 1.5,
+                 yaw: float = 45.0, pitch: float = -25.0, fov: float = 60.0) -> np.ndarray:
+    """One RGB frame (height, width, 3) uint8 from a camera orbiting ``target``.
+
+    Args:
+        size: ``(width, height)`` [px].
+        target: Point looked at, (3,) [m].
+        distance: Camera distance from ``target`` [m].
+        yaw, pitch: Camera angles [deg] (PyBullet's convention, z up).
+        fov: Vertical field of view [deg].
+    """
+    w, h = int(size[0]), int(size[1])
+    cid = world.client_id
+    view = p.computeViewMatrixFromYawPitchRoll(list(target), distance, yaw, pitch, 0.0, 2,
+                                               physicsClientId=cid)
+    proj = p.computeProjectionMatrixFOV(fov, w / h, 0.01, 100.0, physicsClientId=cid)
+    img = p.getCameraImage(w, h, view, proj, renderer=p.ER_TINY_RENDERER, physicsClientId=cid)
+    rgba = np.asarray(img[2], dtype=np.uint8).reshape(h, w, 4)
+    return rgba[:, :, :3].copy()
+
+
+class VideoRecorder:
+    """Capture a frame every ``every`` control steps; write the video when closed.
+
+    Use as a context manager and call :meth:`step` once per control step::
+
+        with VideoRecorder(world, "run.gif", fps=15) as video:
+            for _ in range(n):
+                world.apply(targets)
+                video.step()
+
+    Args:
+        world: The world to film.
+        path: Output file; ``.gif`` (Pillow) or ``.mp4`` (imageio + ffmpeg).
+        fps: Frames per second of the video; default ``world.control_hz / every``.
+        size: ``(width, height)`` [px].
+        target: Point looked at (3,) [m]; None follows the rig's base.
+        distance, yaw, pitch: Camera placement, [m] and [deg].
+        every: Capture every k-th control step; default ``round(world.control_hz / fps)``
+            (real-time playback), or 1 when ``fps`` is not given either.
+
+    Raises:
+        ConfigError: unknown extension, bad sizes or rates, MP4 without imageio.
+    """
+
+    def __init__(self, world: PyBulletWorld, path: str | os.PathLike[str], fps: float | None = None,
+                 size: tuple[int, int] = (320, 240), target: Sequence[float] | None = None,
+                 distance: float = 1.5, yaw: float = 45.0, pitch: float = -25.0,
+                 every: int | None = None) -> None:
+        self.world = world
+        self.path = Path(path)
+        self.kind = self.path.suffix.lower()
+        if self.kind not in (".gif", ".mp4"):
+            raise ConfigError(f"video file {self.path} must end in .gif or .mp4")
+        if self.kind == ".mp4":
+            try:
+                import imageio  # noqa: F401
+            except ImportError as exc:
+                raise ConfigError("MP4 output needs imageio with ffmpeg: pip install "
+                                  "'imageio[ffmpeg]' (or write a .gif)") from exc
+        if len(size) != 2 or min(size) < 8:
+            raise ConfigError(f"size must be (width, height) >= 8 px, got {size}")
+        if every is None:
+            every = max(1, round(world.control_hz / fps)) if fps else 1
+        if every < 1:
+            raise ConfigError(f"every must be >= 1, got {every}")
+        self.every = int(every)
+        self.fps = float(fps) if fps else world.control_hz / self.every
+        if self.fps <= 0:
+            raise ConfigError(f"fps must be > 0, got {fps}")
+        self.size = (int(size[0]), int(size[1]))
+        self.target = None if target is None else tuple(float(x) for x in target)
+        self.distance, self.yaw, self.pitch = float(distance), float(yaw), float(pitch)
+        self.frames: list[np.ndarray] = []
+        self._count = 0
+        self._done = False
+
+    def capture(self) -> np.ndarray:
+        """Render and keep one frame now; returns it, (height, width, 3) uint8."""
+        if self.target is None:
+            pos, _ = self.world._rig.base_pose()
+            target = (pos[0], pos[1], max(pos[2], 0.2))
+        else:
+            target = self.target
+        frame = render_frame(self.world, self.size, target, self.distance, self.yaw, self.pitch)
+        self.frames.append(frame)
+        return frame
+
+    def step(self) -> None:
+        """Count one control step; capture a frame on every ``every``-th (the first included)."""
+        if self._count % self.every == 0:
+            self.capture()
+        self._count += 1
+
+    def close(self) -> None:
+        """Write the frames to :attr:`path` atomically (nothing is written for no frames)."""
+        if self._done:
+            return
+        self._done = True
+        if not self.frames:
+            return
+        if self.kind == ".gif":
+            self._write_gif()
+        else:
+            self._write_mp4()
+
+    def discard(self) -> None:
+        """Drop the frames; :meth:`close` then writes nothing."""
+        self.frames.clear()
+        self._done = True
+
+    def _write_gif(self) -> None:
+        from PIL import Image
+
+        images = [Image.fromarray(f) for f in self.frames]
+        duration = max(20, int(round(1000.0 / self.fps)))  # [ms]; browsers floor < 20 ms
+        with atomic_open(self.path, "wb") as fh:
+            images[0].save(fh, format="GIF", save_all=True, append_images=images[1:],
+                           duration=duration, loop=0)
+
+    def _write_mp4(self) -> None:
+        import imageio.v2 as imageio
+
+        fd, tmp = tempfile.mkstemp(prefix=f".{self.path.stem}.", suffix=".mp4", dir=self.path.parent)
+        os.close(fd)
+        try:
+            with imageio.get_writer(tmp, fps=self.fps, macro_block_size=1) as writer:
+                for f in self.frames:
+                    writer.append_data(f)
+            os.replace(tmp, self.path)
+        except BaseException:
+            try:
+                os.unlink(tmp)
+            except FileNotFoundError:
+                pass
+            raise
+
+    def __enter__(self) -> VideoRecorder:
+        return self
+
+    def __exit__(self, exc_type: type[BaseException] | None, *rest: object) -> None:
+        if exc_type is None:
+            self.close()
+        else:
+            self.discard()  # a failed run leaves no video that looks complete
+
+    def __len__(self) -> int:
+        return len(self.frames)
