@@ -179,11 +179,10 @@ def test_gif_is_written(tmp_path):
 def test_failed_recording_leaves_no_file(tmp_path):
     path = tmp_path / "broken.gif"
     world = PyBulletWorld(PANDA, fixed_base=True)
-    with pytest.raises(p.error):
-        with VideoRecorder(world, path, size=(64, 48)) as video:
-            video.capture()
-            world.close()  # rendering now raises inside the recording
-            video.capture()
+    with pytest.raises(p.error), VideoRecorder(world, path, size=(64, 48)) as video:
+        video.capture()
+        world.close()  # rendering now raises inside the recording
+        video.capture()
     assert list(tmp_path.iterdir()) == []
     with pytest.raises(ConfigError, match=".gif or .mp4"):
         VideoRecorder(world, tmp_path / "x.avi")

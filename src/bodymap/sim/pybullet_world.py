@@ -70,8 +70,8 @@ class WorldState:
 
 def _tilt(quat_xyzw: Sequence[float]) -> float:
     """Angle [rad] between the body's z axis and the world's z axis."""
-    x, y, z, w = quat_xyzw
-    zz = 1.0 - 2.0 * (x * x + y * y)  # R[2, 2]
+    x, y = quat_xyzw[0], quat_xyzw[1]
+    zz = 1.0 - 2.0 * (x * x + y * y)  # R[2, 2] of a unit quaternion
     return float(np.arccos(np.clip(zz, -1.0, 1.0)))
 
 
@@ -243,7 +243,7 @@ class PyBulletWorld:
         if abs(ratio - round(ratio)) > 1e-9 or round(ratio) < 1:
             raise ConfigError(f"control_hz={control_hz} must divide physics_hz={physics_hz} "
                               f"(e.g. {physics_hz / 4:g}, {physics_hz / 2:g}, {physics_hz:g})")
-        self.substeps = int(round(ratio))
+        self.substeps = round(ratio)
         self.physics_hz, self.control_hz = float(physics_hz), float(control_hz)
         self.dt = 1.0 / self.control_hz
         self.fixed_base = fixed_base
@@ -414,6 +414,11 @@ class PyBulletWorld:
         p.resetBaseVelocity(self.robot_id, [0.0, 0.0, 0.0], [0.0, 0.0, 0.0], physicsClientId=cid)
         self._targets[:] = np.clip(s, self.lower, self.upper)
 
+    def base_pose(self) -> tuple[np.ndarray, np.ndarray]:
+        """The rig's root link pose now: position (3,) [m], quaternion xyzw (4,)."""
+        pos, orn = self._rig.base_pose()
+        return np.array(pos), np.array(orn)
+
     def base_tilt(self) -> float:
         """Angle [rad] between the rig's root z axis and the world's z axis."""
         return _tilt(self._rig.base_pose()[1])
@@ -481,7 +486,5 @@ class PyBulletWorld:
         self.close()
 
     def __del__(self) -> None:
-        try:
+        if not getattr(self, "_closed", True):
             self.close()
-        except Exception:
-            pass

@@ -108,7 +108,7 @@ class VideoRecorder:
     def capture(self) -> np.ndarray:
         """Render and keep one frame now; returns it, (height, width, 3) uint8."""
         if self.target is None:
-            pos, _ = self.world._rig.base_pose()
+            pos, _ = self.world.base_pose()
             target = (pos[0], pos[1], max(pos[2], 0.2))
         else:
             target = self.target
@@ -143,7 +143,7 @@ class VideoRecorder:
         from PIL import Image
 
         images = [Image.fromarray(f) for f in self.frames]
-        duration = max(20, int(round(1000.0 / self.fps)))  # [ms]; browsers floor < 20 ms
+        duration = max(20, round(1000.0 / self.fps))  # [ms]; browsers floor < 20 ms
         with atomic_open(self.path, "wb") as fh:
             images[0].save(fh, format="GIF", save_all=True, append_images=images[1:],
                            duration=duration, loop=0)
