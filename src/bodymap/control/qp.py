@@ -977,4 +977,5 @@ def _complementarity(v: np.ndarray, lo: np.ndarray, hi: np.ndarray, y: np.ndarra
 
 def _count_at_upper(v: np.ndarray, bound: np.ndarray, tol: float) -> int:
     finite = np.isfinite(bound)
-    return int(np.count_nonzero(finite & (v >= bound - tol * (1.0 + np.abs(bound)))))
+    b = bound[finite]
+    return int(np.count_nonzero(v[finite] >= b - tol * (1.0 + np.abs(b))))

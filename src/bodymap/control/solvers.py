@@ -426,10 +426,11 @@ class OSQPSolver(QPSolver):
 # any qpsolvers backend (rebuilt every call)
 # ----------------------------------------------------------------------------------------
 
-# Tolerances tighter than some backends' defaults (proxqp's eps_abs is 1e-3).
+# Tolerances tighter than some backends' defaults (proxqp's eps_abs is 1e-3; at 1e-8 it
+# still stops 2e-5 short of active bounds on small problems, at 1e-9 it does not).
 _QPSOLVERS_DEFAULTS: dict[str, dict[str, Any]] = {
     "osqp": {"eps_abs": 1e-6, "eps_rel": 1e-6, "polishing": True},
-    "proxqp": {"eps_abs": 1e-8, "eps_rel": 0.0},
+    "proxqp": {"eps_abs": 1e-9, "eps_rel": 0.0},
 }
 
 
