@@ -303,6 +303,9 @@ class Robot:
         self._q_cos = idx_q[self._unbounded]
         self._q_sin = self._q_cos + 1
         self._any_unbounded = bool(self._unbounded.size)
+        self._state_shape = (m,)
+        contiguous = m > 0 and np.array_equal(idx_q, np.arange(idx_q[0], idx_q[0] + m))
+        self._q_dofs: slice | np.ndarray = slice(int(idx_q[0]), int(idx_q[0]) + m) if contiguous else idx_q
         self.idx_v = idx_v  # Pinocchio v index of each DOF
         col = np.concatenate([np.arange(n_base_v), idx_v])  # our column k = Pinocchio column col[k]
         self._col = None if np.array_equal(col, np.arange(self.nv)) else col
@@ -348,6 +351,7 @@ class Robot:
                                  if not any(j.parent == ln for j in tree.joints))
         self.absolute_matrix = self._compute_absolute_matrix()
         self.feet = self._choose_feet(feet)
+        self._foot_fids = [self._frame[f] for f in self.feet]
         self.update(self.neutral_state())
 
     # ------------------------------------------------------------------ construction
@@ -510,20 +514,24 @@ class Robot:
 
     def _fill_q(self, state: np.ndarray, base: np.ndarray | None) -> None:
         q = self._q
-        if state.shape != (self.n_dofs,):
+        if state.shape != self._state_shape:
             raise ShapeError(f"state for robot {self.name!r} has shape {state.shape}; "
                              f"expected ({self.n_dofs},)")
-        q[self._q_bounded] = state[self._bounded]
         if self._any_unbounded:
+            q[self._q_bounded] = state[self._bounded]
             a = state[self._unbounded]
             q[self._q_cos] = np.cos(a)
             q[self._q_sin] = np.sin(a)
+        else:
+            q[self._q_dofs] = state  # a slice when Pinocchio's order is ours, else an index array
         if self.floating_base:
             if base is None:
                 q[:7] = NEUTRAL_BASE
             else:
                 q[:7] = base
-                q[3:7] /= math.sqrt(q[3] * q[3] + q[4] * q[4] + q[5] * q[5] + q[6] * q[6])
+                n = math.hypot(q[3], q[4], q[5], q[6])
+                if abs(n - 1.0) > 1e-12:
+                    q[3:7] /= n
         elif base is not None:
             raise ConfigError(f"robot {self.name!r} has a fixed base; got a base pose")
 
@@ -571,7 +579,7 @@ class Robot:
     def foot_positions(self) -> np.ndarray:
         """World positions of :attr:`feet`, shape (n_feet, 3) [m]."""
         oMf = self.data.oMf
-        return np.array([oMf[self._frame[f]].translation for f in self.feet]).reshape(-1, 3)
+        return np.array([oMf[f].translation for f in self._foot_fids]).reshape(-1, 3)
 
     def _ensure_com(self) -> None:
         if not self._com_valid:

@@ -393,12 +393,14 @@ class PyBulletWorld:
         cid = self.client_id
         states = p.getJointStates(self.robot_id, self.joint_indices, physicsClientId=cid)
         pos, vel, _, _ = zip(*states) if states else ((), (), (), ())
-        bpos, born = self._rig.base_pose()
-        lin, ang = p.getBaseVelocity(self.robot_id, physicsClientId=cid)
-        com_pos = p.getBasePositionAndOrientation(self.robot_id, physicsClientId=cid)[0]
-        bp, w = np.array(bpos), np.array(ang)
-        v_origin = np.array(lin) + np.cross(w, bp - np.array(com_pos))  # inertial -> link origin
-        return WorldState(self.time, np.array(pos), np.array(vel), bp, np.array(born), v_origin, w)
+        com_pos, com_orn = p.getBasePositionAndOrientation(self.robot_id, physicsClientId=cid)
+        bpos, born = p.multiplyTransforms(com_pos, com_orn, *self._rig._local_inv)
+        (vx, vy, vz), (wx, wy, wz) = p.getBaseVelocity(self.robot_id, physicsClientId=cid)
+        # velocity of the link origin = inertial frame's + w x (origin - com)
+        rx, ry, rz = bpos[0] - com_pos[0], bpos[1] - com_pos[1], bpos[2] - com_pos[2]
+        v_origin = np.array([vx + wy * rz - wz * ry, vy + wz * rx - wx * rz, vz + wx * ry - wy * rx])
+        return WorldState(self.time, np.array(pos), np.array(vel), np.array(bpos), np.array(born),
+                          v_origin, np.array([wx, wy, wz]))
 
     def reset(self, state: Sequence[float], base_position: Sequence[float] | None = None,
               base_orientation: Sequence[float] | None = None) -> None:
