@@ -5,10 +5,9 @@ from __future__ import annotations
 import argparse
 import sys
 from collections.abc import Sequence
+from typing import Any
 
-import numpy as np
-
-from bodymap.errors import BodymapError
+from bodymap.errors import BodymapError, ConfigError
 
 
 def _cmd_bodies(args: argparse.Namespace) -> int:
@@ -19,21 +18,106 @@ def _cmd_bodies(args: argparse.Namespace) -> int:
     return 0
 
 
-def _cmd_demo(args: argparse.Namespace) -> int:
-    from bodymap.bodies import get_body
-    from bodymap.mappings import get_mapping
-    from bodymap.metrics import InducedMetrics
+def _progress(step: int, total: int) -> None:
+    print(f"  step {step} (cap {total})", file=sys.stderr)
 
-    for name in ("humanoid", "upper-torso", "quadruped", "dual-arm", "v"):
-        print(get_body(name))
-    C = get_mapping("fig7-v-arm")
-    v, h = get_body("v"), get_body("humanoid")
-    m = InducedMetrics(C, v, h)
-    s_a = v.state({"LA.phi": np.radians(60)})
-    s_b = h.rest_state()
-    print(f"{C}: V left arm raised 60 deg, humanoid at rest: induced relative-state metric "
-          f"{float(m.relative_state(s_a, s_b)):.4f} rad")
+
+def _cmd_scenarios(args: argparse.Namespace) -> int:
+    from bodymap.scenarios import SCENARIOS
+
+    for name, sc in SCENARIOS.items():
+        print(f"{name:22s} {sc.figure:18s} {sc.description}")
     return 0
+
+
+def _options(args: argparse.Namespace) -> Any:
+    from bodymap.report import RunOptions
+
+    opt = RunOptions(gain=args.gain, rate_limit=args.rate_limit, max_steps=args.max_steps,
+                     tol=args.tol, fk=args.fk, seed=args.seed, start_noise=args.start_noise,
+                     world=getattr(args, "world", "kinematic"),
+                     controller=getattr(args, "controller", "paper"))
+    for key in ("weights", "norm", "margin", "solver", "balance", "video", "free_base"):
+        if getattr(args, key, None) is not None:
+            opt.extra[key] = getattr(args, key)
+    opt.check()
+    return opt
+
+
+def _subgoals(args: argparse.Namespace) -> Any:
+    if getattr(args, "subgoals", "reactive") == "reactive":
+        return None
+    from bodymap.subgoals import SubgoalMemory
+
+    return SubgoalMemory(args.granularity, every=args.every, threshold=args.threshold,
+                         reach_tol=args.reach_tol, max_size=args.memory_size,
+                         deferred=args.deferred)
+
+
+def _cmd_run(args: argparse.Namespace) -> int:
+    from bodymap.report import run_scenario
+
+    opt = _options(args)
+    res = run_scenario(args.scenario, opt, subgoals=_subgoals(args), progress=_progress)
+    out = res.write(args.out)
+    s = res.summary
+    m = s["metrics"]
+    print(f"{args.scenario}: {s['steps']} steps, converged={s['converged']}, final metrics "
+          f"relative {m['relative_state']['final']:.3g}, absolute "
+          f"{m['absolute_state']['final']:.3g}, action {m['action']['final']:.3g} -> {out}")
+    if not s["converged"]:
+        print(f"bodymap: {s['note']}", file=sys.stderr)
+    return 0 if s["converged"] else 1
+
+
+def _cmd_demo(args: argparse.Namespace) -> int:
+    from bodymap.report import demo_report
+
+    results = demo_report(args.out, options=_options(args))
+    bad = [n for n, s in results.items() for c in s["claims"] if not c["holds"]]
+    print(f"{len(results)} scenarios written to {args.out}/index.md; "
+          f"{'all claims hold' if not bad else 'claims failing in: ' + ', '.join(sorted(set(bad)))}")
+    return 0 if not bad else 1
+
+
+def _cmd_export_urdf(args: argparse.Namespace) -> int:
+    from bodymap.bodies import get_body
+    from bodymap.urdf import export_urdf
+
+    body = get_body(args.body)
+    try:
+        export_urdf(body, args.output)
+    except OSError as e:
+        raise ConfigError(f"cannot write {args.output!r}: {e.strerror}") from None
+    print(f"{body} -> {args.output}")
+    return 0
+
+
+def _positive_int(text: str) -> int:
+    try:
+        v = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"{text!r} is not an integer") from None
+    if v < 1:
+        raise argparse.ArgumentTypeError(f"{v} must be >= 1")
+    return v
+
+
+def _add_run_options(p: argparse.ArgumentParser) -> None:
+    g = p.add_argument_group("imitation")
+    g.add_argument("--gain", type=float, default=0.5,
+                   help="fraction of the error removed per step (default 0.5, the paper's)")
+    g.add_argument("--rate-limit", type=float, default=None,
+                   help="cap on each DOF's change per step [rad/step] (default: the scenario's)")
+    g.add_argument("--max-steps", type=_positive_int, default=5000, help="step cap (default 5000)")
+    g.add_argument("--tol", type=float, default=1e-3,
+                   help="final tolerance on the relative-state metric [rad] (default 1e-3)")
+    g.add_argument("--fk", choices=("paper", "rigid"), default=None,
+                   help="forward kinematics of pictures and paths (default: paper in the "
+                        "kinematic world, rigid in PyBullet)")
+    g.add_argument("--seed", type=int, default=0, help="seed of --start-noise (default 0)")
+    g.add_argument("--start-noise", type=float, default=0.0,
+                   help="random perturbation of the imitator's start [rad] (default 0)")
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -42,8 +126,21 @@ def build_parser() -> argparse.ArgumentParser:
     b = sub.add_parser("bodies", help="list the built-in bodies")
     b.add_argument("-v", "--verbose", action="store_true", help="print segments and ranges")
     b.set_defaults(func=_cmd_bodies)
-    d = sub.add_parser("demo", help="run the main job with built-in defaults")
+    sc = sub.add_parser("scenarios", help="list the paper's scenarios")
+    sc.set_defaults(func=_cmd_scenarios)
+    r = sub.add_parser("run", help="run one scenario into a folder")
+    r.add_argument("scenario", help="scenario name (see `bodymap scenarios`)")
+    r.add_argument("--out", required=True, help="output folder")
+    _add_run_options(r)
+    d = sub.add_parser("demo", help="run all eight paper scenarios into one report folder")
+    d.add_argument("--out", default="bodymap-report", help="report folder (default bodymap-report)")
+    _add_run_options(d)
     d.set_defaults(func=_cmd_demo)
+    r.set_defaults(func=_cmd_run)
+    e = sub.add_parser("export-urdf", help="write a built-in body as URDF")
+    e.add_argument("body", help="body name (see `bodymap bodies`)")
+    e.add_argument("-o", "--output", required=True, help="URDF file to write")
+    e.set_defaults(func=_cmd_export_urdf)
     return p
 
 
@@ -53,10 +150,17 @@ def main(argv: Sequence[str] | None = None) -> int:
     if not getattr(args, "func", None):
         parser.print_help()
         return 0
+    import numpy as np
+
+    np.seterr(all="ignore")
     try:
         return int(args.func(args) or 0)
     except BodymapError as e:
         print(f"bodymap: error: {e}", file=sys.stderr)
+        return 2
+    except OSError as e:
+        where = f" {e.filename!r}" if e.filename else ""
+        print(f"bodymap: error: cannot access{where}: {e.strerror or e}", file=sys.stderr)
         return 2
     except KeyboardInterrupt:
         print("bodymap: interrupted", file=sys.stderr)

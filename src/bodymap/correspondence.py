@@ -210,22 +210,28 @@ class Correspondence:
         return cls.from_weights(body, other, {(n, n): 1.0 for n in common}, name)
 
     @classmethod
-    def mirror(cls, body: HasDofs, theta_weight: float = -1.0, name: str = "mirror"
-               ) -> Correspondence:
+    def mirror(cls, body: HasDofs, theta_weight: float = -1.0, unpaired: str = "mirror",
+               name: str = "mirror") -> Correspondence:
         """Left/right swap by name (``LS.theta`` -> ``RS.theta``, ``FL1.phi`` -> ``FR1.phi``).
 
-        Azimuths get ``theta_weight`` (-1: for bodies built with bodymap's conventions this is
-        the reflection in the sagittal x-z plane, the paper's "weight of minus one"), polar
-        angles weight 1; unpaired DOFs (torso, head) map to themselves with the same signs.
+        Swapped azimuths get ``theta_weight`` (-1: for bodies built with bodymap's conventions
+        this is the reflection in the sagittal x-z plane, the paper's "weight of minus one"),
+        polar angles weight 1. Unpaired DOFs (torso, head) map to themselves: with the same
+        signs (``unpaired="mirror"``, a full reflection) or with weight 1
+        (``unpaired="identity"``: only the limbs are mirrored, as in the paper's Fig. 4).
         """
+        if unpaired not in ("mirror", "identity"):
+            raise CorrespondenceError(f"unpaired={unpaired!r}; expected 'mirror' or 'identity'")
         rows, _ = _names_of(body)
         present = set(rows)
         w = {}
         for n in rows:
             m = mirror_name(n)
-            if m not in present:
+            paired = m != n and m in present
+            if not paired:
                 m = n
-            w[(n, m)] = theta_weight if n.endswith(".theta") else 1.0
+            reflect = paired or unpaired == "mirror"
+            w[(n, m)] = theta_weight if (reflect and n.endswith(".theta")) else 1.0
         return cls.from_weights(body, body, w, name)
 
     def inverted(self, columns: Iterable[str] | None = None, name: str | None = None

@@ -3,7 +3,7 @@
 | name | demonstrator -> imitator | mapping |
 |---|---|---|
 | fig4-identity | humanoid -> humanoid | identity |
-| fig4-mirror | humanoid -> humanoid | left/right swap, azimuth weight -1 |
+| fig4-mirror | humanoid -> humanoid | left/right limbs swapped, azimuth weight -1; torso, head identity |
 | fig5-quadruped-legs | humanoid -> quadruped | first 2 of 3 segments of each limb -> dog leg |
 | fig5-puppeteer | humanoid -> quadruped | RS, RE -> neck, head; LS -> tail |
 | fig6-partial | humanoid -> upper-torso | legs ignored (zero rows), upper body identity |
@@ -30,7 +30,7 @@ def fig4_identity() -> Correspondence:
 
 
 def fig4_mirror() -> Correspondence:
-    return Correspondence.mirror(humanoid(), name="fig4-mirror")
+    return Correspondence.mirror(humanoid(), unpaired="identity", name="fig4-mirror")
 
 
 def fig5_quadruped_legs() -> Correspondence:

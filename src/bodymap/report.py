@@ -1,0 +1,211 @@
+"""Running scenarios from their names, and the demo report (every figure, claims vs measured)."""
+
+from __future__ import annotations
+
+import math
+import sys
+import time
+from collections.abc import Callable
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from bodymap.bodies import get_body
+from bodymap.control.paper import PaperController
+from bodymap.errors import ConfigError
+from bodymap.fileio import write_json, write_text
+from bodymap.mappings import get_mapping
+from bodymap.plots import path_length, segment_points
+from bodymap.scenarios import SCENARIOS, get_scenario
+from bodymap.session import RunResult, run_imitation
+from bodymap.sim.kinematic import KinematicWorld
+from bodymap.subgoals import SubgoalSource
+
+
+@dataclass
+class RunOptions:
+    """Options of ``bodymap run`` (all optional; ``None`` = the scenario's default).
+
+    Attributes:
+        gain: Fraction of the error removed per step, (0, 1].
+        rate_limit: Cap per DOF [rad/step] (``inf``: none).
+        max_steps: Step cap.
+        tol: Final tolerance on the induced relative-state L1 metric [rad].
+        fk: ``"paper"`` or ``"rigid"`` forward kinematics for the pictures and paths.
+        seed: With ``start_noise`` > 0, seeds a random perturbation of the imitator's start.
+        start_noise: Std-dev [rad] of that perturbation (clipped to the ranges).
+        world: ``"kinematic"`` or ``"pybullet"``.
+        controller: ``"paper"`` or ``"qp"``.
+    """
+
+    gain: float = 0.5
+    rate_limit: float | None = None
+    max_steps: int = 5000
+    tol: float = 1e-3
+    fk: str | None = None
+    seed: int = 0
+    start_noise: float = 0.0
+    world: str = "kinematic"
+    controller: str = "paper"
+    extra: dict[str, Any] = field(default_factory=dict)
+
+    def check(self) -> None:
+        if not (0 < self.gain <= 1):
+            raise ConfigError(f"--gain {self.gain!r}: expected a fraction in (0, 1]")
+        if self.rate_limit is not None and not (self.rate_limit > 0):
+            raise ConfigError(f"--rate-limit {self.rate_limit!r}: expected a positive cap "
+                              "[rad/step] or inf")
+        if self.max_steps < 1:
+            raise ConfigError(f"--max-steps {self.max_steps!r}: expected an integer >= 1")
+        if not (self.tol > 0 and math.isfinite(self.tol)):
+            raise ConfigError(f"--tol {self.tol!r}: expected a positive tolerance [rad]")
+        if self.fk not in (None, "paper", "rigid"):
+            raise ConfigError(f"--fk {self.fk!r}: expected 'paper' or 'rigid'")
+        if self.world not in ("kinematic", "pybullet"):
+            raise ConfigError(f"--world {self.world!r}: expected 'kinematic' or 'pybullet'")
+        if self.controller not in ("paper", "qp"):
+            raise ConfigError(f"--controller {self.controller!r}: expected 'paper' or 'qp'")
+        if self.start_noise < 0:
+            raise ConfigError(f"--start-noise {self.start_noise!r}: expected >= 0 [rad]")
+
+
+def run_scenario(name: str, options: RunOptions | None = None,
+                 subgoals: SubgoalSource | None = None,
+                 progress: Callable[[int, int], None] | None = None) -> RunResult:
+    """Run a paper scenario by name with the given options; returns the result (not written)."""
+    opt = options or RunOptions()
+    opt.check()
+    sc = get_scenario(name)
+    C = get_mapping(sc.mapping)
+    demo = sc.demonstration()
+    imitator = get_body(C.imitator or "")
+    rate = sc.rate_limit if opt.rate_limit is None else opt.rate_limit
+    start = imitator.rest_state()
+    if opt.start_noise > 0:
+        rng = np.random.default_rng(opt.seed)
+        start = imitator.clip(start + rng.normal(0, opt.start_noise, imitator.n_dofs))
+    if opt.world != "kinematic" or opt.controller != "paper":
+        from bodymap import integration
+
+        return integration.run_scenario_extended(sc, C, demo, imitator, opt, rate, start,
+                                                 subgoals, progress)
+    controller = PaperController(opt.gain, rate)
+    world = KinematicWorld(imitator.lower, imitator.upper, demo.dt)
+    result = run_imitation(demo, C, imitator, controller, world, subgoals, tol=opt.tol,
+                           max_steps=opt.max_steps, start=start, name=name,
+                           fk=opt.fk or "paper", progress=progress)
+    annotate(result, sc.tracked)
+    return result
+
+
+def annotate(result: RunResult, tracked: tuple[str, ...]) -> None:
+    """Add tip-path lengths of the tracked segments (both agents) to the summary."""
+    paths: dict[str, Any] = {}
+    for role, model, key in (("demonstrator", result.demonstrator, "demonstrator_state"),
+                             ("imitator", result.imitator, "imitator_state")):
+        if not hasattr(model, "segment_names"):
+            continue
+        _, tips = segment_points(model, result.arrays[key], result.fk)
+        for seg in tracked:
+            if seg in model.segment_names:
+                paths.setdefault(seg, {})[role] = path_length(tips[:, model.segment_index(seg)])
+    if paths:
+        result.summary["tip_path_length_m"] = paths
+
+
+# ---------------------------------------------------------------------- the demo report
+def _claims(name: str, s: dict[str, Any]) -> list[tuple[str, str, bool]]:
+    """(claim, measured, holds) rows for one scenario."""
+    m = s["metrics"]
+    tol = s["tol"]
+    rows = [
+        ("relative-state metric converges below tol",
+         f"{m['relative_state']['final']:.2e} (tol {tol:g})",
+         s["converged"] and m["relative_state"]["final"] <= tol),
+        ("action metric ends at 0 (within tol)", f"{m['action']['final']:.2e}",
+         m["action"]["final"] <= tol),
+    ]
+    claim = get_scenario(name).absolute_claim
+    a = m["absolute_state"]["final"]
+    if claim == "zero":
+        # an error e on a DOF shows up in the absolute angle of every DOF below it, so the
+        # absolute metric is bounded by (chain depth) x (relative metric): 10 tol is the bar.
+        rows.append(("absolute-state metric converges to 0 (within 10 tol)", f"{a:.2e}",
+                     a <= 10 * tol))
+    else:
+        rows.append(("absolute-state metric ends non-zero (not the minimised metric)",
+                     f"{a:.3f} rad", a > 100 * tol))
+    if name == "fig6-impersistence":
+        r = s["subgoal_reached_during_demonstration"]
+        rows.append(("subgoal not reached before it changes, most of the demonstration",
+                     f"reached at {r['steps']} of {r['of']} steps", r["steps"] < r["of"] / 2))
+        p = s.get("tip_path_length_m", {}).get("LW", {})
+        if p:
+            rows.append(("imitator's loop (left-hand tip path) shorter than the demonstrated one",
+                         f"{p['imitator']:.2f} m vs {p['demonstrator']:.2f} m",
+                         p["imitator"] < 0.8 * p["demonstrator"]))
+    return rows
+
+
+NONZERO_WHY = (
+    "The imitator minimises the *relative*-state metric; the absolute-state metric compares "
+    "absolute angles (sums along the path to the root, fixed offsets included), and these only "
+    "coincide when both bodies share the same chain above each mapped DOF. fig4-identity and "
+    "fig6-partial (same upper body) end at 0. fig4-mirror ends non-zero because, as in the "
+    "paper's Fig. 4, only the limbs are mirrored: the torso keeps its 10 deg lateral bend, so "
+    "the mirrored arms' absolute azimuths differ by twice that bend. fig5-* map human limbs "
+    "onto dog legs that hang from other offsets (different fixed angles on the path), and "
+    "fig7-* map one V segment onto whole chains (elbow 0.5, wrist 0.25): the wrist's absolute "
+    "angle is then 1 + 0.5 + 0.25 = 1.75 times the V's, not 0.25 times."
+)
+
+
+def demo_report(out: str | Path, names: list[str] | None = None, options: RunOptions | None = None,
+                log: Callable[[str], None] = lambda s: print(s, file=sys.stderr)) -> dict[str, Any]:
+    """Run scenarios into ``out/NAME/`` and write ``out/index.md`` and ``out/report.json``."""
+    out = Path(out)
+    try:
+        out.mkdir(parents=True, exist_ok=True)
+        probe = out / ".write-test"
+        probe.write_text("")
+        probe.unlink()
+    except OSError as e:
+        raise ConfigError(f"cannot write to output folder {str(out)!r}: {e.strerror}") from None
+    names = names or list(SCENARIOS)
+    results: dict[str, Any] = {}
+    lines = ["# bodymap: the paper's examples reproduced", "",
+             "Alissandrakis, Nehaniv and Dautenhahn (2007), Figs. 4-15. Each run: the paper's "
+             "controller (half the componentwise error per step, rate-capped), immediate "
+             "imitation, kinematic world. Regenerate with `bodymap demo`.", "",
+             "| scenario | figures | claim | measured | holds |", "|---|---|---|---|---|"]
+    sections = []
+    t_all = time.perf_counter()
+    for k, name in enumerate(names, 1):
+        t0 = time.perf_counter()
+        res = run_scenario(name, options)
+        res.write(out / name)
+        s = res.summary
+        results[name] = s
+        rows = _claims(name, s)
+        s["claims"] = [{"claim": c, "measured": v, "holds": bool(h)} for c, v, h in rows]
+        write_json(out / name / "summary.json", s)
+        sc = get_scenario(name)
+        for c, v, h in rows:
+            lines.append(f"| {name} | {sc.figure} | {c} | {v} | {'yes' if h else '**no**'} |")
+        sections += [f"## {name} ({sc.figure})", "", sc.description + ".", "",
+                     f"Steps: {s['steps']} ({s['demonstration_steps']} demonstrated), converged: "
+                     f"{s['converged']}, rate cap {s['controller']['rate_limit']} rad/step.", "",
+                     f"![traces]({name}/traces.png)", "", f"![metrics]({name}/metrics.png)", ""]
+        held = sum(h for _, _, h in rows)
+        log(f"[{k}/{len(names)}] {name}: {s['steps']} steps, converged={s['converged']}, "
+            f"claims {held}/{len(rows)} hold ({time.perf_counter() - t0:.1f} s)")
+    lines += ["", "### Why the absolute-state metric ends non-zero", "", NONZERO_WHY, "", *sections]
+    write_text(out / "index.md", "\n".join(lines) + "\n")
+    write_json(out / "report.json", results)
+    log(f"report: {out / 'index.md'} ({time.perf_counter() - t_all:.1f} s)")
+    return results
+
+
+__all__ = ["RunOptions", "annotate", "demo_report", "run_scenario"]

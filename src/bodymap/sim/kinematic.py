@@ -1,0 +1,38 @@
+"""The kinematic world: no physics; the imitator's commanded state is applied within its ranges."""
+
+from __future__ import annotations
+
+import numpy as np
+
+
+class KinematicWorld:
+    """Applies commanded joint states directly, clipped to the body's joint ranges.
+
+    Args:
+        lower, upper: Joint ranges (m,) [rad].
+        dt: Control time step [s] (used only to report velocities).
+    """
+
+    name = "kinematic"
+
+    def __init__(self, lower: np.ndarray, upper: np.ndarray, dt: float) -> None:
+        self.lower = np.asarray(lower, dtype=float)
+        self.upper = np.asarray(upper, dtype=float)
+        self.dt = float(dt)
+        self.state = np.zeros(len(self.lower))
+        self.velocity = np.zeros(len(self.lower))
+
+    def reset(self, state: np.ndarray) -> np.ndarray:
+        self.state = np.clip(np.asarray(state, dtype=float), self.lower, self.upper)
+        self.velocity = np.zeros_like(self.state)
+        return self.state
+
+    def apply(self, command: np.ndarray) -> np.ndarray:
+        """Move to ``command`` (clipped to the ranges); return the new state."""
+        new = np.clip(command, self.lower, self.upper)
+        self.velocity = (new - self.state) / self.dt
+        self.state = new
+        return new
+
+    def close(self) -> None:
+        pass
