@@ -119,9 +119,11 @@ def test_ghost_is_kinematic_and_does_not_collide():
                                 base_orientation=p.getQuaternionFromEuler((np.pi / 2, 0, 0)))
         assert "chest" in ghost.joint_names and 4 in ghost.joint_sizes
         pose = [0.3 if n == 1 else p.getQuaternionFromEuler((0.2, 0.1, 0.0)) for n in ghost.joint_sizes]
-        for _ in range(60):
-            ghost.set_state(pose)
+        ghost.set_state(pose)
+        for _ in range(60):  # 1 s without new poses: it holds this one
             world.apply(A1_STAND)
+        chest = p.getJointStateMultiDof(ghost.id, ghost._idx[0], physicsClientId=world.client_id)[0]
+        np.testing.assert_allclose(chest, pose[0], atol=1e-3)
         assert not p.getContactPoints(ghost.id, world.robot_id, physicsClientId=world.client_id)
         assert not p.getContactPoints(ghost.id, world.plane_id, physicsClientId=world.client_id)
         ghost.set_state(pose, base_position=(0.0, 1.0, 1.0))
@@ -134,8 +136,9 @@ def test_ghost_is_kinematic_and_does_not_collide():
         # a 1-DOF ghost takes a flat array
         twin = world.add_ghost(A1, base_position=(0.0, -1.0, 0.5))
         twin.set_state(A1_STAND)
+        world.step(30)
         got = [p.getJointState(twin.id, j, physicsClientId=world.client_id)[0] for j in twin._idx]
-        np.testing.assert_allclose(got, A1_STAND)
+        np.testing.assert_allclose(got, A1_STAND, atol=1e-3)
 
 
 def test_configuration_errors(monkeypatch):
@@ -186,3 +189,22 @@ def test_failed_recording_leaves_no_file(tmp_path):
     assert list(tmp_path.iterdir()) == []
     with pytest.raises(ConfigError, match=".gif or .mp4"):
         VideoRecorder(world, tmp_path / "x.avi")
+
+
+def test_mp4_needs_imageio_or_is_written(tmp_path):
+    path = tmp_path / "clip.mp4"
+    with PyBulletWorld(PANDA, fixed_base=True) as world:
+        try:
+            import imageio  # noqa: F401
+        except ImportError:
+            with pytest.raises(ConfigError, match="imageio"):
+                VideoRecorder(world, path)
+            return
+        try:
+            with VideoRecorder(world, path, size=(64, 48)) as video:
+                for _ in range(3):
+                    world.step()
+                    video.step()
+        except Exception as exc:  # imageio without its ffmpeg plugin
+            pytest.skip(f"imageio cannot write MP4 here: {exc}")
+    assert path.stat().st_size > 0

@@ -38,6 +38,7 @@ __all__ = ["Ghost", "PyBulletWorld", "WorldState"]
 
 GRAVITY = -9.81  # [m/s^2] along z
 _ONE_DOF = (p.JOINT_REVOLUTE, p.JOINT_PRISMATIC)
+_GHOST_FORCE = 1e4  # [N m] of the motors that hold a ghost's pose between resets
 
 
 @dataclass(frozen=True)
@@ -140,12 +141,10 @@ class Ghost:
         self.joint_names = tuple(j[1].decode() for j in joints)
         self.joint_sizes = tuple(4 if j[2] == p.JOINT_SPHERICAL else 1 for j in joints)
         self._simple = all(s == 1 for s in self.joint_sizes)
+        # motors hold the pose between resets (PyBullet's default spherical-joint motors
+        # would pull back to the identity quaternion, gravity would bend the rest)
+        self._hold = [[_GHOST_FORCE] * (3 if s == 4 else 1) for s in self.joint_sizes]
         cid = world.client_id
-        # hold the joints between resets: stiff velocity motors, no gravity-driven drift
-        if self._simple and self._idx:
-            p.setJointMotorControlArray(self.id, self._idx, p.VELOCITY_CONTROL,
-                                        targetVelocities=[0.0] * len(self._idx),
-                                        forces=[1e4] * len(self._idx), physicsClientId=cid)
         for k in range(-1, len(body.joint_info)):
             p.setCollisionFilterGroupMask(self.id, k, 0, 0, physicsClientId=cid)
 
@@ -171,6 +170,9 @@ class Ghost:
                 values = [list(v) if s == 4 else [float(v)]  # type: ignore[arg-type]
                           for v, s in zip(positions, self.joint_sizes)]
             p.resetJointStatesMultiDof(self.id, self._idx, targetValues=values, physicsClientId=cid)
+            p.setJointMotorControlMultiDofArray(self.id, self._idx, p.POSITION_CONTROL,
+                                                targetPositions=values, forces=self._hold,
+                                                physicsClientId=cid)
         if base_position is not None or base_orientation is not None:
             pos, orn = self._body.base_pose()
             self._body.set_base(base_position if base_position is not None else pos,
