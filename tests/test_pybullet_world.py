@@ -111,6 +111,21 @@ def test_base_pose_read_back_matches_pinocchio():
         np.testing.assert_allclose((x1 - x0) * world.physics_hz, s.base_linear_velocity, atol=0.05)
 
 
+def test_laikago_is_y_up_and_stands_once_turned():
+    robot = Robot.from_urdf(pybullet_data_path("laikago/laikago_toes.urdf"), floating_base=True,
+                            up=(0, 1, 0))
+    # the file's forward is +z, left +x, up +y: (0.5, 0.5, 0.5, 0.5) maps z->x, x->y, y->z
+    with PyBulletWorld(robot, fixed_base=False, base_orientation=(0.5, 0.5, 0.5, 0.5)) as world:
+        for _ in range(60):
+            world.apply(np.zeros(12))
+        assert np.degrees(world.base_tilt(up=(0, 1, 0))) < 2.0
+        assert np.degrees(world.base_tilt()) == pytest.approx(90.0, abs=2.0)  # its z is forward
+        assert np.all(world.in_contact(robot.feet))
+        s = world.read()
+        robot.update(s.positions, s.base)
+        assert np.all(robot.foot_positions()[:, 2] < 0.05)
+
+
 def test_ghost_is_kinematic_and_does_not_collide():
     with PyBulletWorld(A1, fixed_base=False, initial_state=A1_STAND) as world:
         base0 = world.read().base_position

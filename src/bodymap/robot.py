@@ -310,7 +310,6 @@ class Robot:
         col = np.concatenate([np.arange(n_base_v), idx_v])  # our column k = Pinocchio column col[k]
         self._col = None if np.array_equal(col, np.arange(self.nv)) else col
         self._q = pin.neutral(model)
-        self._nbq = n_base_q
 
         # --- limits
         lo = model.lowerPositionLimit[idx_q].copy()

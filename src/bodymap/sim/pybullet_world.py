@@ -69,11 +69,12 @@ class WorldState:
         return np.concatenate([self.base_position, self.base_orientation])
 
 
-def _tilt(quat_xyzw: Sequence[float]) -> float:
-    """Angle [rad] between the body's z axis and the world's z axis."""
-    x, y = quat_xyzw[0], quat_xyzw[1]
-    zz = 1.0 - 2.0 * (x * x + y * y)  # R[2, 2] of a unit quaternion
-    return float(np.arccos(np.clip(zz, -1.0, 1.0)))
+def _tilt(quat_xyzw: Sequence[float], up: Sequence[float] = (0.0, 0.0, 1.0)) -> float:
+    """Angle [rad] between the body's ``up`` axis (body frame) and the world's z axis."""
+    row = np.array(p.getMatrixFromQuaternion(quat_xyzw)[6:9])  # third row of R: world z in body
+    u = np.asarray(up, dtype=float)
+    c = float(row @ u) / float(np.linalg.norm(u))
+    return float(np.arccos(np.clip(c, -1.0, 1.0)))
 
 
 class _Body:
@@ -423,9 +424,10 @@ class PyBulletWorld:
         pos, orn = self._rig.base_pose()
         return np.array(pos), np.array(orn)
 
-    def base_tilt(self) -> float:
-        """Angle [rad] between the rig's root z axis and the world's z axis."""
-        return _tilt(self._rig.base_pose()[1])
+    def base_tilt(self, up: Sequence[float] = (0.0, 0.0, 1.0)) -> float:
+        """Angle [rad] between the rig's root ``up`` axis (root frame; ``(0, 1, 0)`` for a
+        y-up file such as laikago's) and the world's z axis."""
+        return _tilt(self._rig.base_pose()[1], up)
 
     # ------------------------------------------------------------------ contacts
     def contact_points(self, link: str | None = None) -> list[tuple]:
