@@ -288,7 +288,7 @@ class Robot:
                 raise RobotLoadError(f"URDF {path}: Pinocchio has no joint {jn!r}")
             pin_ids.append(model.getJointId(jn))
         self._pin_ids = np.array(pin_ids, dtype=int)
-        n_base_q, n_base_v = (7, 6) if floating_base else (0, 0)
+        n_base_v = 6 if floating_base else 0
         if model.nv != n_base_v + m:
             raise RobotLoadError(f"URDF {path}: Pinocchio model has nv={model.nv}, expected "
                                  f"{n_base_v + m} ({m} 1-DOF joints)")
