@@ -1,0 +1,105 @@
+"""Wiring of worlds and controllers for a run: kinematic or PyBullet, paper rule or QP.
+
+``report.run_scenario`` handles the paper reproduction (paper controller, kinematic world)
+itself and hands every other combination to :func:`run_scenario_extended`, which builds the
+world (:func:`make_world`) and the controller (:func:`make_controller`) and runs the same
+loop (:func:`bodymap.session.run_imitation`).
+"""
+
+from __future__ import annotations
+
+import hashlib
+import tempfile
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from bodymap.body import Body
+from bodymap.control.paper import PaperController
+from bodymap.session import RunResult, run_imitation
+from bodymap.sim.kinematic import KinematicWorld
+
+_URDF_CACHE: dict[str, Path] = {}
+
+
+def urdf_for(model: Any) -> Path:
+    """A URDF file for a paper body (exported once per process) or a URDF robot's own file."""
+    if not isinstance(model, Body):
+        return Path(model.urdf_path)
+    from bodymap.urdf import export_urdf
+
+    text = export_urdf(model)
+    key = hashlib.sha1(text.encode()).hexdigest()[:12]
+    if key not in _URDF_CACHE:
+        d = Path(tempfile.mkdtemp(prefix="bodymap-urdf-"))
+        path = d / f"{model.name}.urdf"
+        path.write_text(text)
+        _URDF_CACHE[key] = path
+    return _URDF_CACHE[key]
+
+
+def make_world(kind: str, imitator: Any, dt: float, options: Any, demonstrator: Any = None) -> Any:
+    """The world of a run: ``"kinematic"`` or ``"pybullet"`` (a rig on a mount or free)."""
+    if kind == "kinematic":
+        return KinematicWorld(imitator.lower, imitator.upper, dt)
+    from bodymap.sim.rig import PyBulletRig
+
+    extra = options.extra
+    return PyBulletRig(
+        urdf_for(imitator),
+        tuple(imitator.dof_names),
+        fixed_base=not extra.get("free_base", False),
+        control_dt=dt,
+        demonstrator_urdf=None if demonstrator is None else urdf_for(demonstrator),
+        demonstrator_dofs=None if demonstrator is None else tuple(demonstrator.dof_names),
+        video=extra.get("video"),
+    )
+
+
+def make_controller(kind: str, options: Any, rate: float, imitator: Any, world: Any) -> Any:
+    """The controller of a run: ``"paper"`` (Sec. VI-A) or ``"qp"``."""
+    if kind == "paper":
+        return PaperController(options.gain, rate)
+    from bodymap.control.qp_controller import QPController
+
+    extra = options.extra
+    return QPController(
+        urdf_for(imitator),
+        tuple(imitator.dof_names),
+        gain=options.gain,
+        rate_limit=rate,
+        weights=extra.get("weights"),
+        norm=extra.get("norm", "l2"),
+        solver=extra.get("solver"),
+        balance=extra.get("balance", bool(extra.get("free_base", False))),
+        margin=extra.get("margin", 0.02),
+        floating_base=bool(extra.get("free_base", False)),
+        absolute_model=imitator,
+    )
+
+
+def run_scenario_extended(sc: Any, C: Any, demo: Any, imitator: Any, opt: Any, rate: float,
+                          start: np.ndarray, subgoals: Any, progress: Any) -> RunResult:
+    """Run a scenario in any world with any controller (see :func:`report.run_scenario`)."""
+    from bodymap.report import annotate
+
+    world = make_world(opt.world, imitator, demo.dt, opt, demo.body)
+    try:
+        controller = make_controller(opt.controller, opt, rate, imitator, world)
+        fk = opt.fk or ("rigid" if opt.world == "pybullet" else "paper")
+        result = run_imitation(demo, C, imitator, controller, world, subgoals, tol=opt.tol,
+                               max_steps=opt.max_steps, start=start, name=sc.name, fk=fk,
+                               progress=progress, on_step=getattr(world, "on_step", None))
+        finish = getattr(world, "finish", None)
+        if finish is not None:
+            result.extras.update(finish() or {})
+    finally:
+        world.close()
+    result.summary["world_options"] = {k: v for k, v in opt.extra.items()
+                                       if isinstance(v, (int, float, str, bool, type(None)))}
+    annotate(result, sc.tracked)
+    return result
+
+
+__all__ = ["make_controller", "make_world", "run_scenario_extended", "urdf_for"]
