@@ -70,6 +70,15 @@ def _cmd_run(args: argparse.Namespace) -> int:
     return 0 if s["converged"] else 1
 
 
+def _cmd_compare(args: argparse.Namespace) -> int:
+    from bodymap.compare import compare_scenario
+
+    cmp = compare_scenario(args.scenario, _options(args), _subgoals(args), progress=_progress)
+    out = cmp.write(args.out)
+    print(cmp.headline() + f" -> {out}")
+    return 0 if cmp.converged else 1
+
+
 def _cmd_demo(args: argparse.Namespace) -> int:
     from bodymap.report import demo_report
 
@@ -120,6 +129,28 @@ def _add_run_options(p: argparse.ArgumentParser) -> None:
                    help="random perturbation of the imitator's start [rad] (default 0)")
 
 
+def _add_memory_options(p: argparse.ArgumentParser, source: bool = True) -> None:
+    g = p.add_argument_group("subgoal memory")
+    if source:
+        g.add_argument("--subgoals", choices=("reactive", "memory"), default="reactive",
+                       help="reactive (the paper's, default) or a memory of subgoals")
+    g.add_argument("--granularity", choices=("every", "keypoints", "end"), default="every",
+                   help="how the demonstration is cut into subgoals (default every)")
+    g.add_argument("--every", type=_positive_int, default=1,
+                   help="with --granularity every: one subgoal per this many steps (default 1)")
+    g.add_argument("--threshold", type=float, default=0.1,
+                   help="with --granularity keypoints: a key point once the target has moved "
+                        "this far on the induced L1 metric [rad] (default 0.1)")
+    g.add_argument("--reach-tol", type=float, default=0.02,
+                   help="a subgoal is reached within this induced L1 distance [rad] "
+                        "(default 0.02)")
+    g.add_argument("--memory-size", type=_positive_int, default=10_000,
+                   help="most subgoals held at once; when full the one whose removal changes "
+                        "the stored path least is dropped (default 10000)")
+    g.add_argument("--deferred", action="store_true",
+                   help="deferred imitation: start once the demonstration is over")
+
+
 def build_parser() -> argparse.ArgumentParser:
     p = argparse.ArgumentParser(prog="bodymap", description=__doc__)
     sub = p.add_subparsers(dest="command")
@@ -132,6 +163,16 @@ def build_parser() -> argparse.ArgumentParser:
     r.add_argument("scenario", help="scenario name (see `bodymap scenarios`)")
     r.add_argument("--out", required=True, help="output folder")
     _add_run_options(r)
+    r.add_argument("--video", default=None, metavar="PATH",
+                   help="with --world pybullet: write an offscreen video of the run "
+                        "(.gif, or .mp4 with imageio)")
+    _add_memory_options(r)
+    cm = sub.add_parser("compare", help="reactive versus memory imitation of one scenario")
+    cm.add_argument("scenario", help="scenario name (see `bodymap scenarios`)")
+    cm.add_argument("--out", required=True, help="output folder")
+    _add_run_options(cm)
+    _add_memory_options(cm, source=False)
+    cm.set_defaults(func=_cmd_compare, subgoals="memory")
     d = sub.add_parser("demo", help="run all eight paper scenarios into one report folder")
     d.add_argument("--out", default="bodymap-report", help="report folder (default bodymap-report)")
     _add_run_options(d)
