@@ -127,6 +127,12 @@ def _add_run_options(p: argparse.ArgumentParser) -> None:
     g.add_argument("--seed", type=int, default=0, help="seed of --start-noise (default 0)")
     g.add_argument("--start-noise", type=float, default=0.0,
                    help="random perturbation of the imitator's start [rad] (default 0)")
+    w = p.add_argument_group("world")
+    w.add_argument("--world", choices=("kinematic", "pybullet"), default="kinematic",
+                   help="kinematic integration (default) or PyBullet physics (a rig on its "
+                        "mount, the demonstrator replayed beside it)")
+    w.add_argument("--free-base", action="store_true", default=None,
+                   help="PyBullet: the rig stands free on its feet instead of on its mount")
 
 
 def _add_memory_options(p: argparse.ArgumentParser, source: bool = True) -> None:
