@@ -11,15 +11,14 @@ step) and answer, every control step, "which state should the imitator pursue no
   imitator pursues the oldest unreached one until it is within ``reach_tol`` on the induced
   metric, then the next. Immediate (the memory fills while the demonstration goes on) or
   deferred (the imitator starts once the demonstration is over). The memory is bounded: when
-  full, the interior subgoal whose removal changes the stored path least is dropped, and the
-  drop is recorded.
+  full, the pending interior subgoal whose removal changes the stored path least is dropped,
+  and the drop is recorded.
 """
 
 from __future__ import annotations
 
 import math
 from abc import ABC, abstractmethod
-from collections import deque
 from dataclasses import dataclass, field
 from typing import Literal
 
@@ -29,10 +28,30 @@ from bodymap.errors import ConfigError
 
 Granularity = Literal["every", "keypoints", "end"]
 
+DROP_POLICY = ("when full, drop the pending subgoal whose removal changes the stored path "
+               "least: the smallest induced L1 distance [rad] between it and the point at the "
+               "same fraction of the chord joining its neighbours; the pursued (oldest) and the "
+               "newest subgoals are never dropped")
+
 
 def _distance(eps: np.ndarray, a: np.ndarray, b: np.ndarray) -> float:
     """The induced L1 distance ``sum_j eps_j |a_j - b_j|`` (eq. 5)."""
     return float(np.dot(eps, np.abs(a - b)))
+
+
+def chord_deviation(eps: np.ndarray, a: np.ndarray, b: np.ndarray, c: np.ndarray
+                    ) -> np.ndarray:
+    """How much removing ``b`` from the path ``a -> b -> c`` changes it [rad, induced L1].
+
+    ``b`` is compared with the point of the chord ``a -> c`` at the same fraction of the way,
+    ``w = |ab| / (|ab| + |bc|)`` (0.5 if both are 0). Vectorised: ``a, b, c`` are (m,) or (N, m);
+    returns a float or (N,).
+    """
+    ab = np.abs(a - b) @ eps
+    bc = np.abs(b - c) @ eps
+    s = ab + bc
+    w = np.divide(ab, s, out=np.full_like(s, 0.5, dtype=float), where=s > 0)
+    return np.abs(b - (a + np.asarray(w)[..., None] * (c - a))) @ eps
 
 
 class SubgoalSource(ABC):
@@ -54,7 +73,7 @@ class SubgoalSource(ABC):
         self.latest = None
 
     def observe(self, step: int, target: np.ndarray) -> None:
-        """The induced target of the demonstrator's state at demonstration step ``step``."""
+        """The induced target (m,) of the demonstrator's state at demonstration step ``step``."""
         self.latest = target
 
     def end_demonstration(self) -> None:
@@ -63,10 +82,10 @@ class SubgoalSource(ABC):
 
     @abstractmethod
     def current(self, state: np.ndarray) -> np.ndarray:
-        """The subgoal (m,) to pursue from imitator state ``state``."""
+        """The subgoal (m,) to pursue from imitator state ``state`` (m,)."""
 
     def finished(self, state: np.ndarray) -> bool:
-        """True when the demonstration is over and the final subgoal is reached."""
+        """True when the demonstration is over and the final subgoal is reached within tol."""
         return (self.demonstration_over and self.latest is not None
                 and _distance(self.eps, self.latest, state) <= self.tol)
 
@@ -85,13 +104,41 @@ class ReactiveSubgoals(SubgoalSource):
 
 @dataclass
 class MemoryStats:
-    stored: int = 0
-    reached: int = 0
+    """What a memory did in one run (demonstration steps of the subgoals involved).
+
+    Attributes:
+        stored_steps: Every subgoal cut from the demonstration, in order (dropped ones too).
+        reached_steps: Subgoals the imitator reached, in the order reached.
+        dropped_steps: Subgoals dropped because the memory was full, in the order dropped.
+        dropped_deviation: For each drop, the chord deviation it introduced [rad, induced L1].
+        peak_pending: Most subgoals held at once.
+    """
+
+    stored_steps: list[int] = field(default_factory=list)
+    reached_steps: list[int] = field(default_factory=list)
     dropped_steps: list[int] = field(default_factory=list)
+    dropped_deviation: list[float] = field(default_factory=list)
+    peak_pending: int = 0
+
+    @property
+    def stored(self) -> int:
+        return len(self.stored_steps)
+
+    @property
+    def reached(self) -> int:
+        return len(self.reached_steps)
 
 
 class SubgoalMemory(SubgoalSource):
     """A bounded memory holding the sequence of subgoals (paper Sec. VII).
+
+    The imitator pursues the oldest pending subgoal; once its state is within ``reach_tol`` of
+    it (induced L1, eq. 5) the subgoal is popped and the next one pursued, several in one step
+    if they are all within reach. The newest subgoal stays pursued while the demonstration goes
+    on; the final one (always stored) needs the run's tolerance. While the memory holds nothing
+    -- deferred imitation before the demonstration ends, or granularity ``"end"`` under
+    immediate imitation, whose only subgoal is not known before the end -- the imitator holds
+    still.
 
     Args:
         granularity: ``"every"`` (every ``every`` demonstration steps), ``"keypoints"``
@@ -103,8 +150,9 @@ class SubgoalMemory(SubgoalSource):
         turn_deg: Turning angle [deg] for ``"keypoints"``.
         reach_tol: A subgoal counts as reached within this induced L1 distance [rad]; the
             final one needs the run's tolerance.
-        max_size: Most subgoals held at once (>= 2). When full, the interior subgoal whose
-            removal changes the stored path least is dropped and recorded.
+        max_size: Most pending subgoals held at once (>= 2). When full, the pending subgoal
+            whose removal changes the stored path least is dropped (see :data:`DROP_POLICY`)
+            and recorded in :attr:`stats`.
         deferred: Deferred imitation: hold still until the demonstration is over.
     """
 
@@ -121,53 +169,98 @@ class SubgoalMemory(SubgoalSource):
         if not (threshold > 0 and reach_tol > 0 and 0 < turn_deg < 180):
             raise ConfigError(f"threshold={threshold!r}, reach_tol={reach_tol!r} must be > 0 and "
                               f"turn_deg={turn_deg!r} in (0, 180)")
+        if not (math.isfinite(threshold) and math.isfinite(reach_tol)):
+            raise ConfigError(f"threshold={threshold!r}, reach_tol={reach_tol!r} must be finite")
         if int(max_size) < 2:
-            raise ConfigError(f"max_size={max_size!r}; expected an integer >= 2")
+            raise ConfigError(f"max_size={max_size!r}; expected an integer >= 2 (the pursued "
+                              "subgoal and the newest are always kept)")
         self.granularity = granularity
         self.every = int(every)
         self.threshold = float(threshold)
+        self.turn_deg = float(turn_deg)
         self.cos_turn = math.cos(math.radians(turn_deg))
         self.reach_tol = float(reach_tol)
         self.max_size = int(max_size)
         self.deferred = bool(deferred)
-        self._queue: deque[tuple[int, np.ndarray]] = deque()
         self.stats = MemoryStats()
-        self._last_kept: np.ndarray | None = None
-        self._prev: tuple[int, np.ndarray] | None = None
+        self._alloc(0)
+
+    # -- storage: pending subgoals live in rows head .. head+n-1 of fixed buffers
+    def _alloc(self, m: int) -> None:
+        cap = min(self.max_size + 1, 1024)
+        self._goals = np.empty((cap, m))
+        self._steps = np.empty(cap, dtype=np.int64)
+        self._cost = np.empty(cap)  # chord deviation of each pending subgoal (inf at the ends)
+        self._head = 0
+        self._n = 0
 
     def reset(self, eps: np.ndarray, tol: float) -> None:
         super().reset(eps, tol)
-        self._queue.clear()
+        self._alloc(len(self.eps))
         self.stats = MemoryStats()
-        self._last_kept = None
-        self._prev = None
-        self.reached_steps: list[int] = []
+        self._last_kept: np.ndarray | None = None
+        self._prev: tuple[int, np.ndarray] | None = None
+        self._last_stored_step = -1
 
-    # -- filling
+    def _update_cost(self, i: int) -> None:
+        """Recompute the drop cost of pending row ``i`` (relative to the head)."""
+        h, n = self._head, self._n
+        if i <= 0 or i >= n - 1:
+            if 0 <= i < n:
+                self._cost[h + i] = math.inf
+            return
+        g = self._goals
+        self._cost[h + i] = float(chord_deviation(self.eps, g[h + i - 1], g[h + i], g[h + i + 1]))
+
     def _store(self, step: int, target: np.ndarray) -> None:
-        self._queue.append((step, target))
+        h, n = self._head, self._n
+        if h + n == len(self._goals):  # no room at the end: compact, or grow up to the bound
+            if h > 0:
+                self._goals[:n] = self._goals[h:h + n]
+                self._steps[:n] = self._steps[h:h + n]
+                self._cost[:n] = self._cost[h:h + n]
+                self._head = h = 0
+            if n == len(self._goals):
+                cap = min(2 * n, self.max_size + 1)
+                self._goals = np.concatenate([self._goals, np.empty((cap - n, self._goals.shape[1]))])
+                self._steps = np.concatenate([self._steps, np.empty(cap - n, dtype=np.int64)])
+                self._cost = np.concatenate([self._cost, np.empty(cap - n)])
+        self._goals[h + n] = target
+        self._steps[h + n] = step
+        self._n = n + 1
+        self._update_cost(n)
+        self._update_cost(n - 1)  # the previous newest is now interior
         self._last_kept = target
-        self.stats.stored += 1
-        if len(self._queue) > self.max_size:
+        self._last_stored_step = step
+        self.stats.stored_steps.append(int(step))
+        if self._n > self.max_size:
             self._drop_one()
+        self.stats.peak_pending = max(self.stats.peak_pending, self._n)
 
     def _drop_one(self) -> None:
-        """Drop the interior subgoal closest to the chord between its neighbours."""
-        q = list(self._queue)
-        best, best_i = math.inf, 1
-        for i in range(1, len(q) - 1):
-            a, b, c = q[i - 1][1], q[i][1], q[i + 1][1]
-            # deviation of b from the midpoint-weighted chord a..c (induced L1)
-            ab, bc = _distance(self.eps, a, b), _distance(self.eps, b, c)
-            w = ab / (ab + bc) if ab + bc > 0 else 0.5
-            dev = _distance(self.eps, b, a + w * (c - a))
-            if dev < best:
-                best, best_i = dev, i
-        step, _ = q[best_i]
-        del self._queue[best_i]
-        self.stats.dropped_steps.append(step)
+        """Drop the pending interior subgoal whose removal changes the stored path least."""
+        h, n = self._head, self._n
+        i = 1 + int(np.argmin(self._cost[h + 1:h + n - 1]))
+        self.stats.dropped_steps.append(int(self._steps[h + i]))
+        self.stats.dropped_deviation.append(float(self._cost[h + i]))
+        a, b = h + i, h + n
+        self._goals[a:b - 1] = self._goals[a + 1:b].copy()
+        self._steps[a:b - 1] = self._steps[a + 1:b].copy()
+        self._cost[a:b - 1] = self._cost[a + 1:b].copy()
+        self._n = n - 1
+        self._update_cost(i - 1)
+        self._update_cost(i)
 
+    def _popleft(self) -> None:
+        self.stats.reached_steps.append(int(self._steps[self._head]))
+        self._head += 1
+        self._n -= 1
+        if self._n:
+            self._cost[self._head] = math.inf  # the new head is pursued, never dropped
+
+    # -- filling
     def observe(self, step: int, target: np.ndarray) -> None:
+        target = np.array(target, dtype=float)
         super().observe(step, target)
         if self.granularity == "every":
             if step % self.every == 0:
@@ -187,56 +280,69 @@ class SubgoalMemory(SubgoalSource):
         self._prev = (step, target)
 
     def end_demonstration(self) -> None:
-        if self.latest is not None and (not self._queue or self._queue[-1][1] is not self.latest):
+        if self.latest is not None and not self.demonstration_over:
             step = self._prev[0] if self._prev else 0
-            self._store(step, self.latest)
+            if step != self._last_stored_step:
+                self._store(step, self.latest)
         super().end_demonstration()
 
     # -- pursuing
     def current(self, state: np.ndarray) -> np.ndarray:
         if self.deferred and not self.demonstration_over:
             return state
-        while len(self._queue) > 1 or (self._queue and self.demonstration_over):
-            step, goal = self._queue[0]
-            last = self.demonstration_over and len(self._queue) == 1
-            if last:
-                return goal
-            if _distance(self.eps, goal, state) <= self.reach_tol:
-                self._queue.popleft()
-                self.stats.reached += 1
-                self.reached_steps.append(step)
-                continue
-            return goal
-        if self._queue:
-            return self._queue[0][1]
-        return state if self.latest is None else self.latest
+        g = self._goals
+        while self._n > 1:
+            goal = g[self._head]
+            if _distance(self.eps, goal, state) > self.reach_tol:
+                return goal.copy()
+            self._popleft()
+        if self._n == 1:  # the newest, held while the demonstration goes on, or the final
+            return g[self._head].copy()
+        if self.demonstration_over and self.latest is not None:
+            return self.latest  # the final subgoal, already reached
+        return state  # nothing stored yet: hold still
 
     def finished(self, state: np.ndarray) -> bool:
-        done = super().finished(state) and len(self._queue) <= 1
-        if done and self._queue:
-            step, _ = self._queue.popleft()
-            self.stats.reached += 1
-            self.reached_steps.append(step)
+        done = super().finished(state) and self._n <= 1
+        if done and self._n:
+            self._popleft()
         return done
 
     @property
     def pending(self) -> int:
-        return len(self._queue)
+        """Subgoals stored and not yet reached."""
+        return self._n
+
+    def pending_steps(self) -> np.ndarray:
+        """Demonstration steps of the pending subgoals, oldest first."""
+        return self._steps[self._head:self._head + self._n].copy()
+
+    def subgoal_steps(self) -> list[int]:
+        """Demonstration steps of the subgoals kept (stored and not dropped), in order."""
+        dropped = set(self.stats.dropped_steps)
+        return [s for s in self.stats.stored_steps if s not in dropped]
 
     def summary(self) -> dict:
+        st = self.stats
         return {
             "source": self.name,
             "granularity": self.granularity,
             "every": self.every,
             "threshold": self.threshold,
+            "turn_deg": self.turn_deg,
             "reach_tol": self.reach_tol,
             "max_size": self.max_size,
             "deferred": self.deferred,
-            "subgoals_stored": self.stats.stored,
-            "subgoals_reached": self.stats.reached,
-            "subgoals_dropped": len(self.stats.dropped_steps),
-            "dropped_at_steps": self.stats.dropped_steps[:1000],
+            "subgoals_stored": st.stored,
+            "subgoals_reached": st.reached,
+            "subgoals_dropped": len(st.dropped_steps),
+            "subgoals_pending": self._n,
+            "peak_pending": st.peak_pending,
+            "drop_policy": DROP_POLICY,
+            "dropped_at_steps": st.dropped_steps[:1000],
+            "dropped_max_deviation_rad": max(st.dropped_deviation, default=0.0),
         }
 
 
-__all__ = ["Granularity", "ReactiveSubgoals", "SubgoalMemory", "SubgoalSource"]
+__all__ = ["DROP_POLICY", "Granularity", "MemoryStats", "ReactiveSubgoals", "SubgoalMemory",
+           "SubgoalSource", "chord_deviation"]
