@@ -69,7 +69,7 @@ def enumerate_active_sets(H, c, C, d) -> np.ndarray:
     the primal-feasible point with non-negative multipliers (unique for strictly convex H).
     """
     n = H.shape[0]
-    for size in range(0, n + 1):
+    for size in range(n + 1):
         for S in itertools.combinations(range(C.shape[0]), size):
             S = list(S)
             K = np.block([[H, C[S].T], [C[S], np.zeros((size, size))]])
@@ -532,3 +532,39 @@ def test_context_reaches_custom_constraints(solver_name: str) -> None:
     assert sol.status == "solved", sol.message
     np.testing.assert_allclose(sol.x, [0.02, -0.01], atol=1e-6)
     assert sol.active == {"rate": 1}
+
+
+@pytest.mark.parametrize("kept", ["osqp", "daqp"])
+def test_kept_alive_through_an_infeasible_step(kept: str) -> None:
+    # feasible -> hard-infeasible -> feasible again, with the same solver object
+    row = LinearInequality([[-1.0]], [0.0])  # x >= 0
+    problem = QPProblem(1, [LinearTask([[1.0]], [0.5])], [VariableBounds([0.0], [1.0]), row])
+    solver = make_solver(kept)
+    statuses = []
+    for h, expected in ((0.0, 0.5), (-2.0, 0.0), (-0.7, 0.7), (0.0, 0.5)):
+        row.set(h=[h])  # -x <= h, i.e. x >= -h
+        sol = solver.solve(problem.update())
+        statuses.append(sol.status)
+        assert sol.x[0] == pytest.approx(expected, abs=1e-5)
+    assert statuses[0] == statuses[2] == statuses[3] == "solved"
+    assert statuses[1] not in ("solved", "solved_inaccurate")
+
+
+def test_osqp_polish_message_is_silenced(capfd: pytest.CaptureFixture[str]) -> None:
+    # no active row: OSQP 1.1 prints "Polishing not needed ..." from C unless silenced
+    problem = tracking_problem(np.ones(2), np.array([0.1, 0.2]), -np.ones(2), np.ones(2))
+    for name in ("osqp", "qpsolvers:osqp"):
+        if name in SOLVERS:
+            assert make_solver(name).solve(problem).status == "solved"
+    print("python output still works")
+    out = capfd.readouterr().out
+    assert "Polishing" not in out
+    assert "python output still works" in out
+
+
+def test_primal_only_check_is_cheaper_but_still_catches_infeasible_answers() -> None:
+    problem = tracking_problem(np.ones(2), np.array([1.0, 1.0]), -np.ones(2), np.full(2, 0.5))
+    sol = _WrongAnswer([0.8, 0.5], check_dual=False).solve(problem)
+    assert sol.status == "rejected"
+    sol = make_solver("daqp", check_dual=False).solve(problem)
+    assert sol.status == "solved" and sol.kkt.dual is None

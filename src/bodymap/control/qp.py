@@ -47,6 +47,7 @@ soft box (n)                ``x - s <= ub``, ``x + s >= lb``       n, cost ``pen
 from __future__ import annotations
 
 import itertools
+import math
 from abc import ABC, abstractmethod
 from collections.abc import Iterable, Sequence
 from dataclasses import dataclass
@@ -57,23 +58,23 @@ import numpy as np
 from bodymap.errors import ConfigError, ShapeError
 
 __all__ = [
-    "Objective",
-    "Residual",
+    "Box",
+    "BoxConstraint",
     "Constraint",
     "Equality",
-    "Box",
-    "QPTask",
-    "LinearTask",
-    "QPConstraint",
-    "InequalityConstraint",
     "EqualityConstraint",
-    "BoxConstraint",
-    "LinearInequality",
-    "LinearEquality",
-    "VariableBounds",
+    "InequalityConstraint",
     "KKTResiduals",
-    "StandardForm",
+    "LinearEquality",
+    "LinearInequality",
+    "LinearTask",
+    "Objective",
+    "QPConstraint",
     "QPProblem",
+    "QPTask",
+    "Residual",
+    "StandardForm",
+    "VariableBounds",
 ]
 
 NORMS = ("l2", "l1")
@@ -257,6 +258,8 @@ class LinearTask(QPTask):
         self.J = J
         self.t = np.zeros(self.size)
         self.w = np.ones(self.size)
+        self._WJ: np.ndarray | None = None  # cache of (W J, J^T W J) while J and w hold
+        self._H: np.ndarray | None = None
         self.set(t=t, w=w)
 
     def set(
@@ -266,7 +269,13 @@ class LinearTask(QPTask):
         t: np.ndarray | None = None,
         w: np.ndarray | float | None = None,
     ) -> None:
-        """Replace the Jacobian (k, n), target (k,) or weights (k,) in place."""
+        """Replace the Jacobian (k, n), target (k,) or weights (k,) in place.
+
+        Write the arrays through this method (not ``task.J[...] = ...``): it also drops the
+        cached Hessian.
+        """
+        if J is not None or w is not None:
+            self._WJ = self._H = None
         if J is not None:
             _copy_checked(self.J, J, f"{self.name}: J")
         if t is not None:
@@ -279,6 +288,13 @@ class LinearTask(QPTask):
 
     def compute_residual(self, context: Any) -> Residual:
         return Residual(self.J, self.t, self.w)
+
+    def compute_qp_objective(self, context: Any) -> Objective:
+        if self._H is None:  # J and w rarely change; the target changes every step
+            self._WJ = self.w[:, None] * self.J
+            self._H = self.J.T @ self._WJ
+        assert self._WJ is not None
+        return Objective(self._H, -(self.t @ self._WJ), 0.5 * float(self.t @ (self.w * self.t)))
 
 
 # ----------------------------------------------------------------------------------------
@@ -325,7 +341,9 @@ class QPConstraint(ABC):
         self.pattern = pattern
 
     @abstractmethod
-    def fill(self, out_matrix_or_lb: np.ndarray, out_vector_or_ub: np.ndarray, context: Any) -> None:
+    def fill(
+        self, out_matrix_or_lb: np.ndarray, out_vector_or_ub: np.ndarray, context: Any
+    ) -> None:
         """Write this step's numbers into preallocated views (see the subclasses)."""
 
 
@@ -506,7 +524,7 @@ class StandardForm(NamedTuple):
     P: np.ndarray
     q: np.ndarray
     A: np.ndarray
-    l: np.ndarray  # noqa: E741
+    l: np.ndarray
     u: np.ndarray
     lb: np.ndarray
     ub: np.ndarray
@@ -631,10 +649,7 @@ class QPProblem:
             rows = rows2 = slack = empty
             if role == "l2":
                 pass
-            elif role == "inequality":
-                rows = slice(m, m + k)
-                m += k
-            elif role == "equality" and not soft:
+            elif role == "inequality" or role == "equality" and not soft:
                 rows = slice(m, m + k)
                 m += k
             elif role == "box" and not soft:
@@ -657,12 +672,15 @@ class QPProblem:
         # "[simple bounds; rows]" (daqp, OSQP with an identity block) need no copy
         self.P = np.zeros((N, N))
         self.q = np.zeros(N)
-        self.A = np.zeros((m, N))
+        # [I; A] in one array: [z; A z] and y_box + A^T y_rows are one product each
+        self._IA = np.zeros((N + m, N))
+        self._IA[:N] = np.eye(N)
+        self.A = self._IA[N:]
         self.lo = np.full(N + m, -np.inf)  # [lb; l]
         self.hi = np.full(N + m, np.inf)  # [ub; u]
         self.lb = self.lo[:N]
         self.ub = self.hi[:N]
-        self.l = self.lo[N:]  # noqa: E741
+        self.l = self.lo[N:]
         self.u = self.hi[N:]
         self.equality = np.zeros(m, dtype=bool)
         self.constant = 0.0
@@ -701,9 +719,43 @@ class QPProblem:
                     self.A[r2, cols] = 1.0
                     pattern[r2, cols] = True
         self.pattern = pattern
-        self._check_offpattern = any(
-            getattr(b.term, "pattern", None) is not None for b in blocks
-        )
+        # bookkeeping for evaluating answers quickly
+        self._v = np.zeros(N + m)
+        self._soft_blocks = [b for b in blocks if b.soft and b.role != "l1"]
+        self._con_blocks = [b for b in blocks if b.role not in ("l1", "l2")]
+        self._con_names = [b.name for b in self._con_blocks]
+        self._hard_boxes = [
+            (i, b) for i, b in enumerate(self._con_blocks) if b.role == "box" and not b.soft
+        ]
+        # per entry of [z; A z]: which constraint it belongs to, whether it is counted as
+        # active when at a bound, whether it always counts (equalities). The x entries
+        # belong to the hard box when there is exactly one (its bounds are then lb, ub);
+        # with several, each is counted against its own bounds in a loop.
+        owner = np.zeros(N + m, dtype=int)
+        count = np.zeros(N + m, dtype=bool)
+        always = np.zeros(N + m, dtype=bool)
+        for i, b in enumerate(self._con_blocks):
+            for r in (b.rows, b.rows2):
+                owner[N + r.start : N + r.stop] = i
+            count[N + b.rows.start : N + b.rows.stop] = True
+            if b.role == "equality":
+                always[N + b.rows.start : N + b.rows.stop] = True  # hard, or soft's first rows
+            elif b.role == "box":
+                count[N + b.rows2.start : N + b.rows2.stop] = True  # soft box lower rows
+        if len(self._hard_boxes) == 1:
+            owner[:n] = self._hard_boxes[0][0]
+            count[:n] = True
+            self._box_loop: list[tuple[int, _Block]] = []
+        else:
+            self._box_loop = self._hard_boxes
+        self._owner, self._count, self._always = owner, count, always
+        self.P_version = 0
+        self.A_version = 0
+        self._P_prev = np.full_like(self.P, np.nan)
+        self._A_prev = np.full_like(self.A, np.nan)
+        self._P_same = np.zeros(self.P.shape, dtype=bool)
+        self._A_same = np.zeros(self.A.shape, dtype=bool)
+        self._check_offpattern = any(getattr(b.term, "pattern", None) is not None for b in blocks)
 
     # -- per step -------------------------------------------------------------------------
 
@@ -781,13 +833,21 @@ class QPProblem:
         if self._check_offpattern and np.any(self.A[~self.pattern]):
             bad = np.argwhere(self.A * ~self.pattern)[0]
             raise ShapeError(
-                f"row {bad[0]} ({self._row_owner(int(bad[0]))}) has a nonzero at column "
+                f"row {bad[0]} ({self._row_owner_name(int(bad[0]))}) has a nonzero at column "
                 f"{bad[1]}, outside its declared sparsity pattern"
             )
+        # matrix versions: solvers that keep a factorisation resend a matrix only when its
+        # version moved (q, l, u change every step anyway)
+        if not np.equal(self.P, self._P_prev, out=self._P_same).all():
+            self._P_prev[...] = self.P
+            self.P_version += 1
+        if not np.equal(self.A, self._A_prev, out=self._A_same).all():
+            self._A_prev[...] = self.A
+            self.A_version += 1
         self.updated = True
         return self
 
-    def _row_owner(self, row: int) -> str:
+    def _row_owner_name(self, row: int) -> str:
         for b in self._blocks:
             for r in (b.rows, b.rows2):
                 if r.start <= row < r.stop:
@@ -815,9 +875,7 @@ class QPProblem:
             Ppat[np.arange(n, N), np.arange(n, N)] = True
             cols, rows = np.nonzero(Ppat.T)  # column-major order = CSC order
             P_take = rows * N + cols
-            P_csc = sp.csc_matrix(
-                (self.P.ravel()[P_take], rows, _indptr(cols, N)), shape=(N, N)
-            )
+            P_csc = sp.csc_matrix((self.P.ravel()[P_take], rows, _indptr(cols, N)), shape=(N, N))
             # A: identity (bounds) stacked on the row pattern
             Apat = np.vstack([np.eye(N, dtype=bool), self.pattern])
             cols, rows = np.nonzero(Apat.T)
@@ -832,57 +890,102 @@ class QPProblem:
 
     # -- evaluating candidates ------------------------------------------------------------
 
-    def objective_value(self, z: np.ndarray) -> float:
-        """Cost ``0.5 z^T P z + q^T z + constant`` at z (N,)."""
-        return float(0.5 * z @ (self.P @ z) + self.q @ z + self.constant)
+    def objective_value(self, z: np.ndarray, Pz: np.ndarray | None = None) -> float:
+        """Cost ``0.5 z^T P z + q^T z + constant`` at z (N,); ``Pz = P @ z`` if known."""
+        if Pz is None:
+            Pz = self.P @ z
+        return float(z @ (0.5 * Pz + self.q)) + self.constant
 
-    def kkt_residuals(
-        self,
-        z: np.ndarray | None,
-        y_box: np.ndarray | None = None,
-        y_rows: np.ndarray | None = None,
-    ) -> KKTResiduals:
+    def kkt_residuals(self, z: np.ndarray | None, y: np.ndarray | None = None) -> KKTResiduals:
         """Check a candidate (z, multipliers) against the optimality conditions.
 
-        Multipliers follow OSQP's convention: stationarity ``P z + q + A^T y_rows + y_box =
-        0``, ``y > 0`` where the upper bound is active, ``y < 0`` where the lower one is.
+        Multipliers are stacked like the bounds, ``y = [y_box (N,); y_rows (m,)]``, in OSQP's
+        convention: stationarity ``P z + q + y_box + A^T y_rows = 0``, ``y_i > 0`` where the
+        upper bound is active, ``y_i < 0`` where the lower one is.
 
         Args:
             z: (N,) primal candidate.
-            y_box: (N,) multipliers of ``lb <= z <= ub`` or None.
-            y_rows: (m,) multipliers of ``l <= A z <= u`` or None.
+            y: (N + m,) multipliers, or None when the backend gives none.
         """
-        if z is None or z.shape != (self.n_var,) or not np.all(np.isfinite(z)):
-            return KKTResiduals(np.inf, None, None, np.inf, np.inf)
-        a = self.A @ z
-        viol = max(
-            float(np.max(self.lb - z, initial=0.0)),
-            float(np.max(z - self.ub, initial=0.0)),
-            float(np.max(self.l - a, initial=0.0)),
-            float(np.max(a - self.u, initial=0.0)),
-        )
-        scale_p = 1.0 + max(float(np.max(np.abs(a), initial=0.0)), float(np.max(np.abs(z))))
-        primal_rel = viol / scale_p
-        if y_box is None or y_rows is None:
-            return KKTResiduals(viol, None, None, primal_rel, 0.0)
-        y_box = np.asarray(y_box, dtype=float)
-        y_rows = np.asarray(y_rows, dtype=float)
-        if (
-            y_box.shape != (self.n_var,)
-            or y_rows.shape != (self.m,)
-            or not (np.all(np.isfinite(y_box)) and np.all(np.isfinite(y_rows)))
-        ):
-            return KKTResiduals(viol, np.inf, np.inf, primal_rel, np.inf)
+        return self.assess(z, y)[0]
+
+    def assess(
+        self,
+        z: np.ndarray | None,
+        y: np.ndarray | None = None,
+        active_tol: float = 1e-5,
+        check_dual: bool = True,
+    ) -> tuple[KKTResiduals, float, dict[str, np.ndarray], dict[str, int]]:
+        """Everything a solver reports about an answer, in one pass over ``[z; A z]``.
+
+        Args:
+            z: (N,) primal answer.
+            y: (N + m,) stacked multipliers (see :meth:`kkt_residuals`) or None.
+            active_tol: absolute tolerance for counting active rows.
+            check_dual: also check stationarity and complementarity (needs y).
+
+        Returns:
+            ``(kkt, objective, slacks, active counts)``; for an unusable z (None, wrong
+            shape, nan) the residuals are inf and the rest is evaluated at x = 0.
+        """
+        N = self.n_var
+        bad = KKTResiduals(np.inf, None, None, np.inf, np.inf)
+        if z is None or z.shape != (N,):
+            return (bad, np.nan, *self._at_zero(active_tol))
+        v = np.matmul(self._IA, z, out=self._v)  # [z; A z]
+        to_hi = self.hi - v
+        to_lo = v - self.lo
+        # nan anywhere propagates into the reductions, and nan <= tol is False
+        worst = float(np.minimum(to_hi, to_lo).min()) if v.size else 0.0
+        if math.isnan(worst):
+            return (bad, np.nan, *self._at_zero(active_tol))
+        viol = max(-worst, 0.0)
+        scale_p = 1.0 + max(float(v.max()), -float(v.min()))
         Pz = self.P @ z
-        Aty = self.A.T @ y_rows
-        stat = np.abs(Pz + self.q + Aty + y_box)
-        scale_d = 1.0 + np.maximum(np.maximum(np.abs(Pz), np.abs(self.q)), np.abs(Aty))
-        comp = max(
-            _complementarity(z, self.lb, self.ub, y_box),
-            _complementarity(a, self.l, self.u, y_rows),
-        )
-        dual_rel = max(float(np.max(stat / scale_d)), comp / scale_p)
-        return KKTResiduals(viol, float(np.max(stat)), comp, primal_rel, dual_rel)
+        objective = float(z @ (0.5 * Pz + self.q)) + self.constant
+        if y is None or not check_dual:
+            kkt = KKTResiduals(viol, None, None, viol / scale_p, 0.0)
+        elif y.shape != (N + self.m,):
+            kkt = KKTResiduals(viol, np.inf, np.inf, viol / scale_p, np.inf)
+        else:
+            stat = np.abs(Pz + self.q + self._IA.T @ y)
+            scale_d = 1.0 + np.abs(Pz) + np.abs(self.q)
+            # complementarity: min(|y_i|, distance to the bound its sign points at); y_i = 0
+            # gives 0 whichever side is taken; infinite bounds give inf, never nan
+            comp = float(np.minimum(np.abs(y), np.abs(np.where(y > 0, to_hi, to_lo))).max())
+            dual_rel = max(float((stat / scale_d).max()), comp / scale_p)
+            if math.isnan(dual_rel):
+                dual_rel = np.inf
+            kkt = KKTResiduals(viol, float(stat.max()), comp, viol / scale_p, dual_rel)
+        # active rows: at (or beyond) a bound, from the same distances
+        at = (to_hi <= active_tol) | (to_lo <= active_tol)
+        x = z[: self.n]
+        active = self._count_active(at, x, active_tol)
+        slacks: dict[str, np.ndarray] = {}
+        if self._soft_blocks:
+            ax = v[N:].copy()  # A_x x = A z + s on rows whose slack enters with -1
+            for b in self._soft_blocks:
+                if b.role != "box":
+                    ax[b.rows] += z[b.slack]
+            slacks = self._slacks(x, ax)
+        return kkt, objective, slacks, active
+
+    def _count_active(self, at: np.ndarray, x: np.ndarray, tol: float) -> dict[str, int]:
+        at |= self._always
+        at &= self._count
+        counts = np.bincount(self._owner[at], minlength=len(self._con_blocks))
+        for i, b in self._box_loop:
+            blb, bub = self._box_scratch[b.name]
+            counts[i] += int(np.count_nonzero((x >= bub - tol) | (x <= blb + tol)))
+        return dict(zip(self._con_names, counts.tolist()))
+
+    def _at_zero(self, tol: float) -> tuple[dict[str, np.ndarray], dict[str, int]]:
+        x = np.zeros(self.n)
+        return self.slacks(x), self.active_counts(x, tol)
+
+    def rows_at(self, x: np.ndarray) -> np.ndarray:
+        """Row values ``A[:, :n] @ x`` (m,) of a step x (n,), slacks left out."""
+        return self.A[:, : self.n] @ x
 
     def slacks(self, x: np.ndarray) -> dict[str, np.ndarray]:
         """Violation of each soft constraint's rows at step x (n,), >= 0.
@@ -890,13 +993,13 @@ class QPProblem:
         This is the slack the soft constraint needs at x (the optimal slack variables equal
         it); it is computed from x, so it is also meaningful for a fallback step.
         """
+        if not self._soft_blocks:
+            return {}
+        return self._slacks(x, self.rows_at(x))
+
+    def _slacks(self, x: np.ndarray, ax: np.ndarray) -> dict[str, np.ndarray]:
         out: dict[str, np.ndarray] = {}
-        ax: np.ndarray | None = None
-        for b in self._blocks:
-            if not b.soft or b.role == "l1":
-                continue
-            if ax is None:
-                ax = self.A[:, : self.n] @ x
+        for b in self._soft_blocks:
             if b.role == "inequality":
                 s = ax[b.rows] - self.u[b.rows]
             elif b.role == "equality":
@@ -909,26 +1012,18 @@ class QPProblem:
     def active_counts(self, x: np.ndarray, tol: float = 1e-5) -> dict[str, int]:
         """Number of rows of each constraint at (or, if soft, beyond) a bound at step x (n,).
 
-        A row counts when within ``tol * (1 + |bound|)`` of a finite bound. Equalities count
-        all their rows. Tasks are not constraints and are not counted.
+        A row (or a variable of a box) counts once when within ``tol`` (absolute, in the
+        row's units) of one of its finite bounds or beyond it; equalities count all their
+        rows. Tasks are not constraints and are not counted. (Soft rows are evaluated
+        without their slack: at or beyond the bound counts.)
         """
-        out: dict[str, int] = {}
-        ax = self.A[:, : self.n] @ x if self.m else np.zeros(0)
-        for b in self._blocks:
-            if b.role in ("l1", "l2"):
-                continue
-            if b.role == "equality":
-                out[b.name] = b.term.size
-            elif b.role == "inequality":
-                out[b.name] = _count_at_upper(ax[b.rows], self.u[b.rows], tol)
-            elif b.soft:  # soft box
-                out[b.name] = _count_at_upper(x, self.u[b.rows], tol) + _count_at_upper(
-                    -x, -self.l[b.rows2], tol
-                )
-            else:  # hard box: against its own bounds
-                blb, bub = self._box_scratch[b.name]
-                out[b.name] = _count_at_upper(x, bub, tol) + _count_at_upper(-x, -blb, tol)
-        return out
+        N = self.n_var
+        v = np.zeros(N + self.m)
+        v[: self.n] = x
+        v[N:] = self.rows_at(x)
+        at = (v >= self.hi - tol) | (v <= self.lo + tol)
+        at[self.n : N] = False  # slack variables are not constraints
+        return self._count_active(at, x, tol)
 
     def block(self, name: str) -> _Block:
         """Layout of one task or constraint (rows, slack columns) by name."""
@@ -940,10 +1035,7 @@ class QPProblem:
         raise UnknownNameError("QP block", name, self.names)
 
     def __repr__(self) -> str:
-        return (
-            f"QPProblem(n={self.n}, slacks={self.n_slack}, rows={self.m}, "
-            f"blocks={self.names})"
-        )
+        return f"QPProblem(n={self.n}, slacks={self.n_slack}, rows={self.m}, blocks={self.names})"
 
 
 def _unique_names(names: Sequence[str]) -> list[str]:
@@ -964,18 +1056,3 @@ def _unique_names(names: Sequence[str]) -> list[str]:
 def _indptr(cols: np.ndarray, n_cols: int) -> np.ndarray:
     counts = np.bincount(cols, minlength=n_cols)
     return np.concatenate([[0], np.cumsum(counts)])
-
-
-def _complementarity(v: np.ndarray, lo: np.ndarray, hi: np.ndarray, y: np.ndarray) -> float:
-    """max_i min(|y_i|, distance from v_i to the bound y_i's sign points at)."""
-    if v.size == 0:
-        return 0.0
-    with np.errstate(invalid="ignore"):
-        dist = np.where(y > 0, hi - v, np.where(y < 0, v - lo, 0.0))
-    return float(np.max(np.minimum(np.abs(y), np.abs(dist))))
-
-
-def _count_at_upper(v: np.ndarray, bound: np.ndarray, tol: float) -> int:
-    finite = np.isfinite(bound)
-    b = bound[finite]
-    return int(np.count_nonzero(v[finite] >= b - tol * (1.0 + np.abs(b))))

@@ -37,18 +37,18 @@ from bodymap.control.qp import KKTResiduals, QPProblem
 from bodymap.errors import ConfigError, SolverError
 
 __all__ = [
+    "FAILED",
+    "INFEASIBLE",
+    "MAX_ITER",
+    "REJECTED",
     "SOLVED",
     "SOLVED_INACCURATE",
-    "INFEASIBLE",
-    "UNBOUNDED",
-    "MAX_ITER",
     "TIME_LIMIT",
-    "REJECTED",
-    "FAILED",
-    "QPSolution",
-    "QPSolver",
+    "UNBOUNDED",
     "DAQPSolver",
     "OSQPSolver",
+    "QPSolution",
+    "QPSolver",
     "QpsolversSolver",
     "available_solvers",
     "make_solver",
@@ -117,8 +117,7 @@ class _Raw:
 
     status: str
     z: np.ndarray | None = None
-    y_box: np.ndarray | None = None
-    y_rows: np.ndarray | None = None
+    y: np.ndarray | None = None  # (N + m,) stacked multipliers [bounds; rows], OSQP signs
     iterations: int | None = None
     message: str = ""
 
@@ -129,7 +128,9 @@ class QPSolver(ABC):
     Args:
         check_tol: relative KKT tolerance for "solved".
         reject_tol: relative KKT tolerance beyond which a "solved" answer is rejected.
-        active_tol: tolerance for counting a row as active.
+        active_tol: absolute tolerance for counting a row as active.
+        check_dual: check stationarity and complementarity too, not only feasibility
+            (costs ~10 us per solve; a feasible but suboptimal answer passes without it).
         **settings: backend settings (checked in the constructor where the backend allows).
     """
 
@@ -141,6 +142,7 @@ class QPSolver(ABC):
         check_tol: float = 1e-5,
         reject_tol: float = 1e-3,
         active_tol: float = 1e-5,
+        check_dual: bool = True,
         **settings: Any,
     ) -> None:
         for label, v in (
@@ -155,6 +157,7 @@ class QPSolver(ABC):
         self.check_tol = float(check_tol)
         self.reject_tol = float(reject_tol)
         self.active_tol = float(active_tol)
+        self.check_dual = bool(check_dual)
         self.settings = settings
 
     def solve(self, problem: QPProblem) -> QPSolution:
@@ -166,7 +169,7 @@ class QPSolver(ABC):
         if not problem.updated:
             raise SolverError("QPProblem.update() must be called before solving")
         t0 = time.perf_counter()
-        if np.any(problem.lo > problem.hi):
+        if (problem.lo > problem.hi).any():
             raw = _Raw(INFEASIBLE, message="a lower bound exceeds its upper bound")
         else:
             try:
@@ -180,8 +183,11 @@ class QPSolver(ABC):
     def _finalize(self, problem: QPProblem, raw: _Raw, solve_time: float) -> QPSolution:
         status = raw.status
         z = raw.z
-        kkt = problem.kkt_residuals(z, raw.y_box, raw.y_rows)
-        if status in (SOLVED, SOLVED_INACCURATE) and not kkt.ok(self.check_tol):
+        usable = status in (SOLVED, SOLVED_INACCURATE)
+        kkt, objective, slack, active = problem.assess(
+            z if usable else None, raw.y, self.active_tol, self.check_dual
+        )
+        if usable and not kkt.ok(self.check_tol):
             if kkt.ok(self.reject_tol):
                 status = SOLVED_INACCURATE
             else:
@@ -190,29 +196,31 @@ class QPSolver(ABC):
                     f" [rejected: primal {kkt.primal_rel:.2e}, dual {kkt.dual_rel:.2e} "
                     f"> {self.reject_tol:.0e}]"
                 )
+                # report slacks and active rows of the fallback, not of the wrong answer
+                _, _, slack, active = problem.assess(None, None, self.active_tol)
         fallback = status not in (SOLVED, SOLVED_INACCURATE)
         if fallback:
             x = np.zeros(problem.n)
             objective = math.nan
+            if not usable:  # keep the residuals of what the backend returned, if anything
+                kkt = problem.kkt_residuals(z, raw.y) if z is not None else kkt
             self._after_failure()
         else:
             assert z is not None
             x = z[: problem.n].copy()
-            objective = problem.objective_value(z)
-        active = problem.active_counts(x, self.active_tol)
         return QPSolution(
             x=x,
             status=status,
             objective=objective,
             iterations=raw.iterations,
             solve_time=solve_time,
-            slack=problem.slacks(x),
+            slack=slack,
             active=active,
             n_active=sum(active.values()),
             kkt=kkt,
             solver=self.name,
             fallback=fallback,
-            z=None if z is None else np.array(z, dtype=float),
+            z=z,
             message=raw.message.strip(),
         )
 
@@ -286,15 +294,14 @@ class DAQPSolver(QPSolver):
                 self.reset()
                 return _Raw(FAILED, message=f"daqp setup exitflag {flag}")
             self._model, self._key = model, problem.key
-            self._P, self._A = problem.P.copy(), problem.A.copy()
+            self._versions = (problem.P_version, problem.A_version)
         else:
             kw: dict[str, Any] = {"f": problem.q, "bupper": problem.hi, "blower": problem.lo}
-            if not np.array_equal(problem.P, self._P):
+            if problem.P_version != self._versions[0]:
                 kw["H"] = problem.P
-                self._P[...] = problem.P
-            if not np.array_equal(problem.A, self._A):
+            if problem.A_version != self._versions[1]:
                 kw["A"] = problem.A
-                self._A[...] = problem.A
+            self._versions = (problem.P_version, problem.A_version)
             flag = self._model.update(**kw)
             if flag is not None and flag < 0:
                 self.reset()
@@ -305,8 +312,7 @@ class DAQPSolver(QPSolver):
         return _Raw(
             status,
             z=np.asarray(x, dtype=float),
-            y_box=lam[:N] if lam.size == N + problem.m else None,
-            y_rows=lam[N:] if lam.size == N + problem.m else None,
+            y=lam if lam.size == N + problem.m else None,
             iterations=int(info.get("iterations", 0)),
             message=f"daqp exitflag {exitflag}",
         )
@@ -324,6 +330,39 @@ _OSQP_DEFAULTS: dict[str, Any] = {
     "verbose": False,
 }
 _OSQP_EXTRA_KEYS = {"polish", "warm_start", "solver_type", "cg_preconditioner", "rho"}
+
+
+class _Discard:
+    """A write-only text stream that drops everything."""
+
+    def write(self, text: str) -> int:
+        return len(text)
+
+    def flush(self) -> None:
+        pass
+
+
+class _QuietStdout:
+    """Drop what a call writes to ``sys.stdout``.
+
+    OSQP 1.1's Python extension prints "Polishing not needed - no active set detected at
+    optimal point" (through ``PySys_WriteStdout``, i.e. to ``sys.stdout``) on every
+    polished solve without an active row, whatever ``verbose`` says; in a control loop
+    that floods the output. ``sys.stdout`` is swapped for the duration of the call only
+    (a fraction of a microsecond); other threads printing in that window lose their text.
+    """
+
+    _discard = _Discard()
+
+    def call(self, fn: Any) -> Any:
+        import sys
+
+        saved = sys.stdout
+        sys.stdout = self._discard  # type: ignore[assignment]
+        try:
+            return fn()
+        finally:
+            sys.stdout = saved
 
 
 def _osqp_status(value: int) -> str:
@@ -346,12 +385,14 @@ class OSQPSolver(QPSolver):
     values differ from the previous step (a matrix update costs a refactorisation).
 
     Settings: OSQP settings; defaults ``eps_abs = eps_rel = 1e-6``, ``polishing = True``,
-    ``warm_starting = True``.
+    ``warm_starting = True``; and ``quiet`` (default True): silence the message OSQP 1.1
+    prints on polished solves without active rows (see :class:`_QuietStdout`).
     """
 
     name = "osqp"
 
     def __init__(self, **kwargs: Any) -> None:
+        quiet = bool(kwargs.pop("quiet", True))
         super().__init__(**kwargs)
         osqp = _import("osqp", "osqp")
         probe = osqp.OSQP()
@@ -362,6 +403,8 @@ class OSQPSolver(QPSolver):
             raise ConfigError(f"unknown OSQP settings {sorted(unknown)}; valid: {sorted(valid)}")
         self._osqp_mod = osqp
         self.options = {**_OSQP_DEFAULTS, **self.settings}
+        polish = self.options.get("polishing", self.options.get("polish", False))
+        self._quiet = _QuietStdout() if quiet and polish else None
         self.reset()
 
     def reset(self) -> None:
@@ -388,8 +431,7 @@ class OSQPSolver(QPSolver):
         self._solver, self._key, self._S = solver, problem.key, S
         self._Px = P.data.copy()
         self._Ax = A.data.copy()
-        self._Px_new = np.empty_like(self._Px)
-        self._Ax_gen_new = np.empty(S.A_pos.size)
+        self._versions = (problem.P_version, problem.A_version)
         self._N, self._M = problem.n_var, problem.n_var + problem.m
 
     def _solve(self, problem: QPProblem) -> _Raw:
@@ -398,25 +440,23 @@ class OSQPSolver(QPSolver):
         else:
             S = self._S
             kw: dict[str, Any] = {"q": problem.q, "l": problem.lo, "u": problem.hi}
-            Px = np.take(problem.P.ravel(), S.P_take, out=self._Px_new)
-            if not np.array_equal(Px, self._Px):
-                self._Px[...] = Px
-                kw["Px"] = self._Px
-            Ax = np.take(problem.A.ravel(), S.A_take, out=self._Ax_gen_new)
-            if not np.array_equal(Ax, self._Ax[S.A_pos]):
-                self._Ax[S.A_pos] = Ax
+            if problem.P_version != self._versions[0]:
+                kw["Px"] = np.take(problem.P.ravel(), S.P_take, out=self._Px)
+            if problem.A_version != self._versions[1]:
+                self._Ax[S.A_pos] = problem.A.ravel()[S.A_take]
                 kw["Ax"] = self._Ax
+            self._versions = (problem.P_version, problem.A_version)
             self._solver.update(**kw)
-        res = self._solver.solve(raise_error=False)
+        if self._quiet is not None:
+            res = self._quiet.call(lambda: self._solver.solve(raise_error=False))
+        else:
+            res = self._solver.solve(raise_error=False)
         info = res.info
-        N = problem.n_var
-        y = None if res.y is None else np.asarray(res.y, dtype=float)
-        ok_y = y is not None and y.shape == (N + problem.m,)
+        y = None if res.y is None else np.array(res.y, dtype=float)
         return _Raw(
             _osqp_status(info.status_val),
-            z=None if res.x is None else np.asarray(res.x, dtype=float),
-            y_box=y[:N] if ok_y else None,
-            y_rows=y[N:] if ok_y else None,
+            z=None if res.x is None else np.array(res.x, dtype=float),
+            y=y,
             iterations=int(info.iter),
             message=f"osqp: {info.status} (polish {info.status_polish})",
         )
@@ -454,6 +494,8 @@ class QpsolversSolver(QPSolver):
         self.name = f"qpsolvers:{backend}"
         self.options = {**_QPSOLVERS_DEFAULTS.get(backend, {}), **self.settings}
         self._qpsolvers = qpsolvers
+        polish = self.options.get("polishing", self.options.get("polish", False))
+        self._quiet = _QuietStdout() if backend == "osqp" and polish else None
 
     def _solve(self, problem: QPProblem) -> _Raw:
         qps = self._qpsolvers
@@ -474,12 +516,17 @@ class QpsolversSolver(QPSolver):
         )
         with warnings.catch_warnings(record=True) as caught:
             warnings.simplefilter("always")
-            sol = qps.solve_problem(qp, solver=self.backend, **self.options)
+            if self._quiet is not None:
+                sol = self._quiet.call(
+                    lambda: qps.solve_problem(qp, solver=self.backend, **self.options)
+                )
+            else:
+                sol = qps.solve_problem(qp, solver=self.backend, **self.options)
         message = "; ".join(str(w.message) for w in caught)
         if not sol.found or sol.x is None:
             return _Raw(_qpsolvers_failure(sol), message=message or "not found")
         N, m = problem.n_var, problem.m
-        y_box = y_rows = None
+        y = None
         z_lin = _as_vec(sol.z)
         z_box = _as_vec(sol.z_box)
         y_eq = _as_vec(sol.y)
@@ -490,17 +537,17 @@ class QpsolversSolver(QPSolver):
             and z_box.size == N
             and (not eq.any() or (y_eq is not None and y_eq.size == int(eq.sum())))
         ):
-            y_rows = np.zeros(m)
+            y = np.zeros(N + m)
+            y[:N] = z_box
+            y_rows = y[N:]
             y_rows[up] += z_lin[: up.size]
             y_rows[low] -= z_lin[up.size :]
             if eq.any():
                 y_rows[eq] = y_eq
-            y_box = z_box
         return _Raw(
             SOLVED,
-            z=np.asarray(sol.x, dtype=float),
-            y_box=y_box,
-            y_rows=y_rows,
+            z=np.array(sol.x, dtype=float),
+            y=y,
             iterations=_qpsolvers_iterations(sol),
             message="",  # conversion notices of a found answer are noise
         )
@@ -599,4 +646,3 @@ def make_solver(name: str, **settings: Any) -> QPSolver:
         f"unknown or not installed QP solver {name!r}; available solvers: "
         + ", ".join(available_solvers())
     )
-
