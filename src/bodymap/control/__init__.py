@@ -23,9 +23,16 @@ from bodymap.control.qp import (
     StandardForm,
     VariableBounds,
 )
-from bodymap.control.solvers import QPSolution, QPSolver, available_solvers, make_solver
+from bodymap.control.solvers import (
+    DEFAULT_SOLVER,
+    QPSolution,
+    QPSolver,
+    available_solvers,
+    make_solver,
+)
 
 __all__ = [
+    "DEFAULT_SOLVER",
     "Box",
     "BoxConstraint",
     "Constraint",

@@ -42,6 +42,11 @@ soft equality (k)           ``A x - s <= b``, ``A x + s >= b``     k, cost ``pen
 hard box (n)                none (intersected into ``lb, ub``)     none
 soft box (n)                ``x - s <= ub``, ``x + s >= lb``       n, cost ``penalty``
 ==========================  =====================================  ============================
+
+Large linear costs (soft penalties, L1 weights) make the problem LP-like. Active-set solvers
+(daqp, quadprog) do not mind; first-order ones do: OSQP needs ~10x the iterations with a
+penalty of 1e3 and often hits its iteration limit on L1 tasks, and proxqp (through
+qpsolvers) reports such problems primal infeasible. See ``tools/bench_qp_solvers.py``.
 """
 
 from __future__ import annotations
@@ -488,9 +493,10 @@ class KKTResiduals(NamedTuple):
         complementarity: max over bounds and rows of ``min(|y_i|, distance to the bound
             the sign of y_i points at)`` (None without multipliers).
         primal_rel: ``primal / (1 + max(|A z|, |z|))``.
-        dual_rel: max of stationarity per component divided by
-            ``1 + max(|P z|_i, |q_i|, |A^T y|_i)`` and of the complementarity divided by
-            ``1 + max(|A z|, |z|)``; 0 without multipliers (nothing to check).
+        dual_rel: max of stationarity per component divided by ``1 + |P z|_i + |q_i|``
+            (so a slack with a large penalty is judged on its own scale, a joint on its
+            own) and of the complementarity divided by ``1 + max(|A z|, |z|)``; 0 without
+            multipliers or when the dual check is off (nothing to check).
     """
 
     primal: float

@@ -37,6 +37,7 @@ from bodymap.control.qp import KKTResiduals, QPProblem
 from bodymap.errors import ConfigError, SolverError
 
 __all__ = [
+    "DEFAULT_SOLVER",
     "FAILED",
     "INFEASIBLE",
     "MAX_ITER",
@@ -53,6 +54,8 @@ __all__ = [
     "available_solvers",
     "make_solver",
 ]
+
+DEFAULT_SOLVER = "daqp"  # fastest and most robust here (tools/bench_qp_solvers.py)
 
 SOLVED = "solved"
 SOLVED_INACCURATE = "solved_inaccurate"
@@ -625,7 +628,7 @@ def available_solvers() -> list[str]:
     return names
 
 
-def make_solver(name: str, **settings: Any) -> QPSolver:
+def make_solver(name: str = DEFAULT_SOLVER, **settings: Any) -> QPSolver:
     """A solver by name: ``"daqp"``, ``"osqp"`` or ``"qpsolvers:<backend>"``.
 
     Args:
