@@ -21,6 +21,9 @@ What is compared (each run):
   corresponding segment tips. The Frechet distance aligns the two paths in time (any monotone
   re-timing is free), so a memory imitator that lags but traces the whole path scores close
   to 0, while a reactive one that cuts a loop short scores about the size of the shortcut.
+  Both paths are resampled by linear interpolation to at most 5 mm between samples first, so
+  the figure approximates the continuous Frechet distance instead of growing with the gaps
+  between recorded steps.
 """
 
 from __future__ import annotations
@@ -46,7 +49,8 @@ FIDELITY_MEASURE = ("discrete Frechet distance [m] between the imitator's segmen
                     "the tip path of the induced targets (imitator FK of the target states, the "
                     "run's FK; DOFs with eps = 0 from the imitator's own state); ground distance "
                     "between two samples = the largest Euclidean distance between "
-                    "corresponding segment tips")
+                    "corresponding segment tips; both paths first resampled by linear "
+                    "interpolation to at most path_fidelity_spacing_m between samples")
 REACHED_COUNT = ("post hoc, the same for both runs: each subgoal the memory cut from the "
                  "demonstration (dropped ones included), demonstrated at step s with induced "
                  "target g, counts as reached if the induced L1 distance sum_j eps_j "
@@ -54,11 +58,13 @@ REACHED_COUNT = ("post hoc, the same for both runs: each subgoal the memory cut 
 
 
 # ---------------------------------------------------------------------- Frechet distance
-def _ground(P: np.ndarray, Q: np.ndarray) -> np.ndarray:
-    """Row-wise distance of paired samples: Euclidean for (N, d); for (N, s, d) the largest
-    Euclidean distance over the ``s`` points of a sample."""
-    d = np.linalg.norm(P - Q, axis=-1)
-    return d if d.ndim == 1 else d.max(axis=1)
+def _ground(P: np.ndarray, Q: np.ndarray, multi: bool) -> np.ndarray:
+    """Distance of paired samples (broadcast over leading axes): Euclidean over the last axis;
+    with ``multi`` the samples are sets of points (..., s, d) and the distance is the largest
+    Euclidean distance over the ``s`` points."""
+    diff = P - Q
+    d = np.sqrt(np.einsum("...i,...i->...", diff, diff))
+    return d.max(axis=-1) if multi else d
 
 
 def _dedupe(P: np.ndarray) -> np.ndarray:
@@ -68,6 +74,30 @@ def _dedupe(P: np.ndarray) -> np.ndarray:
     keep = np.ones(len(P), dtype=bool)
     keep[1:] = np.any((P[1:] != P[:-1]).reshape(len(P) - 1, -1), axis=1)
     return P[keep]
+
+
+def resample(P: np.ndarray, spacing: float) -> np.ndarray:
+    """Insert linearly interpolated samples so consecutive samples are at most ``spacing`` apart.
+
+    Args:
+        P: (N, d) points or (N, s, d) samples of ``s`` points (spacing then measured by the
+            largest distance over the ``s`` points, and all points interpolated together).
+        spacing: Largest gap between consecutive samples, in the units of the points (> 0).
+
+    Returns:
+        (N', ...) with the original samples kept (repeated consecutive ones dropped).
+    """
+    if not spacing > 0:
+        raise ConfigError(f"spacing={spacing!r}; expected a positive distance")
+    P = _dedupe(np.asarray(P, dtype=float))
+    if len(P) < 2:
+        return P
+    gap = _ground(P[1:], P[:-1], P.ndim == 3)  # (N-1,)
+    k = np.maximum(1, np.ceil(gap / spacing - 1e-9)).astype(int)  # sub-intervals per interval
+    idx = np.repeat(np.arange(len(P) - 1), k)
+    start = np.repeat(np.cumsum(k) - k, k)
+    frac = ((np.arange(len(idx)) - start) / np.repeat(k, k)).reshape(-1, *(1,) * (P.ndim - 1))
+    return np.concatenate([P[idx] + frac * (P[idx + 1] - P[idx]), P[-1:]])
 
 
 def discrete_frechet(P: np.ndarray, Q: np.ndarray) -> float:
@@ -94,24 +124,49 @@ def discrete_frechet(P: np.ndarray, Q: np.ndarray) -> float:
                           "or (N, s, d) and (M, s, d)")
     if len(P) == 0 or len(Q) == 0:
         raise ConfigError("discrete Frechet distance of an empty path")
+    floor = 0.0
+    if P.ndim == 3:
+        # a point fixed in both paths adds the same distance c to every pair of samples, and
+        # max(c, .) commutes with the recurrence: F = max(c, F of the other points)
+        fixed = np.all(P == P[:1], axis=(0, 2)) & np.all(Q == Q[:1], axis=(0, 2))
+        if fixed.any():
+            floor = float(_ground(P[:1, fixed], Q[:1, fixed], True)[0])
+            if fixed.all():
+                return floor
+            P, Q = P[:, ~fixed], Q[:, ~fixed]
     P, Q = _dedupe(P), _dedupe(Q)
     n, m = len(P), len(Q)
-    # prev1[i + 1] holds c(i, s - 1 - i), prev2[i + 1] holds c(i, s - 2 - i); index 0 is the
-    # inf border for i = -1, and cells outside a diagonal are inf.
-    prev2 = np.full(n + 1, np.inf)
-    prev1 = np.full(n + 1, np.inf)
+    multi = P.ndim == 3
+    if n == 1 or m == 1:  # one path is a single sample: every coupling pairs it with all
+        return max(floor, float(_ground(P, Q, multi).max()))
+    D = None
+    if n * m <= 4_000_000:  # the whole ground-distance matrix at once (<= 32 MB)
+        D = np.empty((n, m))
+        rows = max(1, 4_000_000 // (m * int(np.prod(P.shape[1:]))))
+        for r in range(0, n, rows):
+            D[r:r + rows] = _ground(P[r:r + rows, None], Q[None, :], multi)
+        flat = D.ravel()  # cell (i, s - i) is flat[i (m - 1) + s]
+    # Three rotating diagonals: buf[i + 1] holds c(i, s - i); index 0 is the border i = -1.
+    # Diagonals s + 1 and s + 2 read diagonal s only at cells lo - 1 .. hi + 1, so the two
+    # cells just outside [lo, hi] are set to inf instead of refilling the whole buffer.
+    bufs = [np.full(n + 2, np.inf) for _ in range(3)]
     for s in range(n + m - 1):
         lo, hi = max(0, s - m + 1), min(n - 1, s)
-        i = np.arange(lo, hi + 1)
-        d = _ground(P[i], Q[s - i])
-        cur = np.full(n + 1, np.inf)
+        if D is not None:
+            d = flat[lo * (m - 1) + s:hi * (m - 1) + s + 1:m - 1]
+        else:
+            d = _ground(P[lo:hi + 1], Q[s - hi:s - lo + 1][::-1], multi)
+        cur, prev1, prev2 = bufs[s % 3], bufs[(s - 1) % 3], bufs[(s - 2) % 3]
         if s == 0:
             cur[1] = d[0]
         else:
-            best = np.minimum(np.minimum(prev1[i], prev1[i + 1]), prev2[i])
-            cur[i + 1] = np.maximum(d, best)
-        prev2, prev1 = prev1, cur
-    return float(prev1[n])
+            best = np.minimum(prev1[lo:hi + 1], prev1[lo + 1:hi + 2])
+            np.minimum(best, prev2[lo:hi + 1], out=best)
+            np.maximum(d, best, out=cur[lo + 1:hi + 2])
+        cur[lo] = np.inf
+        cur[hi + 2] = np.inf
+    prev1 = bufs[(n + m - 2) % 3]
+    return max(floor, float(prev1[n]))
 
 
 # ---------------------------------------------------------------------- measures of a run
@@ -120,37 +175,53 @@ def _segment_names(model: Any) -> tuple[str, ...]:
 
 
 def tip_paths(result: RunResult) -> tuple[np.ndarray, np.ndarray]:
-    """The imitator's segment-tip path and that of its induced targets: two (K, s, 3) [m].
+    """The imitator's segment-tip path (K, s, 3) and that of its induced targets (K', s, 3) [m].
 
     The target states are the recorded ``target_state`` rows with the DOFs of ``eps_j = 0``
-    taken from the recorded imitator state of the same row; both go through the imitator's
-    FK of the run (``result.fk``).
+    taken from the recorded imitator state of the same row, repeated consecutive rows dropped
+    (``K' <= K``); both go through the imitator's FK of the run (``result.fk``).
     """
     from bodymap.plots import segment_points
 
     a = result.arrays
     eps = result.correspondence.eps
     S_b = a["imitator_state"]
-    goal = np.where(eps > 0, a["target_state"], S_b)
+    goal = _dedupe(np.where(eps > 0, a["target_state"], S_b))
     _, tips_b = segment_points(result.imitator, S_b, result.fk)
     _, tips_t = segment_points(result.imitator, goal, result.fk)
     return tips_b, tips_t
 
 
-def path_fidelity(result: RunResult, segments: tuple[str, ...] = ()) -> dict[str, float]:
+def _path_length(P: np.ndarray) -> float:
+    return float(_ground(P[1:], P[:-1], P.ndim == 3).sum()) if len(P) > 1 else 0.0
+
+
+def path_fidelity(result: RunResult, segments: tuple[str, ...] = (), spacing: float = 0.005,
+                  max_samples: int = 4000) -> dict[str, Any]:
     """Discrete Frechet distances [m] between the imitator's tip path and the targets'.
 
-    Returns ``{"all": F over every segment tip, SEG: F of that segment's tip alone, ...}`` for
-    the named ``segments`` that exist on the imitator.
+    Both paths are first resampled (:func:`resample`) so consecutive samples are at most
+    ``spacing`` [m] apart (larger if a path would need more than ``max_samples`` samples): the
+    discrete Frechet distance then approximates the continuous one to within about one spacing,
+    instead of growing with the gaps between recorded steps.
+
+    Returns:
+        ``{"all": F over every segment tip [m], "per_segment": {SEG: F of that tip alone},
+        "spacing_m": the spacing used}`` (``per_segment`` for the named ``segments`` that exist
+        on the imitator).
     """
     tips_b, tips_t = tip_paths(result)
-    out = {"all": discrete_frechet(tips_b, tips_t)}
+    longest = max(_path_length(_dedupe(tips_b)), _path_length(_dedupe(tips_t)))
+    h = max(spacing, longest / max_samples)
+
+    def frechet(P: np.ndarray, Q: np.ndarray) -> float:
+        return discrete_frechet(resample(P, h), resample(Q, h))
+
     names = _segment_names(result.imitator)
-    for seg in segments:
-        if seg in names:
-            j = names.index(seg)
-            out[seg] = discrete_frechet(tips_b[:, j], tips_t[:, j])
-    return out
+    return {"all": frechet(tips_b, tips_t),
+            "per_segment": {seg: frechet(tips_b[:, names.index(seg)], tips_t[:, names.index(seg)])
+                            for seg in segments if seg in names},
+            "spacing_m": h}
 
 
 def subgoals_reached(imitator_states: np.ndarray, steps: np.ndarray, goals: np.ndarray,
@@ -228,7 +299,7 @@ class Comparison:
         return out
 
 
-def _run_entry(res: RunResult, fidelity: dict[str, float], first: np.ndarray,
+def _run_entry(res: RunResult, fidelity: dict[str, Any], first: np.ndarray,
                steps: np.ndarray) -> dict[str, Any]:
     s = res.summary
     reached = first >= 0
@@ -247,7 +318,8 @@ def _run_entry(res: RunResult, fidelity: dict[str, float], first: np.ndarray,
                           "max": int(lag.max()) if lag.size else None},
         },
         "path_fidelity_m": fidelity["all"],
-        "path_fidelity_per_segment_m": {k: v for k, v in fidelity.items() if k != "all"},
+        "path_fidelity_per_segment_m": fidelity["per_segment"],
+        "path_fidelity_spacing_m": fidelity["spacing_m"],
         "tip_path_length_m": s.get("tip_path_length_m", {}),
     }
 
@@ -368,7 +440,7 @@ def write_compare_png(cmp: Comparison, path: str | Path, max_samples: int = 400)
         sel = np.unique(np.linspace(0, K - 1, min(K, max_samples)).astype(int))
         tips_b, tips_t = tip_paths(res)
         ends = segment_points(res.imitator, res.arrays["imitator_state"][[0, -1]], res.fk)
-        panels.append((role, res, tips_b[sel], _dedupe(tips_t), ends))
+        panels.append((role, res, tips_b[sel], tips_t, ends))
     pts = np.concatenate([np.concatenate([b.reshape(-1, 3), t.reshape(-1, 3)])
                           for _, _, b, t, _ in panels])
     lo, hi = pts.min(0), pts.max(0)
@@ -413,6 +485,7 @@ __all__ = [
     "compare_scenario",
     "discrete_frechet",
     "path_fidelity",
+    "resample",
     "subgoals_reached",
     "tip_paths",
     "write_compare_png",
