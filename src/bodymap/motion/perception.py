@@ -1,0 +1,773 @@
+"""Marker perception: a demonstrator's segment angles from Cartesian positions (Sec. VI-A).
+
+The paper's "V" demonstrator is a human seen through three Polhemus sensors (waist and both
+hands); the angles of each arm of the "V" come from the hand sensor's Cartesian coordinates
+relative to the waist sensor, and the changing lengths are ignored (footnote 8). This module
+generalises that to any paper body and any marker set: given, per frame, the world
+**direction** (base -> tip, any length) of some movable segments, :func:`perceive` inverts the
+forward kinematics of the run (DESIGN.md §4) and returns the relative state.
+
+Inversion, one segment at a time from the root down, using the already recovered ancestors:
+
+* ``fk="paper"`` (additive angles): the direction ``d`` gives the absolute angles
+  ``Theta = atan2(d_y, d_x)``, ``Phi = atan2(d_z, hypot(d_x, d_y))``; the relative angles are
+  those minus the parent's absolute angles (fixed angles included).
+* ``fk="rigid"`` (the URDF chain): ``d`` is expressed in the parent's frame ``R_p``
+  (:meth:`Body.frames_rigid` semantics, fixed segments' constant rotations included) and
+  ``theta = atan2(d_y, d_x)``, ``phi = asin(d_z)``.
+
+A direction has two angle pairs per 2π cell, ``(a, b)`` and ``(a + π, π - b)``, each defined up
+to 2π. Only pairs inside the DOF ranges are taken, each 2π shift nearest the previous frame.
+The two pairs point the segment the same way but not its children: under the paper FK a
+child's relative phi changes sign, under the rigid chain the segment's frame rolls by π about
+its axis. So the pair is chosen per frame for the whole subtree below the segment: first the
+smallest total angular error of the perceived segments in it, then the smallest L1 distance
+to the previous frame's angles (``initial`` for frame 0, default the rest state), so that a
+limb swinging through a pole keeps its angles continuous. (Worst case 2^depth evaluations
+per chain; a few dozen per frame for the built-in bodies.) At a pole (``Phi = ±90°``, or a zero
+direction) theta is undefined and the previous frame's value is kept (reported in
+``info.held``). A direction that no in-range pair reaches is replaced by the in-range pair
+whose direction is nearest to it (it lies on the range boundary; the DOFs at their limits
+are reported in ``info.clipped``, the remaining angle error in ``info.residual``); children
+are then perceived relative to the parent as recovered, so they still reach their own
+directions where they can. Nothing is silently wrong: every frame's angular error is kept.
+
+Clips (:class:`~bodymap.motion.skeleton.MotionClip`) are perceived through a
+:class:`MarkerMap`: which clip points give each segment's direction, and which two points
+give the demonstrator's heading. Directions are expressed in the **pelvis heading frame**:
+the world frame turned about z by the pelvis's yaw (the heading of the horizontal projection
+of the right-hip -> left-hip line, rotated -90° to point forward), so gravity stays up but
+walking along any heading, or turning, does not twist the body model: the paper bodies'
+roots are fixed, and a yawed root would otherwise read as the torso and all limbs rotating.
+The pelvis's pitch and roll are kept (they appear in the torso and legs).
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Iterable, Mapping, Sequence
+from dataclasses import dataclass
+from pathlib import Path
+from typing import NamedTuple
+
+import numpy as np
+
+from bodymap.body import FK, Body, segment_rotation
+from bodymap.errors import ConfigError, ShapeError, UnknownNameError
+from bodymap.motion.scripted import Demonstration
+from bodymap.motion.skeleton import MotionClip, Skeleton
+
+__all__ = [
+    "ClipPerception",
+    "Marker",
+    "MarkerMap",
+    "Perception",
+    "PerceptionInfo",
+    "body_directions",
+    "clip_to_demonstration",
+    "deepmimic_humanoid_map",
+    "deepmimic_v_map",
+    "heading_yaw",
+    "marker_directions",
+    "perceive",
+]
+
+TWO_PI = 2.0 * math.pi
+#: Below this horizontal component of a unit direction, theta is undefined (a pole).
+POLE_EPS = 1e-12
+#: An angle this far outside its range [rad] still counts as inside (then clamped).
+RANGE_TOL = 1e-10
+
+#: A clip point: a joint name, or a weighted mean of joints ``{joint: weight}``.
+Marker = str | Mapping[str, float]
+
+
+# --------------------------------------------------------------------------- results
+
+
+@dataclass(frozen=True, eq=False)
+class PerceptionInfo:
+    """What perception had to give up, frame by frame.
+
+    Attributes:
+        body: Name of the perceived body.
+        fk: The forward kinematics inverted (``"paper"`` or ``"rigid"``).
+        dof_names: (n,) the body's DOF names (columns of ``clipped`` and ``held``).
+        segments: (k,) the perceived segments (columns of ``residual``), in body order.
+        clipped: (T, n) True where a segment's direction was out of reach within its ranges
+            and this DOF ended at its range limit.
+        held: (T, n) True where the angle was undefined (theta at a pole, or a zero-length
+            direction) and the previous frame's value was kept.
+        residual: (T, k) angle [rad] between each wanted direction and the direction the
+            perceived state gives under ``fk`` (0 up to rounding where nothing was clipped).
+    """
+
+    body: str
+    fk: str
+    dof_names: tuple[str, ...]
+    segments: tuple[str, ...]
+    clipped: np.ndarray
+    held: np.ndarray
+    residual: np.ndarray
+
+    @property
+    def frames(self) -> int:
+        return int(self.clipped.shape[0])
+
+    @property
+    def clipped_frames(self) -> int:
+        """Number of frames in which at least one DOF was clipped."""
+        return int(np.count_nonzero(self.clipped.any(axis=1)))
+
+    @property
+    def clipped_dof_frames(self) -> int:
+        """Number of (frame, DOF) pairs clipped."""
+        return int(np.count_nonzero(self.clipped))
+
+    @property
+    def clipped_dofs(self) -> dict[str, int]:
+        """``{DOF name: frames clipped}`` for every DOF clipped at least once."""
+        counts = np.count_nonzero(self.clipped, axis=0)
+        return {n: int(c) for n, c in zip(self.dof_names, counts) if c}
+
+    @property
+    def clipped_segments(self) -> dict[str, int]:
+        """``{segment: frames in which its direction was out of reach}``."""
+        out: dict[str, int] = {}
+        for seg in self.segments:
+            cols = [j for j, n in enumerate(self.dof_names) if n.partition(".")[0] == seg]
+            c = int(np.count_nonzero(self.clipped[:, cols].any(axis=1))) if cols else 0
+            if c:
+                out[seg] = c
+        return out
+
+    @property
+    def max_residual(self) -> float:
+        """Largest angle error [rad] over all frames and segments."""
+        return float(self.residual.max()) if self.residual.size else 0.0
+
+    def summary(self) -> str:
+        """One human-readable paragraph (degrees)."""
+        head = (
+            f"perceived {self.body} ({self.fk} FK), {self.frames} frames, "
+            f"{len(self.segments)} segments: {self.clipped_frames} frames clipped "
+            f"({self.clipped_dof_frames} frame-DOFs), "
+            f"{int(np.count_nonzero(self.held))} frame-DOFs held, "
+            f"max residual {math.degrees(self.max_residual):.3g} deg"
+        )
+        lines = [head]
+        if self.residual.size:
+            worst = self.residual.max(axis=0)
+            for seg, c in self.clipped_segments.items():
+                k = self.segments.index(seg)
+                lines.append(
+                    f"  {seg}: out of reach in {c} frames, up to "
+                    f"{math.degrees(worst[k]):.3g} deg off"
+                )
+        return "\n".join(lines)
+
+
+class Perception(NamedTuple):
+    """States (T, n) [rad] of the perceived body and what perception gave up."""
+
+    states: np.ndarray
+    info: PerceptionInfo
+
+
+class ClipPerception(NamedTuple):
+    """A clip seen as a paper body: the demonstration, the perception info and the
+    directions that were perceived ({segment: (T, 3)}, in the heading frame)."""
+
+    demonstration: Demonstration
+    info: PerceptionInfo
+    directions: dict[str, np.ndarray]
+
+
+# --------------------------------------------------------------------------- angle picking
+
+
+def _in_range(x: float, lo: float, hi: float, prev: float) -> float | None:
+    """The 2π-equivalent of ``x`` inside ``[lo, hi]`` nearest ``prev``, or None."""
+    k0 = math.ceil((lo - RANGE_TOL - x) / TWO_PI)
+    k1 = math.floor((hi + RANGE_TOL - x) / TWO_PI)
+    if k1 < k0:
+        return None
+    best = None
+    for k in range(k0, k1 + 1):
+        y = min(max(x + k * TWO_PI, lo), hi)
+        if best is None or abs(y - prev) < abs(best - prev):
+            best = y
+    return best
+
+
+def _circular_gap(x: float, y: float) -> float:
+    return abs((x - y + math.pi) % TWO_PI - math.pi)
+
+
+def _nearest_in_range(x: float, lo: float, hi: float, prev: float) -> tuple[float, bool]:
+    """``x`` moved into ``[lo, hi]`` the shortest way round the circle; True if it had to move."""
+    y = _in_range(x, lo, hi, prev)
+    if y is not None:
+        return y, False
+    d_lo, d_hi = _circular_gap(x, lo), _circular_gap(x, hi)
+    if abs(d_lo - d_hi) < 1e-15:
+        return (lo if abs(lo - prev) <= abs(hi - prev) else hi), True
+    return (lo if d_lo < d_hi else hi), True
+
+
+class _Seg(NamedTuple):
+    """Per-segment constants of the inversion."""
+
+    index: int
+    parent: int
+    kind: int  # 0 fixed, 1 movable and not perceived, 2 perceived
+    column: int  # column in the direction array (kind 2)
+    dof: tuple[int, int]  # state index of theta / phi, -1 if fixed
+    const: tuple[float, float]  # fixed value (or rest value) of theta / phi
+    lo: tuple[float, float]
+    hi: tuple[float, float]
+    fixed_rot: np.ndarray | None
+
+
+Option = tuple[float, float, bool, bool, bool]  # theta, phi, held theta, clipped theta, phi
+
+
+def _options(
+    v: tuple[float, float, float], off: tuple[float, float], seg: _Seg, prev: tuple[float, float]
+) -> list[Option]:
+    """Candidate relative (theta, phi) of one segment whose direction, offset by ``off``,
+    is (nearest) unit ``v``: the in-range angle pairs that reach it exactly (one per branch,
+    each 2π shift chosen nearest ``prev``), else the one in-range pair nearest to it.
+
+    Each option is ``(theta, phi, held_theta, clipped_theta, clipped_phi)``.
+    """
+    vx, vy, vz = v
+    ot, op = off
+    (tlo, plo), (thi, phi_hi) = seg.lo, seg.hi
+    tp, pp = prev
+    t_mov, p_mov = seg.dof[0] >= 0, seg.dof[1] >= 0
+    if v == (0.0, 0.0, 0.0):  # zero-length direction: nothing to see, hold
+        return [(tp, pp, True, False, False)]
+    h = math.hypot(vx, vy)
+    pole = h < POLE_EPS
+    if t_mov and p_mov:
+        b0 = math.atan2(vz, h)
+        a0 = ot + tp if pole else math.atan2(vy, vx)
+        out: list[Option] = []
+        for a, b in ((a0, b0), (a0 + math.pi, math.pi - b0)):
+            t = _in_range(a - ot, tlo, thi, tp)
+            p = _in_range(b - op, plo, phi_hi, pp)
+            if t is not None and p is not None:
+                out.append((t, p, pole, False, False))
+        if out:
+            return out
+        # Out of reach: the nearest in-range direction lies on the box's boundary, and on
+        # each edge the best value of the free angle is the in-range point circularly
+        # nearest to the edge's unconstrained optimum.
+        cands: list[tuple[float, float]] = []
+        for t in (tlo, thi):
+            a = ot + t
+            p, _ = _nearest_in_range(
+                math.atan2(vz, vx * math.cos(a) + vy * math.sin(a)) - op, plo, phi_hi, pp
+            )
+            cands.append((t, p))
+        for p in (plo, phi_hi):
+            cb = math.cos(op + p)
+            if abs(cb) < POLE_EPS:
+                t = min(max(tp, tlo), thi)
+            else:
+                a = math.atan2(vy, vx) if cb > 0 else math.atan2(-vy, -vx)
+                t, _ = _nearest_in_range(a - ot, tlo, thi, tp)
+            cands.append((t, p))
+        best_dot, t_best, p_best = -math.inf, tp, pp
+        for t, p in cands:
+            a, b = ot + t, op + p
+            cb = math.cos(b)
+            dot = cb * math.cos(a) * vx + cb * math.sin(a) * vy + math.sin(b) * vz
+            if dot > best_dot + 1e-15 or (
+                abs(dot - best_dot) <= 1e-15
+                and abs(t - tp) + abs(p - pp) < abs(t_best - tp) + abs(p_best - pp)
+            ):
+                best_dot, t_best, p_best = dot, t, p
+        at_t = t_best <= tlo or t_best >= thi
+        at_p = p_best <= plo or p_best >= phi_hi
+        return [(t_best, p_best, False, at_t, at_p)]
+    if t_mov:  # phi fixed at seg.const[1]: the azimuth nearest the direction
+        cb = math.cos(op + seg.const[1])
+        if pole or abs(cb) < POLE_EPS:
+            return [(tp, seg.const[1], True, False, False)]
+        a = math.atan2(vy, vx) if cb > 0 else math.atan2(-vy, -vx)
+        t, clipped = _nearest_in_range(a - ot, tlo, thi, tp)
+        return [(t, seg.const[1], False, clipped, False)]
+    # theta fixed at seg.const[0]: the elevation nearest the direction in that azimuth plane
+    a = ot + seg.const[0]
+    p, clipped = _nearest_in_range(
+        math.atan2(vz, vx * math.cos(a) + vy * math.sin(a)) - op, plo, phi_hi, pp
+    )
+    return [(seg.const[0], p, False, False, clipped)]
+
+
+# --------------------------------------------------------------------------- perceive
+
+
+def _check_fk(fk: str) -> None:
+    if fk not in ("paper", "rigid"):
+        raise UnknownNameError("forward kinematics", str(fk), ("paper", "rigid"))
+
+
+def _directions_array(
+    body: Body, directions: Mapping[str, np.ndarray]
+) -> tuple[tuple[int, ...], np.ndarray]:
+    """Perceived segment indices in body order and unit directions (T, k, 3) (0 if zero)."""
+    if not directions:
+        raise ConfigError("perceive needs the direction of at least one segment")
+    idx: dict[int, np.ndarray] = {}
+    n_frames = None
+    for name, d in directions.items():
+        i = body.segment_index(name)
+        seg = body.segments[i]
+        if not (seg.is_movable("theta") or seg.is_movable("phi")):
+            movable = [
+                s.name for s in body.segments if s.is_movable("theta") or s.is_movable("phi")
+            ]
+            raise ConfigError(
+                f"segment {name!r} of body {body.name!r} has no DOF and cannot be "
+                f"perceived; segments with DOFs: {', '.join(movable)}"
+            )
+        a = np.asarray(d, dtype=float)
+        if a.ndim == 1:
+            a = a[None]
+        if a.ndim != 2 or a.shape[1] != 3:
+            raise ShapeError(
+                f"direction of {name!r} has shape {np.shape(d)}; expected (T, 3) "
+                "or (3,) [any length, base -> tip]"
+            )
+        if not np.all(np.isfinite(a)):
+            raise ConfigError(f"direction of {name!r} has non-finite values")
+        if n_frames is None:
+            n_frames = a.shape[0]
+        elif a.shape[0] != n_frames:
+            raise ShapeError(
+                f"direction of {name!r} has {a.shape[0]} frames; the others have {n_frames}"
+            )
+        idx[i] = a
+    order = tuple(i for i in body.order if i in idx)
+    stack = np.stack([idx[i] for i in order], axis=1)  # (T, k, 3)
+    norm = np.linalg.norm(stack, axis=-1, keepdims=True)
+    unit = np.divide(stack, norm, out=np.zeros_like(stack), where=norm > 0.0)
+    return order, unit
+
+
+def _segment_table(body: Body, perceived: Sequence[int], fk: str) -> list[_Seg]:
+    rest = body.rest_state()
+    column = {i: c for c, i in enumerate(perceived)}
+    out = []
+    for i in body.order:
+        p = body.parent_index[i]
+        if p < 0:
+            continue
+        s = body.segments[i]
+        dof, const, lo, hi = [], [], [], []
+        for a in ("theta", "phi"):
+            r = s.range_of(a)
+            lo.append(r[0])
+            hi.append(r[1])
+            if s.is_movable(a):
+                j = body.dof_index(f"{s.name}.{a}")
+                dof.append(j)
+                const.append(float(rest[j]))
+            else:
+                dof.append(-1)
+                const.append(r[0])
+        movable = dof[0] >= 0 or dof[1] >= 0
+        kind = 2 if i in column else (1 if movable else 0)
+        fixed_rot = None
+        if fk == "rigid":
+            fixed_rot = body.fixed_rotation(s.name) if not movable else segment_rotation(*const)
+        out.append(
+            _Seg(
+                i,
+                p,
+                kind,
+                column.get(i, -1),
+                (dof[0], dof[1]),
+                (const[0], const[1]),
+                (lo[0], lo[1]),
+                (hi[0], hi[1]),
+                fixed_rot,
+            )
+        )
+    return out
+
+
+def perceive(
+    body: Body,
+    directions: Mapping[str, np.ndarray],
+    fk: FK = "paper",
+    initial: np.ndarray | None = None,
+) -> Perception:
+    """Relative states of ``body`` whose segments point along ``directions`` (FK inverted).
+
+    Args:
+        body: The demonstrator's body.
+        directions: ``{segment name: (T, 3) or (3,)}`` world direction of each perceived
+            segment, base -> tip, any (varying) length; segments with DOFs only. Segments not
+            given stay at their rest angles.
+        fk: The run's forward kinematics, ``"paper"`` or ``"rigid"`` (DESIGN.md §4).
+        initial: (n,) the state taken as "previous" for frame 0 (default: rest). Among
+            equivalent in-range angles the one nearest the previous frame is chosen.
+
+    Returns:
+        :class:`Perception` ``(states (T, n) [rad], info)``. The states are always inside
+        the body's ranges; ``info`` reports clipped DOFs, held angles and residuals.
+
+    Raises:
+        UnknownNameError: a segment or FK name that does not exist.
+        ConfigError: a fixed segment given, non-finite values, no directions.
+        ShapeError: directions of the wrong shape or differing frame counts.
+    """
+    _check_fk(fk)
+    perceived, unit = _directions_array(body, directions)
+    table = _segment_table(body, perceived, fk)
+    n_frames, k = unit.shape[0], unit.shape[1]
+    prev = body.rest_state() if initial is None else body.check_state(initial, "initial").copy()
+    if prev.shape != (body.n_dofs,):
+        raise ShapeError(f"initial has shape {prev.shape}; expected ({body.n_dofs},)")
+    states = np.empty((n_frames, body.n_dofs))
+    clipped = np.zeros((n_frames, body.n_dofs), dtype=bool)
+    held = np.zeros((n_frames, body.n_dofs), dtype=bool)
+    achieved = np.zeros((n_frames, k, 3))
+    paper = fk == "paper"
+    # Only subtrees holding a perceived segment need visiting; the rest stay at rest.
+    pos_of = {seg.index: q for q, seg in enumerate(table)}
+    live = [False] * len(table)
+    for q in range(len(table) - 1, -1, -1):  # table is in topological order
+        if table[q].kind == 2:
+            live[q] = True
+        if live[q] and table[q].parent in pos_of:
+            live[pos_of[table[q].parent]] = True
+    children: dict[int, list[int]] = {-1: []}
+    for q, seg in enumerate(table):
+        children[q] = []
+        if live[q]:
+            children[pos_of.get(seg.parent, -1)].append(q)
+
+    def visit(
+        q: int, ctx: tuple[float, float] | np.ndarray, f: int, cur: np.ndarray
+    ) -> tuple[float, float, list[tuple[int, Option, tuple[float, float, float]]]]:
+        """Best (residual sum, L1 distance, picks) of the subtree at table entry ``q``
+        given its parent's absolute angles (paper) or frame (rigid)."""
+        seg = table[q]
+        if seg.kind < 2:
+            opts: list[Option] = [(seg.const[0], seg.const[1], False, False, False)]
+            d = None
+        else:
+            jt, jp = seg.dof
+            tp = cur[jt] if jt >= 0 else seg.const[0]
+            pp = cur[jp] if jp >= 0 else seg.const[1]
+            d = unit[f, seg.column]
+            if paper:
+                off = ctx  # type: ignore[assignment]
+                v = (float(d[0]), float(d[1]), float(d[2]))
+            else:
+                off = (0.0, 0.0)
+                loc = ctx.T @ d  # type: ignore[union-attr]
+                v = (float(loc[0]), float(loc[1]), float(loc[2]))
+            opts = _options(v, off, seg, (tp, pp))  # type: ignore[arg-type]
+        best: tuple[float, float, list] | None = None
+        for opt in opts:
+            t, p = opt[0], opt[1]
+            if paper:
+                a, b = ctx[0] + t, ctx[1] + p  # type: ignore[index]
+                cctx: tuple[float, float] | np.ndarray = (a, b)
+                cb = math.cos(b)
+                ach = (cb * math.cos(a), cb * math.sin(a), math.sin(b))
+            else:
+                rot = seg.fixed_rot if seg.kind < 2 else segment_rotation(t, p)
+                cctx = ctx @ rot  # type: ignore[operator]
+                ach = (float(cctx[0, 0]), float(cctx[1, 0]), float(cctx[2, 0]))
+            if d is None:
+                res, dist, picks = 0.0, 0.0, []
+            else:
+                dx, dy, dz = float(d[0]), float(d[1]), float(d[2])
+                cx = ach[1] * dz - ach[2] * dy
+                cy = ach[2] * dx - ach[0] * dz
+                cz = ach[0] * dy - ach[1] * dx
+                res = math.atan2(
+                    math.sqrt(cx * cx + cy * cy + cz * cz), ach[0] * dx + ach[1] * dy + ach[2] * dz
+                )
+                if dx == dy == dz == 0.0:
+                    res = 0.0
+                dist = abs(t - tp) + abs(p - pp)
+                picks = [(q, opt, ach)]
+            for c in children[q]:
+                r, dd, pk = visit(c, cctx, f, cur)
+                res += r
+                dist += dd
+                picks = picks + pk
+            if (
+                best is None
+                or res < best[0] - 1e-9
+                or (abs(res - best[0]) <= 1e-9 and dist < best[1])
+            ):
+                best = (res, dist, picks)
+        assert best is not None
+        return best
+
+    root_ctx: tuple[float, float] | np.ndarray = (0.0, 0.0) if paper else np.eye(3)
+    for f in range(n_frames):
+        cur = prev.copy()
+        for q in children[-1]:
+            _, _, picks = visit(q, root_ctx, f, prev)
+            for qq, (t, p, h_t, c_t, c_p), ach in picks:
+                seg = table[qq]
+                jt, jp = seg.dof
+                if jt >= 0:
+                    cur[jt], held[f, jt], clipped[f, jt] = t, h_t, c_t
+                if jp >= 0:
+                    cur[jp], clipped[f, jp] = p, c_p
+                    held[f, jp] = not unit[f, seg.column].any()
+                achieved[f, seg.column] = ach
+        states[f] = cur
+        prev = cur
+    cross = np.linalg.norm(np.cross(achieved, unit), axis=-1)
+    residual = np.arctan2(cross, np.einsum("tki,tki->tk", achieved, unit))
+    residual[np.linalg.norm(unit, axis=-1) == 0.0] = 0.0
+    info = PerceptionInfo(
+        body=body.name,
+        fk=fk,
+        dof_names=body.dof_names,
+        segments=tuple(body.segment_names[i] for i in perceived),
+        clipped=clipped,
+        held=held,
+        residual=residual,
+    )
+    return Perception(states, info)
+
+
+def body_directions(
+    body: Body, states: np.ndarray, fk: FK = "paper", segments: Iterable[str] | None = None
+) -> dict[str, np.ndarray]:
+    """``{segment: (T, 3)}`` unit directions base -> tip of ``body``'s segments under ``fk``.
+
+    The inverse of :func:`perceive` (for segments with a DOF and a non-zero length, or the
+    ``segments`` named). ``states`` is (T, n) or (n,).
+    """
+    _check_fk(fk)
+    s = np.atleast_2d(body.check_state(states))
+    if segments is None:
+        names = [
+            x.name
+            for x in body.segments
+            if x.length > 0 and (x.is_movable("theta") or x.is_movable("phi"))
+        ]
+    else:
+        names = list(segments)
+    idx = [body.segment_index(n) for n in names]
+    out = np.empty((len(s), len(idx), 3))
+    for f, st in enumerate(s):
+        if fk == "paper":
+            base, tip = body.fk_paper(st)
+            d = tip[idx] - base[idx]
+            out[f] = d / np.linalg.norm(d, axis=-1, keepdims=True)
+        else:
+            R, _ = body.frames_rigid(st)
+            out[f] = R[idx, :, 0]
+    return {n: out[:, c] for c, n in enumerate(names)}
+
+
+# --------------------------------------------------------------------------- marker maps
+
+
+@dataclass(frozen=True, eq=False)
+class MarkerMap:
+    """Which points of a motion clip give each body segment's direction.
+
+    Attributes:
+        name: A label, e.g. ``"deepmimic->humanoid"``.
+        segments: ``{segment: (from marker, to marker)}``; the segment points from the first
+            marker to the second. A marker is a joint name or a weighted mean of joints
+            ``{joint: weight}`` (weights summing to 1).
+        heading: ``(right marker, left marker)`` on the pelvis: directions are expressed in
+            the frame turned by the yaw of this line (see the module docstring); ``None``
+            keeps the world frame.
+        notes: Free text: choices a reader should know (segments left at rest, ...).
+    """
+
+    name: str
+    segments: Mapping[str, tuple[Marker, Marker]]
+    heading: tuple[Marker, Marker] | None = ("right_hip", "left_hip")
+    notes: str = ""
+
+    def only(self, segments: Iterable[str]) -> MarkerMap:
+        """The map restricted to ``segments`` (e.g. the segments another body has)."""
+        keep = set(segments)
+        return MarkerMap(
+            self.name,
+            {s: m for s, m in self.segments.items() if s in keep},
+            self.heading,
+            self.notes,
+        )
+
+    def for_body(self, body: Body) -> MarkerMap:
+        """The map restricted to the segments ``body`` has (upper-torso humanoid, ...)."""
+        return self.only(body.segment_names)
+
+    def joints(self) -> tuple[str, ...]:
+        """Every clip joint the map reads."""
+        out: list[str] = []
+        pairs = list(self.segments.values()) + ([self.heading] if self.heading else [])
+        for pair in pairs:
+            for m in pair:
+                for j in [m] if isinstance(m, str) else list(m):
+                    if j not in out:
+                        out.append(j)
+        return tuple(out)
+
+
+def _marker_points(clip: MotionClip, marker: Marker) -> np.ndarray:
+    if isinstance(marker, str):
+        return clip.joint(marker)
+    weights = dict(marker)
+    total = sum(weights.values())
+    if not weights or abs(total - 1.0) > 1e-9:
+        raise ConfigError(f"marker weights {weights} must sum to 1 (got {total})")
+    return sum(w * clip.joint(j) for j, w in weights.items())  # type: ignore[return-value]
+
+
+def heading_yaw(right: np.ndarray, left: np.ndarray) -> np.ndarray:
+    """(T,) yaw [rad] of the frame facing forward of the ``right -> left`` line (T, 3).
+
+    Forward is the horizontal projection of ``left - right`` turned by -90° about z (a body
+    whose left is +y faces +x, yaw 0). Where the line is vertical the previous yaw is kept.
+    """
+    d = np.asarray(left, dtype=float) - np.asarray(right, dtype=float)
+    fx, fy = d[:, 1], -d[:, 0]
+    yaw = np.arctan2(fy, fx)
+    bad = np.hypot(fx, fy) < 1e-9
+    last = 0.0
+    for f in range(len(yaw)):
+        if bad[f]:
+            yaw[f] = last
+        last = yaw[f]
+    return yaw
+
+
+def marker_directions(clip: MotionClip, marker_map: MarkerMap) -> dict[str, np.ndarray]:
+    """``{segment: (T, 3)}`` directions (not normalised) from ``marker_map`` on ``clip``,
+    in the pelvis heading frame if the map has a heading (else the world frame)."""
+    dirs = {
+        s: _marker_points(clip, b) - _marker_points(clip, a)
+        for s, (a, b) in marker_map.segments.items()
+    }
+    if marker_map.heading is not None:
+        yaw = heading_yaw(
+            _marker_points(clip, marker_map.heading[0]), _marker_points(clip, marker_map.heading[1])
+        )
+        c, s = np.cos(yaw), np.sin(yaw)
+        for name, d in dirs.items():  # Rz(-yaw) @ d
+            dirs[name] = np.stack(
+                (c * d[:, 0] + s * d[:, 1], -s * d[:, 0] + c * d[:, 1], d[:, 2]), axis=1
+            )
+    return dirs
+
+
+def _sole_under_ankle(skeleton: Skeleton, side: str) -> dict[str, float]:
+    """Weights of heel and toe for the sole point nearest the ankle (in the zero pose)."""
+    names = skeleton.joint_names
+    heel = skeleton.offsets[names.index(f"{side}_heel")]
+    toe = skeleton.offsets[names.index(f"{side}_toe")]
+    # both offsets are from the ankle: the nearest point of heel + s (toe - heel) to 0
+    line = toe - heel
+    s = float(-heel @ line / (line @ line))
+    return {f"{side}_heel": 1.0 - s, f"{side}_toe": s}
+
+
+def deepmimic_humanoid_map(skeleton: Skeleton | None = None) -> MarkerMap:
+    """DeepMimic skeleton -> the paper humanoid (:func:`bodymap.bodies.humanoid`).
+
+    ``torso`` root -> neck (pelvis to the base of the neck: the whole spine), ``head``
+    neck -> head; arms shoulder -> elbow (``LS``), elbow -> wrist (``LE``); legs hip -> knee
+    (``LH``), knee -> ankle (``LK``), and ``LAn`` ankle -> the sole point under the ankle
+    (the heel/toe mix nearest the ankle, so that the ankle segment is perpendicular to the
+    foot and continues the shank in the zero pose, as the paper humanoid's does at rest);
+    the R side alike. ``LW``/``RW`` are not perceived (the clip has no hand end): they stay
+    at rest, which in both FKs is exactly "the hand extends the forearm". Heading from the
+    hips.
+
+    Args:
+        skeleton: the DeepMimic skeleton (default :func:`~bodymap.motion.deepmimic.humanoid_skeleton`),
+            used only for the ankle's heel/toe weights.
+    """
+    if skeleton is None:
+        from bodymap.motion.deepmimic import humanoid_skeleton
+
+        skeleton = humanoid_skeleton()
+    segs: dict[str, tuple[Marker, Marker]] = {"torso": ("root", "neck"), "head": ("neck", "head")}
+    for s, side in (("L", "left"), ("R", "right")):
+        segs[f"{s}S"] = (f"{side}_shoulder", f"{side}_elbow")
+        segs[f"{s}E"] = (f"{side}_elbow", f"{side}_wrist")
+        segs[f"{s}H"] = (f"{side}_hip", f"{side}_knee")
+        segs[f"{s}K"] = (f"{side}_knee", f"{side}_ankle")
+        segs[f"{s}An"] = (f"{side}_ankle", _sole_under_ankle(skeleton, side))
+    return MarkerMap(
+        "deepmimic->humanoid",
+        segs,
+        ("right_hip", "left_hip"),
+        "LW/RW at rest (= extending the forearm); LAn points to the sole under "
+        "the ankle; directions in the pelvis heading frame",
+    )
+
+
+def deepmimic_v_map() -> MarkerMap:
+    """DeepMimic skeleton -> the paper's "V" (:func:`bodymap.bodies.v_body`): the Polhemus
+    perception of Sec. VI-A, markers on the waist (``root``) and the hands (wrists):
+    ``LA`` = root -> left_wrist, ``RA`` = root -> right_wrist; lengths ignored; heading from
+    the hips."""
+    return MarkerMap(
+        "deepmimic->v",
+        {"LA": ("root", "left_wrist"), "RA": ("root", "right_wrist")},
+        ("right_hip", "left_hip"),
+        "waist and hand markers (footnote 8); directions in the pelvis heading frame",
+    )
+
+
+# --------------------------------------------------------------------------- clips
+
+
+def clip_to_demonstration(
+    clip: MotionClip,
+    body: Body,
+    marker_map: MarkerMap,
+    fk: FK = "paper",
+    dt: float | None = None,
+    name: str | None = None,
+) -> ClipPerception:
+    """A motion clip seen as ``body``: marker directions, heading frame, FK inversion.
+
+    Args:
+        clip: The motion (joint world positions).
+        body: The paper body the demonstrator is modelled as.
+        marker_map: Clip points per segment (:func:`deepmimic_humanoid_map`, ...).
+        fk: The run's forward kinematics (``"paper"`` or ``"rigid"``).
+        dt: Sample time [s] of the demonstration; the clip is resampled (positions,
+            linearly) when given or when its frames are not evenly spaced. Default: the
+            clip's frame time.
+        name: Demonstration label (default: the clip file's stem).
+
+    Returns:
+        :class:`ClipPerception` ``(demonstration, info, directions)``.
+    """
+    _check_fk(fk)
+    for s in marker_map.segments:
+        body.segment_index(s)
+    for j in marker_map.joints():
+        clip.joint_index(j)
+    step = clip.frame_time if dt is None else float(dt)
+    even = clip.frames < 2 or bool(np.allclose(np.diff(clip.times), step, rtol=0.0, atol=1e-9))
+    if dt is not None or not even:
+        clip = clip.resample(step)
+    dirs = marker_directions(clip, marker_map)
+    states, info = perceive(body, dirs, fk)
+    label = name if name is not None else (Path(clip.source).stem if clip.source else "clip")
+    return ClipPerception(Demonstration(body, states, step, label), info, dirs)
