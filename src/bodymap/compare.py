@@ -385,7 +385,8 @@ def compare_scenario(name: str, options: Any = None, memory: SubgoalMemory | Non
 
     Both runs go through :func:`bodymap.report.run_scenario` with the same options, so any
     controller and world it supports (``RunOptions(controller=..., world=...)``) is compared
-    the same way.
+    the same way. A video path in ``options.extra["video"]`` gets the run's role appended to
+    its stem (``run-reactive.mp4``, ``run-memory.mp4``).
 
     Args:
         name: Scenario name.
@@ -407,6 +408,9 @@ def compare_scenario(name: str, options: Any = None, memory: SubgoalMemory | Non
     for k, (role, source) in enumerate((("reactive", ReactiveSubgoals()), ("memory", memory)), 1):
         t0 = time.perf_counter()
         run_opt = dataclasses.replace(opt, extra=dict(opt.extra))
+        if run_opt.extra.get("video"):  # one video per run: NAME-reactive.mp4, NAME-memory.mp4
+            v = Path(run_opt.extra["video"])
+            run_opt.extra["video"] = str(v.with_name(f"{v.stem}-{role}{v.suffix}"))
         runs[role] = res = run_scenario(name, run_opt, subgoals=source, progress=progress)
         if log:
             log(f"[{k}/2] {name} {role}: {res.summary['steps']} steps, converged="
