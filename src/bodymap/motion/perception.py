@@ -215,6 +215,12 @@ def _nearest_in_range(x: float, lo: float, hi: float, prev: float) -> tuple[floa
     return (lo if d_lo < d_hi else hi), True
 
 
+def _rotation(theta: float, phi: float) -> np.ndarray:
+    """:func:`bodymap.body.segment_rotation` ``Rz(theta) @ Ry(-phi)``, written out (3x faster)."""
+    ct, st, cp, sp = math.cos(theta), math.sin(theta), math.cos(phi), math.sin(phi)
+    return np.array([[ct * cp, -st, -ct * sp], [st * cp, ct, -st * sp], [sp, 0.0, cp]])
+
+
 class _Seg(NamedTuple):
     """Per-segment constants of the inversion."""
 
@@ -483,7 +489,7 @@ def perceive(
                 cb = math.cos(b)
                 ach = (cb * math.cos(a), cb * math.sin(a), math.sin(b))
             else:
-                rot = seg.fixed_rot if seg.kind < 2 else segment_rotation(t, p)
+                rot = seg.fixed_rot if seg.kind < 2 else _rotation(t, p)
                 cctx = ctx @ rot  # type: ignore[operator]
                 ach = (float(cctx[0, 0]), float(cctx[1, 0]), float(cctx[2, 0]))
             if d is None:
