@@ -124,6 +124,20 @@ def test_full_memory_drops_the_subgoal_that_changes_the_path_least():
     assert "drop" in s["drop_policy"]
 
 
+def test_drop_bounds_accumulate_over_earlier_drops():
+    # as above, then E (4,0) arrives with A, B, D pending and the stretch B-D bounded by 2/3:
+    #   B: chord A-D, |AB| = 2, |BD| = 2 + 1 = 3, w = 2/5 -> (1.2, 0); deviation 0.2 + 1 = 1.2;
+    #      bound 1.2 + max(0, 2/3) = 1.8667
+    #   D: chord B-E, |BD| = 3, |DE| = 1, w = 3/4 -> (1 + 3/4 * 3, 1 - 3/4) = (3.25, 0.25);
+    #      deviation 0.25 + 0.25 = 0.5; bound 0.5 + max(2/3, 0) = 7/6   -> D is dropped
+    m = feed(SubgoalMemory("every", max_size=3, deferred=True),
+             [(0, 0), (1, 1), (2, 0), (3, 0), (4, 0)], end=False)
+    assert m.stats.dropped_steps == [2, 3]
+    assert m.stats.dropped_deviation == [pytest.approx(2 / 3), pytest.approx(7 / 6)]
+    assert m.pending_steps().tolist() == [0, 1, 4]
+    assert m.summary()["dropped_max_error_bound_rad"] == pytest.approx(7 / 6)
+
+
 def test_the_pursued_and_newest_are_never_dropped():
     m = feed(SubgoalMemory("every", max_size=2, deferred=True), line(50))
     assert m.pending_steps().tolist() == [0, 49]
@@ -165,4 +179,4 @@ def test_memory_at_its_bound_keeps_working_and_says_what_it_dropped():
     assert s["dropped_at_steps"] == dropped[:1000]
     assert len(set(dropped)) == len(dropped) and demo.n_steps - 1 not in dropped
     assert mem.subgoal_steps() == mem.stats.reached_steps  # the kept ones, all reached in order
-    assert 0 < s["dropped_max_deviation_rad"] < 1.0
+    assert 0 < s["dropped_max_error_bound_rad"] < math.inf

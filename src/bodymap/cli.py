@@ -151,8 +151,8 @@ def _add_memory_options(p: argparse.ArgumentParser, source: bool = True) -> None
                    help="a subgoal is reached within this induced L1 distance [rad] "
                         "(default 0.02)")
     g.add_argument("--memory-size", type=_positive_int, default=10_000,
-                   help="most subgoals held at once; when full the one whose removal changes "
-                        "the stored path least is dropped (default 10000)")
+                   help="most subgoals held at once; when full the one whose removal strays "
+                        "least from the demonstrated path is dropped (default 10000)")
     g.add_argument("--deferred", action="store_true",
                    help="deferred imitation: start once the demonstration is over")
 

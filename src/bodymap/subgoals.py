@@ -11,8 +11,8 @@ step) and answer, every control step, "which state should the imitator pursue no
   imitator pursues the oldest unreached one until it is within ``reach_tol`` on the induced
   metric, then the next. Immediate (the memory fills while the demonstration goes on) or
   deferred (the imitator starts once the demonstration is over). The memory is bounded: when
-  full, the pending interior subgoal whose removal changes the stored path least is dropped,
-  and the drop is recorded.
+  full, the pending subgoal whose removal strays least from the demonstrated path (an error
+  bound that accumulates over earlier drops) is dropped, and the drop is recorded.
 """
 
 from __future__ import annotations
@@ -28,10 +28,12 @@ from bodymap.errors import ConfigError
 
 Granularity = Literal["every", "keypoints", "end"]
 
-DROP_POLICY = ("when full, drop the pending subgoal whose removal changes the stored path "
-               "least: the smallest induced L1 distance [rad] between it and the point at the "
-               "same fraction of the chord joining its neighbours; the pursued (oldest) and the "
-               "newest subgoals are never dropped")
+DROP_POLICY = ("when full, drop the pending subgoal whose removal leaves the smallest bound on "
+               "how far the stored path strays from the demonstrated targets it replaces "
+               "[rad, induced L1]: dropping b between a and c bounds the new stretch a-c by "
+               "max(bound a-b, bound b-c) + the distance from b to the point at the same "
+               "fraction of the chord a-c; the pursued (oldest) and the newest subgoals are "
+               "never dropped")
 
 
 def _distance(eps: np.ndarray, a: np.ndarray, b: np.ndarray) -> float:
@@ -110,7 +112,9 @@ class MemoryStats:
         stored_steps: Every subgoal cut from the demonstration, in order (dropped ones too).
         reached_steps: Subgoals the imitator reached, in the order reached.
         dropped_steps: Subgoals dropped because the memory was full, in the order dropped.
-        dropped_deviation: For each drop, the chord deviation it introduced [rad, induced L1].
+        dropped_deviation: For each drop, the bound it left on how far the stored path strays
+            from the demonstrated targets between the dropped subgoal's neighbours
+            [rad, induced L1].
         peak_pending: Most subgoals held at once.
     """
 
@@ -151,8 +155,9 @@ class SubgoalMemory(SubgoalSource):
         reach_tol: A subgoal counts as reached within this induced L1 distance [rad]; the
             final one needs the run's tolerance.
         max_size: Most pending subgoals held at once (>= 2). When full, the pending subgoal
-            whose removal changes the stored path least is dropped (see :data:`DROP_POLICY`)
-            and recorded in :attr:`stats`.
+            whose removal leaves the smallest bound on how far the stored path then strays from
+            the demonstrated one is dropped (see :data:`DROP_POLICY`) and recorded in
+            :attr:`stats`.
         deferred: Deferred imitation: hold still until the demonstration is over.
     """
 
@@ -190,7 +195,8 @@ class SubgoalMemory(SubgoalSource):
         cap = min(self.max_size + 1, 1024)
         self._goals = np.empty((cap, m))
         self._steps = np.empty(cap, dtype=np.int64)
-        self._cost = np.empty(cap)  # chord deviation of each pending subgoal (inf at the ends)
+        self._cost = np.empty(cap)  # bound left by dropping each pending subgoal (inf at ends)
+        self._err = np.zeros(cap)  # bound on the stretch from the previous pending subgoal
         self._head = 0
         self._n = 0
 
@@ -210,7 +216,8 @@ class SubgoalMemory(SubgoalSource):
                 self._cost[h + i] = math.inf
             return
         g = self._goals
-        self._cost[h + i] = float(chord_deviation(self.eps, g[h + i - 1], g[h + i], g[h + i + 1]))
+        dev = float(chord_deviation(self.eps, g[h + i - 1], g[h + i], g[h + i + 1]))
+        self._cost[h + i] = dev + max(self._err[h + i], self._err[h + i + 1])
 
     def _store(self, step: int, target: np.ndarray) -> None:
         h, n = self._head, self._n
@@ -219,14 +226,17 @@ class SubgoalMemory(SubgoalSource):
                 self._goals[:n] = self._goals[h:h + n]
                 self._steps[:n] = self._steps[h:h + n]
                 self._cost[:n] = self._cost[h:h + n]
+                self._err[:n] = self._err[h:h + n]
                 self._head = h = 0
             if n == len(self._goals):
                 cap = min(2 * n, self.max_size + 1)
                 self._goals = np.concatenate([self._goals, np.empty((cap - n, self._goals.shape[1]))])
                 self._steps = np.concatenate([self._steps, np.empty(cap - n, dtype=np.int64)])
                 self._cost = np.concatenate([self._cost, np.empty(cap - n)])
+                self._err = np.concatenate([self._err, np.zeros(cap - n)])
         self._goals[h + n] = target
         self._steps[h + n] = step
+        self._err[h + n] = 0.0  # nothing dropped yet between the previous one and this
         self._n = n + 1
         self._update_cost(n)
         self._update_cost(n - 1)  # the previous newest is now interior
@@ -238,15 +248,18 @@ class SubgoalMemory(SubgoalSource):
         self.stats.peak_pending = max(self.stats.peak_pending, self._n)
 
     def _drop_one(self) -> None:
-        """Drop the pending interior subgoal whose removal changes the stored path least."""
+        """Drop the pending interior subgoal whose removal leaves the smallest error bound."""
         h, n = self._head, self._n
         i = 1 + int(np.argmin(self._cost[h + 1:h + n - 1]))
+        bound = float(self._cost[h + i])
         self.stats.dropped_steps.append(int(self._steps[h + i]))
-        self.stats.dropped_deviation.append(float(self._cost[h + i]))
+        self.stats.dropped_deviation.append(bound)
+        self._err[h + i + 1] = bound  # the merged stretch from i - 1 to i + 1
         a, b = h + i, h + n
         self._goals[a:b - 1] = self._goals[a + 1:b].copy()
         self._steps[a:b - 1] = self._steps[a + 1:b].copy()
         self._cost[a:b - 1] = self._cost[a + 1:b].copy()
+        self._err[a:b - 1] = self._err[a + 1:b].copy()
         self._n = n - 1
         self._update_cost(i - 1)
         self._update_cost(i)
@@ -340,7 +353,7 @@ class SubgoalMemory(SubgoalSource):
             "peak_pending": st.peak_pending,
             "drop_policy": DROP_POLICY,
             "dropped_at_steps": st.dropped_steps[:1000],
-            "dropped_max_deviation_rad": max(st.dropped_deviation, default=0.0),
+            "dropped_max_error_bound_rad": max(st.dropped_deviation, default=0.0),
         }
 
 
