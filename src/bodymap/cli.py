@@ -112,6 +112,16 @@ def _positive_int(text: str) -> int:
     return v
 
 
+def _weights(text: str) -> tuple[float, float, float]:
+    try:
+        w = tuple(float(v) for v in text.split(","))
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"{text!r}: expected REL,ABS,ACT numbers") from None
+    if len(w) != 3 or any(not (v >= 0) for v in w) or not any(v > 0 for v in w):
+        raise argparse.ArgumentTypeError(f"{text!r}: expected three weights >= 0, not all 0")
+    return w  # type: ignore[return-value]
+
+
 def _add_run_options(p: argparse.ArgumentParser) -> None:
     g = p.add_argument_group("imitation")
     g.add_argument("--gain", type=float, default=0.5,
@@ -133,6 +143,21 @@ def _add_run_options(p: argparse.ArgumentParser) -> None:
                         "mount, the demonstrator replayed beside it)")
     w.add_argument("--free-base", action="store_true", default=None,
                    help="PyBullet: the rig stands free on its feet instead of on its mount")
+    c = p.add_argument_group("controller")
+    c.add_argument("--controller", choices=("paper", "qp"), default="paper",
+                   help="the paper's rule (default) or one QP per step (induced metrics under "
+                        "joint limits, velocity bounds and balance)")
+    c.add_argument("--weights", type=_weights, default=None, metavar="REL,ABS,ACT",
+                   help="qp: weights of the induced relative-state, absolute-state and action "
+                        "metrics (default 1,0,0)")
+    c.add_argument("--norm", choices=("l2", "l1"), default=None,
+                   help="qp: squared L2 (smooth, default) or L1 (the paper's metric, exactly)")
+    c.add_argument("--margin", type=float, default=None, metavar="M",
+                   help="qp: the support polygon is shrunk by this much [m] (default 0.02)")
+    c.add_argument("--solver", default=None, metavar="NAME",
+                   help="qp: daqp (default), osqp, or qpsolvers:BACKEND")
+    c.add_argument("--balance", action=argparse.BooleanOptionalAction, default=None,
+                   help="qp: keep the CoM over the support polygon (default: on for a free base)")
 
 
 def _add_memory_options(p: argparse.ArgumentParser, source: bool = True) -> None:
