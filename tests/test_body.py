@@ -113,7 +113,7 @@ def test_humanoid_proportions():
 
 def test_rigid_semantics_of_limb_angles():
     h = humanoid()
-    tip = lambda s, seg: h.fk_rigid(s).tip[h.segment_index(seg)]  # noqa: E731
+    tip = lambda s, seg: h.fk_rigid(s).tip[h.segment_index(seg)]
     rest = tip(h.rest_state(), "LS")
     fwd = tip(h.state({"LS.theta": -math.pi / 2}), "LS")  # left arm raised forward
     np.testing.assert_allclose(fwd - rest, [0.3, 0, 0.3], atol=1e-12)

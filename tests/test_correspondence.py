@@ -23,7 +23,7 @@ def test_fig7_one_to_many_by_hand():
     v, h = v_body(), humanoid()
     s = v.state({"LA.theta": -0.4, "LA.phi": 1.2})
     t = C.target_state(s)
-    get = lambda n: t[h.dof_index(n)]  # noqa: E731
+    get = lambda n: t[h.dof_index(n)]
     # the paper's weights: LS 1, LE 0.5, LW 0.25 on both angles
     assert get("LS.theta") == pytest.approx(-0.4) and get("LS.phi") == pytest.approx(1.2)
     assert get("LE.theta") == pytest.approx(-0.2) and get("LE.phi") == pytest.approx(0.6)
@@ -31,7 +31,7 @@ def test_fig7_one_to_many_by_hand():
     assert C.eps.sum() == 6
     C2 = get_mapping("fig7-v-arm-leg")
     t2 = C2.target_state(s)
-    get2 = lambda n: t2[h.dof_index(n)]  # noqa: E731
+    get2 = lambda n: t2[h.dof_index(n)]
     # extension: LH.theta 0.2 theta_LA = -0.08, LH.phi = phi_LA = 1.2, LK.theta = -theta_LA = 0.4,
     # LAn.theta = 0.05 * -0.4 = -0.02, LAn.phi = 0.05 * 1.2 = 0.06
     assert get2("LH.theta") == pytest.approx(-0.08)

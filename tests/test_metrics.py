@@ -13,8 +13,14 @@ from bodymap.bodies import humanoid
 from bodymap.correspondence import Correspondence
 from bodymap.errors import ConfigError, ShapeError
 from bodymap.metrics import (
-    InducedMetrics, action_metric, actions, induced_action_metric, induced_state_metric, lp_norm,
-    state_metric, weighted_metric,
+    InducedMetrics,
+    action_metric,
+    actions,
+    induced_action_metric,
+    induced_state_metric,
+    lp_norm,
+    state_metric,
+    weighted_metric,
 )
 
 

@@ -152,7 +152,7 @@ def test_run_checks_its_inputs():
 
 def _cli(*args):
     return subprocess.run([sys.executable, "-m", "bodymap", *args], capture_output=True,
-                          text=True, timeout=120)
+                          text=True, timeout=120, check=False)
 
 
 @pytest.mark.parametrize("args, message", [
@@ -165,7 +165,7 @@ def _cli(*args):
 ])
 def test_cli_errors_are_one_line(tmp_path, args, message):
     r = subprocess.run([sys.executable, "-m", "bodymap", *args], capture_output=True, text=True,
-                       timeout=120, cwd=tmp_path)
+                       timeout=120, cwd=tmp_path, check=False)
     assert r.returncode != 0
     assert message in r.stderr
     assert "Traceback" not in r.stderr

@@ -7,10 +7,16 @@ lower leg 0.07 m, 1.6 kg).
 
 Conventions (DESIGN.md §4): x forward, y left, z up. Fixed segments (clavicles, pelvis,
 zero-length "mounts") place each limb so that **the rest state of every movable DOF is 0**
-and, at rest, limbs hang straight down. A limb's ``theta`` swings it fore and aft (for the
-left limbs of a human negative is forward; the right limbs mirror this) and its ``phi``
-moves it sideways (positive is away from the body on both sides). Hence the mirror of a
-left-side state is the right-side state with ``theta`` negated and ``phi`` kept.
+and, at rest, limbs hang straight down; at rest both forward kinematics draw the same body.
+
+In the rigid chain (the URDF, PyBullet, and ``fk="rigid"``) a limb's ``theta`` swings it
+fore and aft (for the left limbs of a human negative is forward; the right limbs mirror
+this) and its ``phi`` moves it sideways (positive is away from the body on both sides).
+Hence the mirror of a left-side state is the right-side state with ``theta`` negated and
+``phi`` kept. In the paper's additive-angle FK a hanging limb sits at the pole
+``Phi = -90 deg``, where ``theta`` changes nothing: there ``phi`` raises the limb sideways
+as in the rigid chain, but a fore/aft swing or a knee bend is not drawn the same way (the
+difference DESIGN.md §4 documents; metrics, which live in joint space, are unaffected).
 """
 
 from __future__ import annotations

@@ -387,14 +387,15 @@ class Body:
     def describe(self) -> str:
         """A human-readable table of segments, lengths and ranges (degrees)."""
         lines = [f"{self.name}: {self.n_segments} segments, {self.n_dofs} DOFs"]
+        def rng(s: Segment, a: str) -> str:
+            lo, hi = s.range_of(a)
+            if lo == hi:
+                return f"{math.degrees(lo):7.1f} (fixed)"
+            return f"[{math.degrees(lo):6.1f}, {math.degrees(hi):6.1f}]"
+
         for s in self.segments:
-            def rng(a: str) -> str:
-                lo, hi = s.range_of(a)
-                if lo == hi:
-                    return f"{math.degrees(lo):7.1f} (fixed)"
-                return f"[{math.degrees(lo):6.1f}, {math.degrees(hi):6.1f}]"
-            lines.append(f"  {s.name:6s} l={s.length:5.3f} m parent={str(s.parent):6s} "
-                         f"theta {rng('theta'):17s} phi {rng('phi')}")
+            lines.append(f"  {s.name:6s} l={s.length:5.3f} m parent={s.parent!s:6s} "
+                         f"theta {rng(s, 'theta'):17s} phi {rng(s, 'phi')}")
         return "\n".join(lines)
 
 
@@ -420,6 +421,14 @@ def deg_range(lo: float, hi: float) -> tuple[float, float]:
 
 
 __all__ = [
-    "Body", "Segment", "SegmentPoints", "FK", "direction", "segment_rotation", "rot_y", "rot_z",
-    "mirror_name", "deg_range",
+    "FK",
+    "Body",
+    "Segment",
+    "SegmentPoints",
+    "deg_range",
+    "direction",
+    "mirror_name",
+    "rot_y",
+    "rot_z",
+    "segment_rotation",
 ]

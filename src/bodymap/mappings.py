@@ -92,4 +92,4 @@ def get_mapping(name: str) -> Correspondence:
         raise UnknownNameError("mapping", name, PAPER_MAPPINGS) from None
 
 
-__all__ = ["PAPER_MAPPINGS", "get_mapping", "get_body"]
+__all__ = ["PAPER_MAPPINGS", "get_body", "get_mapping"]

@@ -176,9 +176,9 @@ def demo_report(out: str | Path, names: list[str] | None = None, options: RunOpt
     names = names or list(SCENARIOS)
     results: dict[str, Any] = {}
     lines = ["# bodymap: the paper's examples reproduced", "",
-             "Alissandrakis, Nehaniv and Dautenhahn (2007), Figs. 4-15. Each run: the paper's "
+             ("Alissandrakis, Nehaniv and Dautenhahn (2007), Figs. 4-15. Each run: the paper's "
              "controller (half the componentwise error per step, rate-capped), immediate "
-             "imitation, kinematic world. Regenerate with `bodymap demo`.", "",
+             "imitation, kinematic world. Regenerate with `bodymap demo`."), "",
              "| scenario | figures | claim | measured | holds |", "|---|---|---|---|---|"]
     sections = []
     t_all = time.perf_counter()
@@ -195,8 +195,8 @@ def demo_report(out: str | Path, names: list[str] | None = None, options: RunOpt
         for c, v, h in rows:
             lines.append(f"| {name} | {sc.figure} | {c} | {v} | {'yes' if h else '**no**'} |")
         sections += [f"## {name} ({sc.figure})", "", sc.description + ".", "",
-                     f"Steps: {s['steps']} ({s['demonstration_steps']} demonstrated), converged: "
-                     f"{s['converged']}, rate cap {s['controller']['rate_limit']} rad/step.", "",
+                     (f"Steps: {s['steps']} ({s['demonstration_steps']} demonstrated), converged: "
+                     f"{s['converged']}, rate cap {s['controller']['rate_limit']} rad/step."), "",
                      f"![traces]({name}/traces.png)", "", f"![metrics]({name}/metrics.png)", ""]
         held = sum(h for _, _, h in rows)
         log(f"[{k}/{len(names)}] {name}: {s['steps']} steps, converged={s['converged']}, "

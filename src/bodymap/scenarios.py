@@ -145,5 +145,15 @@ def get_scenario(name: str) -> Scenario:
         raise UnknownNameError("scenario", name, SCENARIOS) from None
 
 
-__all__ = ["DT", "RATE", "SCENARIOS", "SEVERE_RATE", "Scenario", "get_scenario",
-           "arms_and_legs", "arm_across_body", "left_arm_loop", "v_left_rising"]
+__all__ = [
+    "DT",
+    "RATE",
+    "SCENARIOS",
+    "SEVERE_RATE",
+    "Scenario",
+    "arm_across_body",
+    "arms_and_legs",
+    "get_scenario",
+    "left_arm_loop",
+    "v_left_rising",
+]

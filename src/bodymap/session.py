@@ -15,7 +15,6 @@ The induced metrics are computed once at the end, vectorised, from the recorded 
 
 from __future__ import annotations
 
-
 import json
 import math
 import time

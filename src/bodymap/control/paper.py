@@ -47,7 +47,7 @@ class PaperController:
             if unknown:
                 from bodymap.errors import UnknownNameError
 
-                raise UnknownNameError("imitator DOF (rate limit)", sorted(unknown)[0], dof_names)
+                raise UnknownNameError("imitator DOF (rate limit)", min(unknown), dof_names)
             self._cap = np.array([self.rate_limit.get(n, self.default_rate) for n in dof_names])
         else:
             self._cap = np.full(len(dof_names), float(self.rate_limit))

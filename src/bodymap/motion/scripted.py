@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import itertools
 import math
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
@@ -72,7 +73,7 @@ def keyframe_demonstration(
     if not keyframes:
         raise ConfigError("a demonstration needs at least one keyframe")
     times = [float(t) for t, _ in keyframes]
-    if times[0] != 0.0 or any(b <= a for a, b in zip(times, times[1:])):
+    if times[0] != 0.0 or any(b <= a for a, b in itertools.pairwise(times)):
         raise ConfigError(f"keyframe times {times} must start at 0 and strictly increase")
     scale = math.pi / 180.0 if degrees else 1.0
     poses = []
@@ -91,7 +92,7 @@ def keyframe_demonstration(
             cur[j] = x
         poses.append(cur)
     P = np.array(poses)
-    n = int(round(times[-1] / dt)) + 1
+    n = round(times[-1] / dt) + 1
     t = np.arange(n) * dt
     seg = np.clip(np.searchsorted(times, t, side="right") - 1, 0, len(times) - 1)
     out = np.empty((n, body.n_dofs))
@@ -111,7 +112,7 @@ def function_demonstration(
     """A demonstration whose DOFs follow functions of time: ``{dof: f(t [s]) -> rad}``."""
     if not (dt > 0 and duration > 0):
         raise ConfigError(f"duration={duration!r} and dt={dt!r} must be positive [s]")
-    t = np.arange(int(round(duration / dt)) + 1) * dt
+    t = np.arange(round(duration / dt) + 1) * dt
     S = np.tile(body.rest_state(), (len(t), 1))
     for dof, f in fn.items():
         S[:, body.dof_index(dof)] = np.asarray(f(t), dtype=float)  # type: ignore[operator]
