@@ -1,0 +1,263 @@
+"""bodymap.sim.rig: the PyBullet rig of a run (real PyBullet, DIRECT mode, no mocks)."""
+
+from __future__ import annotations
+
+import time
+
+import numpy as np
+import pybullet as p
+import pytest
+from PIL import Image
+
+from bodymap.bodies import BUILTIN_BODIES, get_body
+from bodymap.errors import ConfigError, ShapeError
+from bodymap.integration import urdf_for
+from bodymap.sim.rig import DEFAULT_CLEARANCE, PyBulletRig
+from bodymap.urdf import urdf_joint_name
+
+
+def rig_for(name: str, **kw) -> PyBulletRig:
+    body = get_body(name)
+    return PyBulletRig(urdf_for(body), body.dof_names, **kw)
+
+
+def lowest_point(rig: PyBulletRig) -> float:
+    n = p.getNumJoints(rig.world.robot_id, physicsClientId=rig.world.client_id)
+    return min(p.getAABB(rig.world.robot_id, k, physicsClientId=rig.world.client_id)[0][2]
+               for k in range(-1, n))
+
+
+@pytest.mark.parametrize("name", list(BUILTIN_BODIES))
+def test_builtin_rigs_have_their_joints_in_dof_order_and_respond_by_name(name):
+    body = get_body(name)
+    with rig_for(name) as rig:
+        # the file's movable joints are the body's DOFs, in the body's order: nothing permuted
+        assert rig.world.joint_names == tuple(urdf_joint_name(d) for d in body.dof_names)
+        assert rig._perm is None
+        np.testing.assert_allclose(rig.lower, body.lower)
+        np.testing.assert_allclose(rig.upper, body.upper)
+        # a distinct target per DOF reaches the joint of that *name* (looked up in the file)
+        target = body.lower + (body.upper - body.lower) * np.linspace(0.3, 0.7, body.n_dofs)
+        rig.reset(target)
+        for _ in range(10):
+            s = rig.apply(target)
+        cid, rid = rig.world.client_id, rig.world.robot_id
+        by_name = {p.getJointInfo(rid, j, physicsClientId=cid)[1].decode(): j
+                   for j in range(p.getNumJoints(rid, physicsClientId=cid))}
+        for k, dof in enumerate(body.dof_names):
+            got = p.getJointState(rid, by_name[urdf_joint_name(dof)], physicsClientId=cid)[0]
+            assert got == pytest.approx(s[k], abs=1e-12)
+            assert got == pytest.approx(target[k], abs=5e-3), dof
+
+
+def test_a_permuted_dof_order_is_mapped_by_name():
+    body = get_body("dual-arm")
+    order = np.random.default_rng(3).permutation(body.n_dofs)
+    names = [body.dof_names[i] for i in order]
+    target = (body.lower + (body.upper - body.lower) * np.linspace(0.3, 0.7, body.n_dofs))
+    with PyBulletRig(urdf_for(body), names) as rig:
+        assert rig._perm is not None
+        np.testing.assert_allclose(rig.lower, body.lower[order])
+        rig.reset(target[order])
+        for _ in range(10):
+            s = rig.apply(target[order])
+        np.testing.assert_allclose(s, target[order], atol=5e-3)
+        cid, rid = rig.world.client_id, rig.world.robot_id
+        for k, dof in enumerate(names):
+            j = rig.world.joint_indices[rig.world.joint_names.index(urdf_joint_name(dof))]
+            assert p.getJointState(rid, j, physicsClientId=cid)[0] == pytest.approx(s[k])
+
+
+def test_names_shapes_and_options_are_checked(monkeypatch, tmp_path):
+    body = get_body("dual-arm")
+    path = urdf_for(body)
+    with pytest.raises(ConfigError, match="LS_theta"):  # lists the file's joints
+        PyBulletRig(path, ["nope", *body.dof_names[1:]])
+    with pytest.raises(ConfigError, match="one-to-one"):
+        PyBulletRig(path, [body.dof_names[0]] * body.n_dofs)
+    with pytest.raises(ConfigError, match="divide"):
+        PyBulletRig(path, body.dof_names, control_dt=0.03)
+    with pytest.raises(ConfigError, match="mount_height"):
+        PyBulletRig(path, body.dof_names, fixed_base=False, mount_height=1.0)
+    with pytest.raises(ConfigError, match="into the plane"):
+        PyBulletRig(path, body.dof_names, mount_height=0.1)
+    with pytest.raises(ConfigError, match=".gif or .mp4"):
+        PyBulletRig(path, body.dof_names, video=tmp_path / "x.avi")
+    monkeypatch.delenv("DISPLAY", raising=False)
+    with pytest.raises(ConfigError, match="DISPLAY"):
+        PyBulletRig(path, body.dof_names, gui=True)
+    with rig_for("dual-arm") as rig:
+        with pytest.raises(ShapeError, match="LS.theta"):
+            rig.reset(np.zeros(3))
+        assert rig.substeps == 12 and rig.physics_hz == 240.0
+    assert rig.closed
+    rig.close()  # idempotent
+
+
+@pytest.mark.parametrize("name", ["humanoid", "upper-torso", "quadruped", "dual-arm"])
+def test_mounted_rigs_hang_clear_of_the_plane(name):
+    body = get_body(name)
+    with rig_for(name) as rig:
+        rig.reset(body.rest_state())
+        assert lowest_point(rig) == pytest.approx(DEFAULT_CLEARANCE, abs=1e-3)
+        base0 = rig.world.base_pose()[0]
+        for _ in range(20):  # 1 s holding the rest pose on the mount
+            s = rig.apply(body.rest_state())
+        assert not rig.world.contact_points()
+        np.testing.assert_allclose(rig.world.base_pose()[0], base0, atol=1e-9)
+        np.testing.assert_allclose(s, body.rest_state(), atol=2e-3)
+    if name == "humanoid":
+        # hip joint 0.93 m above the sole, foot radius 0.04 m; AABBs carry a few mm of margin
+        assert rig.base_height == pytest.approx(0.93 + 0.04 + DEFAULT_CLEARANCE, abs=5e-3)
+
+
+@pytest.mark.parametrize("name, feet", [("humanoid", ["LFt", "RFt"]),
+                                        ("quadruped", ["FL2", "FR2", "BL2", "BR2"])])
+def test_free_rig_stands_for_five_seconds(name, feet):
+    body = get_body(name)
+    with rig_for(name, fixed_base=False) as rig:
+        rig.reset(body.rest_state())
+        h0 = rig.last_extras["base_position"][2]
+        heights, tilts = [], []
+        for _ in range(100):  # 5 s at the paper's 0.05 s control step
+            s = rig.apply(body.rest_state())
+            heights.append(rig.last_extras["base_position"][2])
+            tilts.append(rig.base_tilt())
+        assert min(heights) > 0.98 * h0 and max(heights) < 1.02 * h0
+        assert np.degrees(max(tilts)) < 2.0
+        assert np.all(rig.world.in_contact(feet))
+        np.testing.assert_allclose(s, body.rest_state(), atol=2e-3)
+        # the feet carry the weight (averaged over the last second)
+        weight = rig._weight
+        support = rig.world.contact_forces(feet).sum()
+        assert support == pytest.approx(weight, rel=0.15)
+
+
+def test_the_humanoid_is_set_down_gently():
+    """Dropped at once, the landing tips the built-in humanoid over (its centre of mass is
+    3 mm in front of its heels, its ankles hold 11 N m): why a free rig is lowered gently."""
+    body = get_body("humanoid")
+    with rig_for("humanoid", fixed_base=False, settle_time=0.0) as rig:
+        rig.reset(body.rest_state())
+        for _ in range(100):
+            rig.apply(body.rest_state())
+        assert np.degrees(rig.base_tilt()) > 45.0
+
+
+def test_what_is_recorded_is_read_back_not_commanded():
+    body = get_body("dual-arm")
+    with rig_for("dual-arm") as rig:
+        s0 = rig.reset(body.rest_state())
+        assert set(rig.last_extras) == {"joint_velocity", "base_position", "base_orientation"}
+        cmd = body.rest_state()
+        k = body.dof_index("LS.phi")
+        cmd[k] = 1.0  # far more than one step can reach at 3 rad/s x 0.05 s
+        s = rig.apply(cmd)
+        assert 0.05 < s[k] - s0[k] < 0.16  # moved, at most at its velocity limit, not to 1.0
+        cid, rid = rig.world.client_id, rig.world.robot_id
+        j = rig.world.joint_indices[k]
+        pos, vel = p.getJointState(rid, j, physicsClientId=cid)[:2]
+        assert s[k] == pytest.approx(pos) and rig.last_extras["joint_velocity"][k] == pytest.approx(vel)
+        assert abs(vel) <= rig.velocity_limit[k] * 1.01
+        bp, bo = rig.last_extras["base_position"], rig.last_extras["base_orientation"]
+        assert len(bp) == 3 and len(bo) == 4
+        np.testing.assert_allclose(bp, rig.world.base_pose()[0])
+        # what the session records: arrays of the right shapes per step
+        assert np.asarray(rig.last_extras["joint_velocity"]).shape == (body.n_dofs,)
+
+
+def test_ghost_replays_the_demonstrator_beside_the_rig():
+    human = get_body("humanoid")
+    dog = get_body("quadruped")
+    with PyBulletRig(urdf_for(dog), dog.dof_names, demonstrator_urdf=urdf_for(human),
+                     demonstrator_dofs=human.dof_names) as rig:
+        ghost = rig.ghost
+        assert ghost is not None and ghost.joint_names == tuple(
+            urdf_joint_name(d) for d in human.dof_names)
+        s = rig.reset(dog.rest_state())
+        pose = human.state({"LS.phi": 1.0, "RK.theta": -0.5})
+        rig.on_step(1, pose, s)
+        cid = rig.world.client_id
+        got = [p.getJointState(ghost.id, j, physicsClientId=cid)[0] for j in ghost._idx]
+        np.testing.assert_allclose(got, pose, atol=1e-12)
+        rig.apply(dog.rest_state())  # physics in between: the ghost holds the pose
+        got = [p.getJointState(ghost.id, j, physicsClientId=cid)[0] for j in ghost._idx]
+        np.testing.assert_allclose(got, pose, atol=1e-3)
+        assert not p.getContactPoints(ghost.id, physicsClientId=cid)
+        # beside the rig: to its left, and far enough that the bounding boxes do not overlap
+        gpos = p.getBasePositionAndOrientation(ghost.id, physicsClientId=cid)[0]
+        assert rig.ghost_offset == pytest.approx(gpos[1], abs=0.05) and rig.ghost_offset > 0.5
+        lo = min(p.getAABB(ghost.id, k, physicsClientId=cid)[0][1]
+                 for k in range(-1, p.getNumJoints(ghost.id, physicsClientId=cid)))
+        hi = max(p.getAABB(rig.world.robot_id, k, physicsClientId=cid)[1][1]
+                 for k in range(-1, p.getNumJoints(rig.world.robot_id, physicsClientId=cid)))
+        assert lo > hi
+
+
+def test_video_is_written_by_finish_and_dropped_on_failure(tmp_path):
+    body = get_body("upper-torso")
+    gif = tmp_path / "sub" / "run.gif"  # the folder is created up front
+    with rig_for("upper-torso", video=gif, video_every=2, video_size=(80, 60)) as rig:
+        s = rig.reset(body.rest_state())
+        rig.on_step(0, None, s)
+        raise_arm = body.state({"LS.phi": 1.2})  # a moving scene (Pillow merges equal frames)
+        for k in range(1, 9):
+            s = rig.apply(raise_arm)
+            rig.on_step(k, None, s)
+        assert not gif.exists()
+        info = rig.finish()
+    assert info["video"] == str(gif) and info["video_frames"] == 5
+    with Image.open(gif) as im:
+        assert im.format == "GIF" and im.n_frames == 5 and im.size == (80, 60)
+    broken = tmp_path / "broken.gif"
+    rig = rig_for("upper-torso", video=broken, video_size=(80, 60))
+    rig.on_step(0, None, rig.reset(body.rest_state()))
+    rig.close()  # closed without finish(): a failed run leaves no file
+    assert not broken.exists() and rig.closed
+
+
+def test_mp4_needs_imageio_up_front(tmp_path):
+    try:
+        import imageio  # noqa: F401
+    except ImportError:
+        with pytest.raises(ConfigError, match="imageio"):
+            rig_for("dual-arm", video=tmp_path / "run.mp4")
+        return
+    pytest.skip("imageio is installed; MP4 writing is tested in test_pybullet_world.py")
+
+
+def test_close_always_disconnects():
+    rig = rig_for("dual-arm")
+    cid = rig.world.client_id
+    rig.close()
+    assert not p.getConnectionInfo(cid)["isConnected"]
+
+
+def _median_us(f, n: int) -> float:
+    ts = np.empty(n)
+    for i in range(n):
+        t0 = time.perf_counter()
+        f()
+        ts[i] = time.perf_counter() - t0
+    return float(np.median(ts)) * 1e6
+
+
+@pytest.mark.parametrize("name", ["humanoid", "quadruped"])
+def test_per_step_overhead_is_small_against_the_physics(name):
+    """The rig's own work per control step (motor call, read-back, arrays) against the
+    ``substeps`` calls of ``stepSimulation`` it wraps."""
+    body = get_body(name)
+    with rig_for(name) as rig:
+        s = rig.reset(body.rest_state())
+        cid = rig.world.client_id
+        step = _median_us(lambda: p.stepSimulation(physicsClientId=cid), 300)
+        full = _median_us(lambda: rig.apply(s), 100)
+        rig.world.substeps = 0  # the same call without physics: the overhead alone
+        overhead = _median_us(lambda: rig.apply(s), 2000)
+        rig.world.substeps = rig.substeps
+        ghost = _median_us(lambda: rig.on_step(1, None, s), 10)  # no ghost, no video: ~free
+    print(f"\n{name}: stepSimulation {step:.0f} us x {rig.substeps} = {step * rig.substeps:.0f} us;"
+          f" rig.apply {full:.0f} us; overhead {overhead:.1f} us;"
+          f" on_step without ghost {ghost:.2f} us")
+    assert overhead < 0.05 * step * rig.substeps
+    assert overhead < 60.0
