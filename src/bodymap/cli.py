@@ -89,6 +89,12 @@ def _cmd_demo(args: argparse.Namespace) -> int:
     return 0 if not bad else 1
 
 
+def _cmd_retarget(args: argparse.Namespace) -> int:
+    from bodymap.retarget import retarget_command
+
+    return retarget_command(args, _options(args), _subgoals(args), progress=_progress)
+
+
 def _cmd_export_urdf(args: argparse.Namespace) -> int:
     from bodymap.bodies import get_body
     from bodymap.urdf import export_urdf
@@ -209,6 +215,27 @@ def build_parser() -> argparse.ArgumentParser:
     _add_run_options(d)
     d.set_defaults(func=_cmd_demo)
     r.set_defaults(func=_cmd_run)
+    rt = sub.add_parser("retarget", help="retarget a motion clip (DeepMimic, BVH) onto a rig, "
+                        "a named robot or any URDF")
+    rt.add_argument("motion", help="motion file: DeepMimic clip (.txt, .json) or BVH (.bvh)")
+    rt.add_argument("--robot", required=True,
+                    help="built-in rig (humanoid, upper-torso, quadruped, dual-arm, v), named "
+                         "robot (a1, dual-panda, panda) or the path of a URDF file")
+    rt.add_argument("--map", default=None, metavar="MAP",
+                    help="correspondence file (TOML) or the name of a ready-made one (default: "
+                         "the robot's own ready-made map)")
+    rt.add_argument("--out", required=True, help="output folder")
+    rt.add_argument("--bvh-up", default="y", metavar="AXIS",
+                    help="BVH: the file's up axis (default y)")
+    rt.add_argument("--bvh-forward", default=None, metavar="AXIS",
+                    help="BVH: the way the file's character faces (default z for y up)")
+    rt.add_argument("--no-figures", action="store_true", help="skip the PNG figures")
+    _add_run_options(rt)
+    rt.add_argument("--video", default=None, metavar="PATH",
+                    help="with --world pybullet: write an offscreen video of the run "
+                         "(.gif, or .mp4 with imageio)")
+    _add_memory_options(rt)
+    rt.set_defaults(func=_cmd_retarget)
     e = sub.add_parser("export-urdf", help="write a built-in body as URDF")
     e.add_argument("body", help="body name (see `bodymap bodies`)")
     e.add_argument("-o", "--output", required=True, help="URDF file to write")
