@@ -16,6 +16,12 @@ The file format is TOML, one table of non-zero weights per demonstrator DOF::
     [weights."LA.theta"]
     "LS.theta" = 1.0
     "LE.theta" = 0.5
+
+An optional ``[offset]`` table ``{imitator DOF = value [rad]}`` makes the map affine,
+``S_target = S^a @ C + b``: ``b`` is where the demonstrator's zero state lands, e.g. a
+robot's standing pose (a matrix alone cannot add a constant). Actions are differences, so
+``A_target = A^a @ C`` is unchanged, and so is ``eps`` (a column of zero weights is still
+ignored by the metrics, whatever its offset).
 """
 
 from __future__ import annotations
@@ -64,6 +70,8 @@ class Correspondence:
         demonstrator: Name of the demonstrator body, if known.
         imitator: Name of the imitator body, if known.
         name: A label for the mapping.
+        offset: Constant part ``b`` of the induced state target, shape (m,) [rad];
+            ``None`` (the paper's linear map) is stored as zeros.
     """
 
     matrix: np.ndarray
@@ -72,6 +80,7 @@ class Correspondence:
     demonstrator: str | None = None
     imitator: str | None = None
     name: str = ""
+    offset: np.ndarray | None = None
 
     def __post_init__(self) -> None:
         m = np.array(self.matrix, dtype=float)
@@ -94,6 +103,17 @@ class Correspondence:
                 f"correspondence {self.name!r}: weight [{self.rows[i]}, {self.columns[j]}] is "
                 f"{float(m[i, j])!r}; weights must be finite")
         m.setflags(write=False)
+        b = np.zeros(len(self.columns)) if self.offset is None else np.array(self.offset, dtype=float)
+        if b.shape != (len(self.columns),):
+            raise ShapeError(f"correspondence {self.name!r}: offset has shape {b.shape}; "
+                             f"expected ({len(self.columns)},) (one value per imitator DOF)")
+        bad = np.flatnonzero(~np.isfinite(b))
+        if len(bad):
+            raise CorrespondenceError(f"correspondence {self.name!r}: offset of "
+                                      f"{self.columns[bad[0]]} is {float(b[bad[0]])!r}; offsets "
+                                      "must be finite")
+        b.setflags(write=False)
+        object.__setattr__(self, "offset", b)
         eps = (np.sum(m * m, axis=0) != 0).astype(float)
         eps.setflags(write=False)
         object.__setattr__(self, "_eps", eps)
@@ -108,9 +128,18 @@ class Correspondence:
         """Corrective term (eq. 6), shape (m,): 0 where column j is all zero, else 1."""
         return self._eps  # type: ignore[attr-defined]
 
+    @property
+    def has_offset(self) -> bool:
+        """True if the map is affine (some offset is non-zero)."""
+        return bool(np.any(self.offset))
+
     def target_state(self, demonstrator_state: np.ndarray) -> np.ndarray:
-        """Induced state target ``S^a @ C`` (eq. 3); (n,) -> (m,) or (T, n) -> (T, m)."""
-        return self._apply(demonstrator_state, "demonstrator state")
+        """Induced state target ``S^a @ C + b`` (eq. 3, plus the offset); (n,) -> (m,) or
+        (T, n) -> (T, m)."""
+        out = self._apply(demonstrator_state, "demonstrator state")
+        if self.has_offset:
+            out += self.offset  # type: ignore[operator]
+        return out
 
     def target_action(self, demonstrator_action: np.ndarray) -> np.ndarray:
         """Induced action target ``A^a @ C`` (eq. 4); (n,) -> (m,) or (T, n) -> (T, m)."""
@@ -167,11 +196,14 @@ class Correspondence:
         return (isinstance(other, Correspondence) and self.rows == other.rows
                 and self.columns == other.columns and self.demonstrator == other.demonstrator
                 and self.imitator == other.imitator and self.name == other.name
-                and np.array_equal(self.matrix, other.matrix))
+                and np.array_equal(self.matrix, other.matrix)
+                and np.array_equal(self.offset, other.offset))
 
     def __repr__(self) -> str:
+        aff = f", offset on {np.count_nonzero(self.offset)}" if self.has_offset else ""
         return (f"Correspondence({self.name!r}, {self.demonstrator} -> {self.imitator}, "
-                f"{len(self.rows)}x{len(self.columns)}, {np.count_nonzero(self.matrix)} non-zero)")
+                f"{len(self.rows)}x{len(self.columns)}, {np.count_nonzero(self.matrix)} non-zero"
+                f"{aff})")
 
     # ------------------------------------------------------------------ builders
     @classmethod
@@ -238,20 +270,24 @@ class Correspondence:
                  ) -> Correspondence:
         """Sign inversion: weights of the given imitator columns (default all) times -1."""
         m = self.matrix.copy()
+        b = self.offset.copy()  # type: ignore[union-attr]
         idx = range(len(self.columns)) if columns is None else [self.column_index(c) for c in columns]
         for j in idx:
             m[:, j] *= -1.0
-        return self._with(m, name or f"{self.name}-inverted")
+            b[j] *= -1.0
+        return self._with(m, name or f"{self.name}-inverted", b)
 
     def partial(self, drop_rows: Iterable[str] = (), drop_columns: Iterable[str] = (),
                 name: str | None = None) -> Correspondence:
         """Partial mapping: zero the given rows (ignored demonstrator DOFs) and columns."""
         m = self.matrix.copy()
+        b = self.offset.copy()  # type: ignore[union-attr]
         for r in drop_rows:
             m[self.row_index(r), :] = 0.0
         for c in drop_columns:
             m[:, self.column_index(c)] = 0.0
-        return self._with(m, name or f"{self.name}-partial")
+            b[self.column_index(c)] = 0.0
+        return self._with(m, name or f"{self.name}-partial", b)
 
     def compose(self, other: Correspondence, name: str | None = None) -> Correspondence:
         """``self`` then ``other``: the (n x k) @ (k x m) product; self's columns = other's rows."""
@@ -261,13 +297,26 @@ class Correspondence:
                 f"{list(self.columns)[:8]}... must equal the second's rows {list(other.rows)[:8]}...")
         return Correspondence(self.matrix @ other.matrix, self.rows, other.columns,
                               self.demonstrator, other.imitator,
-                              name or f"{self.name}+{other.name}")
+                              name or f"{self.name}+{other.name}",
+                              self.offset @ other.matrix + other.offset)  # type: ignore[operator]
 
     def scaled(self, factor: float) -> Correspondence:
+        """The weights times ``factor`` (the offset, a pose, is kept)."""
         return self._with(self.matrix * factor, self.name)
 
-    def _with(self, m: np.ndarray, name: str) -> Correspondence:
-        return Correspondence(m, self.rows, self.columns, self.demonstrator, self.imitator, name)
+    def with_offset(self, offset: np.ndarray | Mapping[str, float] | None,
+                    name: str | None = None) -> Correspondence:
+        """The same weights with offset ``b`` (m,) [rad] or ``{imitator DOF: value}``."""
+        if isinstance(offset, Mapping):
+            b = np.zeros(len(self.columns))
+            for c, v in offset.items():
+                b[self.column_index(c)] = v
+            offset = b
+        return self._with(self.matrix, self.name if name is None else name, offset)
+
+    def _with(self, m: np.ndarray, name: str, offset: np.ndarray | None = None) -> Correspondence:
+        return Correspondence(m, self.rows, self.columns, self.demonstrator, self.imitator, name,
+                              self.offset if offset is None else offset)
 
     # ------------------------------------------------------------------ file format
     def to_dict(self) -> dict[str, Any]:
@@ -282,13 +331,17 @@ class Correspondence:
         for r, c, w in self.nonzero():
             weights.setdefault(r, {})[c] = w
         d["weights"] = weights
+        if self.has_offset:
+            d["offset"] = {c: float(v) for c, v in zip(self.columns, self.offset)  # type: ignore[arg-type]
+                           if v != 0.0}
         return d
 
     def to_toml(self) -> str:
         import tomli_w
 
         header = ("# bodymap correspondence matrix (paper Sec. IV): rows are demonstrator DOFs,\n"
-                  "# columns imitator DOFs; [weights.ROW] lists the non-zero weights of a row.\n")
+                  "# columns imitator DOFs; [weights.ROW] lists the non-zero weights of a row;\n"
+                  "# [offset], if present: S_target = S^a C + offset [rad].\n")
         return header + tomli_w.dumps(self.to_dict())
 
     def save(self, path: str | os.PathLike[str]) -> None:
@@ -321,8 +374,16 @@ class Correspondence:
                     raise CorrespondenceError(f"{source}: weight [{r}, {c}] = {w!r} is not a number")
                 triples.append((r, c, float(w)))
         c = cls.from_weights(rows, cols, triples, name=str(d.get("name", "")))
+        offset = d.get("offset", {})
+        if not isinstance(offset, Mapping):
+            raise CorrespondenceError(f"{source}: 'offset' must be a table {{imitator DOF = value}}")
+        b = np.zeros(len(c.columns))
+        for col, v in offset.items():
+            if isinstance(v, bool) or not isinstance(v, (int, float)):
+                raise CorrespondenceError(f"{source}: offset of {col} = {v!r} is not a number")
+            b[c.column_index(col)] = float(v)
         return Correspondence(c.matrix, c.rows, c.columns, d.get("demonstrator"),
-                              d.get("imitator"), c.name)
+                              d.get("imitator"), c.name, b)
 
     @classmethod
     def load(cls, path: str | os.PathLike[str]) -> Correspondence:

@@ -113,8 +113,16 @@ class InducedMetrics:
         return induced_state_metric(self.C, s_a, s_b, self.p)
 
     def absolute_state(self, s_a: np.ndarray, s_b: np.ndarray) -> np.ndarray:
-        """Eq. (5) on absolute states: C applied to the demonstrator's absolute state."""
-        return induced_state_metric(self.C, self.demonstrator.absolute(s_a),
+        """Eq. (5) on absolute states: C applied to the demonstrator's absolute state.
+
+        An affine map's offset ``b`` is a relative pose of the imitator; its absolute image
+        ``T_b b`` is added instead, so both reference poses compare as equal here too.
+        """
+        C = self.C
+        if C.has_offset:
+            zero = np.zeros(len(C.columns))
+            C = C.with_offset(self.imitator.absolute(C.offset) - self.imitator.absolute(zero))
+        return induced_state_metric(C, self.demonstrator.absolute(s_a),
                                     self.imitator.absolute(s_b), self.p)
 
     def action(self, a_a: np.ndarray, a_b: np.ndarray) -> np.ndarray:
