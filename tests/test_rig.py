@@ -13,6 +13,7 @@ from bodymap.bodies import BUILTIN_BODIES, get_body
 from bodymap.errors import ConfigError, ShapeError
 from bodymap.integration import urdf_for
 from bodymap.sim.rig import DEFAULT_CLEARANCE, PyBulletRig
+from bodymap.sim.video import render_frame
 from bodymap.urdf import urdf_joint_name
 
 
@@ -180,9 +181,13 @@ def test_ghost_replays_the_demonstrator_beside_the_rig():
         cid = rig.world.client_id
         got = [p.getJointState(ghost.id, j, physicsClientId=cid)[0] for j in ghost._idx]
         np.testing.assert_allclose(got, pose, atol=1e-12)
-        rig.apply(dog.rest_state())  # physics in between: the ghost holds the pose
+        frame = render_frame(rig.world, (64, 48), *rig._camera())
+        for _ in range(3):  # physics in between: the ghost (asleep) does not move (~1e-5 rad
+            rig.apply(dog.rest_state())  # in the first physics step only)
         got = [p.getJointState(ghost.id, j, physicsClientId=cid)[0] for j in ghost._idx]
-        np.testing.assert_allclose(got, pose, atol=1e-3)
+        np.testing.assert_allclose(got, pose, atol=1e-4)
+        rig.on_step(2, human.rest_state(), s)  # and a new pose shows in the picture
+        assert np.abs(render_frame(rig.world, (64, 48), *rig._camera()).astype(int) - frame).max() > 50
         assert not p.getContactPoints(ghost.id, physicsClientId=cid)
         # beside the rig: to its left, and far enough that the bounding boxes do not overlap
         gpos = p.getBasePositionAndOrientation(ghost.id, physicsClientId=cid)[0]
@@ -242,22 +247,28 @@ def _median_us(f, n: int) -> float:
     return float(np.median(ts)) * 1e6
 
 
-@pytest.mark.parametrize("name", ["humanoid", "quadruped"])
+@pytest.mark.parametrize("name", ["humanoid", "quadruped", "upper-torso"])
 def test_per_step_overhead_is_small_against_the_physics(name):
     """The rig's own work per control step (motor call, read-back, arrays) against the
-    ``substeps`` calls of ``stepSimulation`` it wraps."""
-    body = get_body(name)
+    ``substeps`` calls of ``stepSimulation`` it wraps; the ghost adds ~no physics."""
+    body, human = get_body(name), get_body("humanoid")
     with rig_for(name) as rig:
-        s = rig.reset(body.rest_state())
         cid = rig.world.client_id
+        s = rig.reset(body.rest_state())
+        alone = _median_us(lambda: p.stepSimulation(physicsClientId=cid), 300)
+    with rig_for(name, demonstrator_urdf=urdf_for(human), demonstrator_dofs=human.dof_names) as rig:
+        cid = rig.world.client_id
+        s = rig.reset(body.rest_state())
         step = _median_us(lambda: p.stepSimulation(physicsClientId=cid), 300)
         full = _median_us(lambda: rig.apply(s), 100)
         rig.world.substeps = 0  # the same call without physics: the overhead alone
         overhead = _median_us(lambda: rig.apply(s), 2000)
         rig.world.substeps = rig.substeps
-        ghost = _median_us(lambda: rig.on_step(1, None, s), 10)  # no ghost, no video: ~free
-    print(f"\n{name}: stepSimulation {step:.0f} us x {rig.substeps} = {step * rig.substeps:.0f} us;"
-          f" rig.apply {full:.0f} us; overhead {overhead:.1f} us;"
-          f" on_step without ghost {ghost:.2f} us")
-    assert overhead < 0.05 * step * rig.substeps
+        pose = human.rest_state()
+        ghost = _median_us(lambda: rig.on_step(1, pose, s), 2000)
+    print(f"\n{name}: stepSimulation {alone:.0f} us alone, {step:.0f} us with the ghost, "
+          f"x {rig.substeps} = {step * rig.substeps:.0f} us; rig.apply {full:.0f} us; "
+          f"overhead {overhead:.1f} us; on_step (ghost) {ghost:.1f} us")
+    assert overhead + ghost < 0.1 * step * rig.substeps
     assert overhead < 60.0
+    assert step < 1.5 * alone

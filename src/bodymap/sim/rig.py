@@ -22,8 +22,9 @@ unless a GUI is asked for) and speaks the session's World protocol
 Mounts. A *mounted* rig (``fixed_base=True``; the paper's AIBO hangs on a tripod, the dual-arm
 rig is on a rack, the upper-torso humanoid on a stand) has its root link fixed at the height
 where the lowest collision shape in the rest pose is ``clearance`` above the plane: the
-humanoid's feet just clear it, the dog's legs hang free. A *free* rig (``fixed_base=False``)
-is spawned upright with its lowest point on the plane and stands on its own feet.
+humanoid's feet just clear it (waist at 1.003 m), the dog's legs hang free. A *free* rig
+(``fixed_base=False``) is spawned upright with its lowest point on the plane and lowered
+onto it gently (:meth:`PyBulletRig._set_down`); it then stands on its own feet.
 
 DOF order. The rig's DOFs are the file's movable joints; each DOF name must be the joint's
 name, or for a paper body ``SEG.theta`` <-> joint ``SEG_theta`` (:func:`bodymap.urdf.urdf_joint_name`).
@@ -31,9 +32,44 @@ Names are matched once at set-up; if the body's order differs from the file's, s
 commands are permuted with one fancy index per step (for the exported built-in bodies the
 orders agree and nothing is permuted).
 
+Motor gain. PyBullet's position motor is a velocity constraint aiming at ``positionGain *
+error / physics_dt``: with PyBullet's default gain 0.1 at 240 Hz a joint closes its error
+with a time constant of 42 ms, nearly the whole 50 ms control step of the paper's runs, and
+the imitator lags its own commands. :data:`DEFAULT_POSITION_GAIN` = 0.3 (14 ms) cuts the
+lag the physics adds to the mean relative-state metric during a demonstration from
++90-160 % to +1-13 % of the kinematic world's (fig4-identity: 0.39 and 0.17 rad against
+0.15 rad) and the steady-state error by 3x; 0.4 and more start to ring (joint speeds up to
+16 rad/s at 1.0). The gain is the same for every joint (PyBulletWorld sets one).
+
+Tolerances. The motors leave a steady-state error (the constraint solver stops at 50
+iterations; loaded joints sit ~1e-4 rad off their targets), and with the paper's rule
+(half the error per step) the relative-state metric settles at twice the summed motor
+error. Measured plateaus with the default gain, L1 over the mapped DOFs [rad]:
+
+===================== ========= =====================
+scenario              plateau   (PyBullet's gain 0.1)
+===================== ========= =====================
+fig4-identity         2.2e-4    6.7e-4
+fig4-mirror           2.8e-4    8.4e-4
+fig5-quadruped-legs   3.0e-5    9.0e-5
+fig5-puppeteer        3.8e-5    1.1e-4
+fig6-partial          3.7e-4    1.1e-3
+fig6-impersistence    6.0e-5
+fig7-v-arm            2.7e-5    8.1e-5
+fig7-v-arm-leg        3.7e-4    1.1e-3
+===================== ========= =====================
+
+So every scenario still converges at the CLI's default ``--tol 1e-3``; :data:`PHYSICS_TOL`
+= 5e-3 is the bar the tests hold PyBullet runs to: over 10x the worst plateau, and
+still < 0.2 mrad per mapped DOF of the humanoid. Recorded joint positions pass their URDF
+limits by at most 2.6e-4 rad (a knee hanging at its 0 limit; PyBullet's limits are
+soft): :data:`LIMIT_TOL` = 2e-3.
+
 Cost. Per control step the rig adds to the ``substeps`` calls of ``stepSimulation``: one
-motor call, one ``getJointStates``, one base-pose read and the arrays of the returned state
-(``tests/test_rig.py`` measures it; it is a few percent of the physics).
+motor call, one ``getJointStates``, one base-pose read and the arrays of the returned state,
+~12-17 us against 660 us (upper torso) to 3.3 ms (humanoid) of physics; posing the ghost
+costs ~12 us. The ghost is put to sleep (it moves only when posed): awake, its hold motors
+would make each physics step 2-6 times dearer.
 """
 
 from __future__ import annotations
@@ -52,7 +88,8 @@ from bodymap.sim.pybullet_world import GRAVITY, PyBulletWorld
 if TYPE_CHECKING:
     from typing_extensions import Self
 
-__all__ = ["DEFAULT_CLEARANCE", "DEFAULT_POSITION_GAIN", "PHYSICS_HZ", "PyBulletRig"]
+__all__ = ["DEFAULT_CLEARANCE", "DEFAULT_POSITION_GAIN", "LIMIT_TOL", "PHYSICS_HZ", "PHYSICS_TOL",
+           "PyBulletRig"]
 
 PHYSICS_HZ = 240.0
 """Default physics rate [Hz] (PyBullet's own default time step, 1/240 s)."""
@@ -60,6 +97,10 @@ DEFAULT_CLEARANCE = 0.03
 """Gap [m] between a mounted rig's lowest point in the rest pose and the plane."""
 DEFAULT_POSITION_GAIN = 0.3
 """POSITION_CONTROL ``positionGain`` of the rig's motors (module doc: why not PyBullet's 0.1)."""
+PHYSICS_TOL = 5e-3
+"""Tolerance [rad] on the induced relative-state L1 metric for runs in PyBullet (module doc)."""
+LIMIT_TOL = 2e-3
+"""How far [rad] a recorded joint position may pass its URDF limit (PyBullet's limits are soft)."""
 GHOST_RGBA = (0.35, 0.55, 1.0, 0.55)
 _IDENTITY = ((0.0, 0.0, 0.0), (0.0, 0.0, 0.0, 1.0))
 
@@ -128,7 +169,8 @@ class PyBulletRig:
         ghost_offset: The ghost's root is this far to the rig's left (+y) [m]; default
             ``0.35 * (size of the rig + size of the ghost)``, sizes being the largest extents of
             their bounding boxes at rest (two 1.8 m humans: 1.26 m; a dog beside a human: 0.75 m).
-        position_gain, velocity_gain: POSITION_CONTROL gains (PyBullet's defaults 0.1, 1.0 if None).
+        position_gain, velocity_gain: POSITION_CONTROL gains; None keeps PyBullet's own
+            (0.1, 1.0). Default :data:`DEFAULT_POSITION_GAIN` and PyBullet's 1.0 (module doc).
         lateral_friction: Friction coefficient of the rig's links, if given (PyBullet's default 0.5).
         video_every: Capture a frame every this many control steps.
         video_size: ``(width, height)`` of the video [px].
@@ -319,6 +361,13 @@ class PyBulletRig:
         z = max(self.clearance - float(lo[2]), self.base_height)
         self._ghost_base = (self._xy[0], self._xy[1] + float(offset), z)
         ghost.set_state(np.zeros(len(ghost.joint_names)), base_position=self._ghost_base)
+        # Asleep and unable to wake, the ghost costs no physics and moves only when posed (its
+        # hold motors alone would make every physics step 2-6 times dearer: a human ghost's 28
+        # motor rows cost ~260 us a step, the upper-torso rig itself ~50 us). The order matters:
+        # a multibody must be allowed to sleep before it can be put to sleep.
+        for state in (p.ACTIVATION_STATE_ENABLE_SLEEPING, p.ACTIVATION_STATE_SLEEP,
+                      p.ACTIVATION_STATE_DISABLE_WAKEUP):
+            p.changeDynamics(ghost.id, -1, activationState=state, physicsClientId=self._cid)
         self.ghost = ghost
         self.ghost_offset = float(offset)
         self._ghost_size = size
