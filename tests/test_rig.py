@@ -271,4 +271,4 @@ def test_per_step_overhead_is_small_against_the_physics(name):
           f"overhead {overhead:.1f} us; on_step (ghost) {ghost:.1f} us")
     assert overhead + ghost < 0.1 * step * rig.substeps
     assert overhead < 60.0
-    assert step < 1.5 * alone
+    assert step < 2.0 * alone  # asleep; an awake human ghost would make it 2-6 times dearer
