@@ -31,7 +31,7 @@ def lowest_point(rig: PyBulletRig) -> float:
 @pytest.mark.parametrize("name", list(BUILTIN_BODIES))
 def test_builtin_rigs_have_their_joints_in_dof_order_and_respond_by_name(name):
     body = get_body(name)
-    with rig_for(name) as rig:
+    with rig_for(name, mount_height=2.0) as rig:  # high: no pose reaches the plane
         # the file's movable joints are the body's DOFs, in the body's order: nothing permuted
         assert rig.world.joint_names == tuple(urdf_joint_name(d) for d in body.dof_names)
         assert rig._perm is None
@@ -56,7 +56,7 @@ def test_a_permuted_dof_order_is_mapped_by_name():
     order = np.random.default_rng(3).permutation(body.n_dofs)
     names = [body.dof_names[i] for i in order]
     target = (body.lower + (body.upper - body.lower) * np.linspace(0.3, 0.7, body.n_dofs))
-    with PyBulletRig(urdf_for(body), names) as rig:
+    with PyBulletRig(urdf_for(body), names, mount_height=2.0) as rig:
         assert rig._perm is not None
         np.testing.assert_allclose(rig.lower, body.lower[order])
         rig.reset(target[order])
@@ -107,6 +107,8 @@ def test_mounted_rigs_hang_clear_of_the_plane(name):
         assert not rig.world.contact_points()
         np.testing.assert_allclose(rig.world.base_pose()[0], base0, atol=1e-9)
         np.testing.assert_allclose(s, body.rest_state(), atol=2e-3)
+        rig.reset((body.lower + body.upper) / 2)  # another start: the mount stays put
+        np.testing.assert_allclose(rig.base_pose()[0], base0, atol=1e-9)
     if name == "humanoid":
         # hip joint 0.93 m above the sole, foot radius 0.04 m; AABBs carry a few mm of margin
         assert rig.base_height == pytest.approx(0.93 + 0.04 + DEFAULT_CLEARANCE, abs=5e-3)
@@ -226,7 +228,8 @@ def test_mp4_needs_imageio_up_front(tmp_path):
         import imageio  # noqa: F401
     except ImportError:
         with pytest.raises(ConfigError, match="imageio"):
-            rig_for("dual-arm", video=tmp_path / "run.mp4")
+            rig_for("dual-arm", video=tmp_path / "sub" / "run.mp4")
+        assert list(tmp_path.iterdir()) == []  # nothing written, not even the folder
         return
     pytest.skip("imageio is installed; MP4 writing is tested in test_pybullet_world.py")
 

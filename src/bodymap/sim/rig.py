@@ -22,7 +22,10 @@ unless a GUI is asked for) and speaks the session's World protocol
 Mounts. A *mounted* rig (``fixed_base=True``; the paper's AIBO hangs on a tripod, the dual-arm
 rig is on a rack, the upper-torso humanoid on a stand) has its root link fixed at the height
 where the lowest collision shape in the rest pose is ``clearance`` above the plane: the
-humanoid's feet just clear it (waist at 1.003 m), the dog's legs hang free. A *free* rig
+humanoid's feet just clear it (waist at 1.003 m), the dog's legs hang free. The mount is
+set up once, for the rest pose, and stays put; a pose reaching lower than the rest pose can
+touch the plane (the built-in dual-arm rig's arms rest horizontal): pass ``mount_height``
+for such a rig. A *free* rig
 (``fixed_base=False``) is spawned upright with its lowest point on the plane and lowered
 onto it gently (:meth:`PyBulletRig._set_down`); it then stands on its own feet.
 
@@ -285,6 +288,7 @@ class PyBulletRig:
         self._orientation = tuple(w.base_pose()[1])
         xy = tuple(w.base_pose()[0][:2])
         self._xy = (float(xy[0]), float(xy[1]))
+        self._mount_z: float | None = None
         self._place(rest)
         self.base_height = float(w.base_pose()[0][2])
         lo, hi = _aabb(cid, rid)
@@ -307,6 +311,8 @@ class PyBulletRig:
         w = self.world
         file_state = state if self._inv is None else state[self._inv]
         w.reset(file_state)  # joints and motor targets; the base keeps its pose for now
+        if self.fixed_base and self._mount_z is not None:  # the mount stays where it was set up
+            return
         lowest = _aabb(self._cid, self._rid)[0][2]
         z = float(w.base_pose()[0][2]) - lowest
         if self.fixed_base:
@@ -318,7 +324,9 @@ class PyBulletRig:
             else:
                 z = self.mount_height
         w.reset(file_state, base_position=(*self._xy, z), base_orientation=self._orientation)
-        if not self.fixed_base:
+        if self.fixed_base:
+            self._mount_z = z
+        else:
             self._set_down()
 
     def _set_down(self) -> None:
@@ -386,18 +394,18 @@ class PyBulletRig:
     def _add_video(self, path: Path, every: int, size: tuple[int, int]) -> None:
         from bodymap.sim.video import VideoRecorder
 
-        if path.suffix.lower() not in (".gif", ".mp4"):
-            raise ConfigError(f"--video {str(path)!r}: the file must end in .gif or .mp4")
+        target, distance = self._camera()
+        # checks the suffix and, for MP4, that imageio is there; writes nothing yet
+        video = VideoRecorder(self.world, path, size=size, target=target, distance=distance,
+                              yaw=90.0, pitch=-12.0, every=every,
+                              fps=self.world.control_hz / every)
         try:
             path.parent.mkdir(parents=True, exist_ok=True)
         except OSError as e:
             raise ConfigError(f"--video {str(path)!r}: cannot create its folder: {e.strerror}") from None
         if not os.access(path.parent, os.W_OK):
             raise ConfigError(f"--video {str(path)!r}: its folder is not writable")
-        target, distance = self._camera()
-        self.video = VideoRecorder(self.world, path, size=size, target=target, distance=distance,
-                                   yaw=90.0, pitch=-12.0, every=every,
-                                   fps=self.world.control_hz / every)
+        self.video = video
 
     def _check(self, values: Sequence[float], what: str) -> np.ndarray:
         a = np.asarray(values, dtype=float)
@@ -465,6 +473,10 @@ class PyBulletRig:
     @property
     def closed(self) -> bool:
         return self._closed
+
+    def base_pose(self) -> tuple[np.ndarray, np.ndarray]:
+        """The root link's pose now: position (3,) [m], quaternion xyzw (4,)."""
+        return self.world.base_pose()
 
     def base_tilt(self) -> float:
         """Angle [rad] between the root's z axis and the world's z axis."""
