@@ -114,7 +114,7 @@ def test_mounted_rigs_hang_clear_of_the_plane(name):
         assert rig.base_height == pytest.approx(0.93 + 0.04 + DEFAULT_CLEARANCE, abs=5e-3)
 
 
-@pytest.mark.parametrize("name, feet", [("humanoid", ["LFt", "RFt"]),
+@pytest.mark.parametrize("name, feet", [("humanoid", ["LFt", "RFt", "LHl", "RHl"]),
                                         ("quadruped", ["FL2", "FR2", "BL2", "BR2"])])
 def test_free_rig_stands_for_five_seconds(name, feet):
     body = get_body(name)
@@ -136,15 +136,16 @@ def test_free_rig_stands_for_five_seconds(name, feet):
         assert support == pytest.approx(weight, rel=0.15)
 
 
-def test_the_humanoid_is_set_down_gently():
-    """Dropped at once, the landing tips the built-in humanoid over (its centre of mass is
-    3 mm in front of its heels, its ankles hold 11 N m): why a free rig is lowered gently."""
+def test_the_humanoid_survives_being_dropped():
+    """Dropped at once (no gentle lowering), the humanoid lands on heels and toes and stays up:
+    its feet reach behind the ankle and its ankles carry the body's weight (urdf.py's
+    support rule)."""
     body = get_body("humanoid")
     with rig_for("humanoid", fixed_base=False, settle_time=0.0) as rig:
         rig.reset(body.rest_state())
         for _ in range(100):
             rig.apply(body.rest_state())
-        assert np.degrees(rig.base_tilt()) > 45.0
+        assert np.degrees(rig.base_tilt()) < 5.0
 
 
 def test_what_is_recorded_is_read_back_not_commanded():
@@ -156,7 +157,8 @@ def test_what_is_recorded_is_read_back_not_commanded():
         k = body.dof_index("LS.phi")
         cmd[k] = 1.0  # far more than one step can reach at 3 rad/s x 0.05 s
         s = rig.apply(cmd)
-        assert 0.05 < s[k] - s0[k] < 0.16  # moved, at most at its velocity limit, not to 1.0
+        # moved, at most at its velocity limit over the 0.05 s step, not to 1.0
+        assert 0.05 < s[k] - s0[k] < rig.velocity_limit[k] * 0.05 * 1.05
         cid, rid = rig.world.client_id, rig.world.robot_id
         j = rig.world.joint_indices[k]
         pos, vel = p.getJointState(rid, j, physicsClientId=cid)[:2]

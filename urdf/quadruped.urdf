@@ -42,7 +42,7 @@
     <child link="FL1_theta_link"/>
     <origin xyz="0 0 0" rpy="0 0 0"/>
     <axis xyz="0 0 1"/>
-    <limit lower="-2.00712864" upper="2.26892803" effort="0.443225979" velocity="6"/>
+    <limit lower="-2.00712864" upper="2.26892803" effort="1.62042598" velocity="6"/>
   </joint>
   <link name="FL1_theta_link">
     <inertial>
@@ -56,7 +56,7 @@
     <child link="FL1"/>
     <origin xyz="0 0 0" rpy="0 0 0"/>
     <axis xyz="0 -1 0"/>
-    <limit lower="-0.174532925" upper="1.53588974" effort="0.442952868" velocity="6"/>
+    <limit lower="-0.174532925" upper="1.53588974" effort="1.62015287" velocity="6"/>
   </joint>
   <link name="FL1">
     <inertial>
@@ -74,7 +74,7 @@
     <child link="FL2_theta_link"/>
     <origin xyz="0.07 0 0" rpy="0 0 0"/>
     <axis xyz="0 0 1"/>
-    <limit lower="-2.26892803" upper="2.26892803" effort="0.090186546" velocity="6"/>
+    <limit lower="-2.26892803" upper="2.26892803" effort="1.26738655" velocity="6"/>
   </joint>
   <link name="FL2_theta_link">
     <inertial>
@@ -88,7 +88,7 @@
     <child link="FL2"/>
     <origin xyz="0 0 0" rpy="0 0 0"/>
     <axis xyz="0 -1 0"/>
-    <limit lower="-0.261799388" upper="0.261799388" effort="0.090045282" velocity="6"/>
+    <limit lower="-0.261799388" upper="0.261799388" effort="1.26724528" velocity="6"/>
   </joint>
   <link name="FL2">
     <inertial>
@@ -134,7 +134,7 @@
     <child link="FR1_theta_link"/>
     <origin xyz="0 0 0" rpy="0 0 0"/>
     <axis xyz="0 0 1"/>
-    <limit lower="-2.26892803" upper="2.00712864" effort="0.443225979" velocity="6"/>
+    <limit lower="-2.26892803" upper="2.00712864" effort="1.62042598" velocity="6"/>
   </joint>
   <link name="FR1_theta_link">
     <inertial>
@@ -148,7 +148,7 @@
     <child link="FR1"/>
     <origin xyz="0 0 0" rpy="0 0 0"/>
     <axis xyz="0 -1 0"/>
-    <limit lower="-0.174532925" upper="1.53588974" effort="0.442952868" velocity="6"/>
+    <limit lower="-0.174532925" upper="1.53588974" effort="1.62015287" velocity="6"/>
   </joint>
   <link name="FR1">
     <inertial>
@@ -166,7 +166,7 @@
     <child link="FR2_theta_link"/>
     <origin xyz="0.07 0 0" rpy="0 0 0"/>
     <axis xyz="0 0 1"/>
-    <limit lower="-2.26892803" upper="2.26892803" effort="0.090186546" velocity="6"/>
+    <limit lower="-2.26892803" upper="2.26892803" effort="1.26738655" velocity="6"/>
   </joint>
   <link name="FR2_theta_link">
     <inertial>
@@ -180,7 +180,7 @@
     <child link="FR2"/>
     <origin xyz="0 0 0" rpy="0 0 0"/>
     <axis xyz="0 -1 0"/>
-    <limit lower="-0.261799388" upper="0.261799388" effort="0.090045282" velocity="6"/>
+    <limit lower="-0.261799388" upper="0.261799388" effort="1.26724528" velocity="6"/>
   </joint>
   <link name="FR2">
     <inertial>
@@ -226,7 +226,7 @@
     <child link="BL1_theta_link"/>
     <origin xyz="0 0 0" rpy="0 0 0"/>
     <axis xyz="0 0 1"/>
-    <limit lower="-2.00712864" upper="2.26892803" effort="0.443225979" velocity="6"/>
+    <limit lower="-2.00712864" upper="2.26892803" effort="1.62042598" velocity="6"/>
   </joint>
   <link name="BL1_theta_link">
     <inertial>
@@ -240,7 +240,7 @@
     <child link="BL1"/>
     <origin xyz="0 0 0" rpy="0 0 0"/>
     <axis xyz="0 -1 0"/>
-    <limit lower="-0.174532925" upper="1.53588974" effort="0.442952868" velocity="6"/>
+    <limit lower="-0.174532925" upper="1.53588974" effort="1.62015287" velocity="6"/>
   </joint>
   <link name="BL1">
     <inertial>
@@ -258,7 +258,7 @@
     <child link="BL2_theta_link"/>
     <origin xyz="0.07 0 0" rpy="0 0 0"/>
     <axis xyz="0 0 1"/>
-    <limit lower="-2.26892803" upper="2.26892803" effort="0.090186546" velocity="6"/>
+    <limit lower="-2.26892803" upper="2.26892803" effort="1.26738655" velocity="6"/>
   </joint>
   <link name="BL2_theta_link">
     <inertial>
@@ -272,7 +272,7 @@
     <child link="BL2"/>
     <origin xyz="0 0 0" rpy="0 0 0"/>
     <axis xyz="0 -1 0"/>
-    <limit lower="-0.261799388" upper="0.261799388" effort="0.090045282" velocity="6"/>
+    <limit lower="-0.261799388" upper="0.261799388" effort="1.26724528" velocity="6"/>
   </joint>
   <link name="BL2">
     <inertial>
@@ -318,7 +318,7 @@
     <child link="BR1_theta_link"/>
     <origin xyz="0 0 0" rpy="0 0 0"/>
     <axis xyz="0 0 1"/>
-    <limit lower="-2.26892803" upper="2.00712864" effort="0.443225979" velocity="6"/>
+    <limit lower="-2.26892803" upper="2.00712864" effort="1.62042598" velocity="6"/>
   </joint>
   <link name="BR1_theta_link">
     <inertial>
@@ -332,7 +332,7 @@
     <child link="BR1"/>
     <origin xyz="0 0 0" rpy="0 0 0"/>
     <axis xyz="0 -1 0"/>
-    <limit lower="-0.174532925" upper="1.53588974" effort="0.442952868" velocity="6"/>
+    <limit lower="-0.174532925" upper="1.53588974" effort="1.62015287" velocity="6"/>
   </joint>
   <link name="BR1">
     <inertial>
@@ -350,7 +350,7 @@
     <child link="BR2_theta_link"/>
     <origin xyz="0.07 0 0" rpy="0 0 0"/>
     <axis xyz="0 0 1"/>
-    <limit lower="-2.26892803" upper="2.26892803" effort="0.090186546" velocity="6"/>
+    <limit lower="-2.26892803" upper="2.26892803" effort="1.26738655" velocity="6"/>
   </joint>
   <link name="BR2_theta_link">
     <inertial>
@@ -364,7 +364,7 @@
     <child link="BR2"/>
     <origin xyz="0 0 0" rpy="0 0 0"/>
     <axis xyz="0 -1 0"/>
-    <limit lower="-0.261799388" upper="0.261799388" effort="0.090045282" velocity="6"/>
+    <limit lower="-0.261799388" upper="0.261799388" effort="1.26724528" velocity="6"/>
   </joint>
   <link name="BR2">
     <inertial>

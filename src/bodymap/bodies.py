@@ -69,8 +69,10 @@ def _leg(side: str) -> list[Segment]:
         _mov(f"{side}H", 0.43, f"{side}Hm", th((-120, 30)), (-30, 60), 0.07),
         _mov(f"{side}K", 0.43, f"{side}H", th((0, 150)), (-15, 15), 0.05),
         _mov(f"{side}An", 0.07, f"{side}K", th((-20, 45)), (-25, 25), 0.04),
-        # The foot points forward: at rest the ankle segment has Theta = +-90, Phi = -90.
+        # The foot points forward and the heel back: at rest the ankle segment has
+        # Theta = +-90, Phi = -90, so these relative angles make Theta = 0 and 180, Phi = 0.
         _fix(f"{side}Ft", 0.20, f"{side}An", -90 * s, 90, 0.04),
+        _fix(f"{side}Hl", 0.06, f"{side}An", 90 * s, 90, 0.04),
     ]
 
 
@@ -88,7 +90,7 @@ def humanoid() -> Body:
     """Full 1.75 m, 70 kg humanoid: torso, head, arms LS/LE/LW, RS/RE/RW, legs LH/LK/LAn,
     RH/RK/RAn, rooted at the waist (hip-joint height 0.93 m)."""
     return Body("humanoid", [Segment("waist", 0.0, None), *_upper_body(), *_leg("L"), *_leg("R")],
-                mass=70.0)
+                mass=70.0, feet=("LFt", "LHl", "RFt", "RHl"))
 
 
 def upper_torso() -> Body:
@@ -128,13 +130,14 @@ def quadruped() -> Body:
         _fix("TLm", 0.0, "rear", 0, 30),
         _mov("tail", 0.08, "TLm", (-60, 60), (-30, 60), 0.008),
     ]
-    return Body("quadruped", segs, mass=1.6)
+    return Body("quadruped", segs, mass=1.6, feet=("FL2", "FR2", "BL2", "BR2"))
 
 
 def dual_arm() -> Body:
     """Two human-size 3-segment arms on a fixed rack (shoulders 0.5 m apart), 15 kg."""
-    return Body("dual-arm", [Segment("rack", 0.0, None), *_arm("L", "rack", 0.25),
-                             *_arm("R", "rack", 0.25)], mass=15.0)
+    # The arms hang from an upright mount, as the human arms hang from the torso.
+    return Body("dual-arm", [Segment("rack", 0.0, None), _fix("RKm", 0.0, "rack", 0, 90),
+                             *_arm("L", "RKm", 0.25), *_arm("R", "RKm", 0.25)], mass=15.0)
 
 
 def v_body() -> Body:

@@ -109,13 +109,16 @@ class Body:
         segments: The segments in the paper's index order; exactly one has ``parent=None``
             (the root, length 0, angles fixed at 0). Parents may appear in any order.
         mass: Total mass in [kg], used when the body is exported to URDF.
+        feet: Segments whose tips touch the ground when the body stands free (their chains
+            carry the body's weight; balance uses them as contacts).
 
     Raises:
         BodyError: duplicate name, unknown parent, cycle, negative or non-finite length,
             an inverted range, or a root that is not a fixed point.
     """
 
-    def __init__(self, name: str, segments: Sequence[Segment], mass: float = 10.0) -> None:
+    def __init__(self, name: str, segments: Sequence[Segment], mass: float = 10.0,
+                 feet: Sequence[str] = ()) -> None:
         self.name = name
         if not (math.isfinite(mass) and mass > 0):
             raise BodyError(f"body {name!r}: mass {mass!r} must be a positive number [kg]")
@@ -155,6 +158,9 @@ class Body:
         self.absolute_matrix, self.absolute_offset = self._absolute_affine()
         self._lengths = np.array([s.length for s in self.segments])
         self._fixed_rot = self._relevelling()
+        for f in feet:
+            self.segment_index(f)
+        self.feet: tuple[str, ...] = tuple(feet)
 
     # ------------------------------------------------------------------ validation
     def _validate(self) -> None:
@@ -376,6 +382,17 @@ class Body:
     def fixed_rotation(self, segment: str) -> np.ndarray | None:
         """The constant rigid-chain rotation of a fixed segment (``None`` if it moves)."""
         return self._fixed_rot.get(self.segment_index(segment))
+
+    def supports(self, segment: str) -> bool:
+        """True if ``segment`` is a foot or an ancestor of one (its joints carry the weight)."""
+        i = self.segment_index(segment)
+        for f in self.feet:
+            j = self.segment_index(f)
+            while j >= 0:
+                if j == i:
+                    return True
+                j = self.parent_index[j]
+        return False
 
     def children(self, segment: str) -> list[str]:
         i = self.segment_index(segment)

@@ -165,9 +165,10 @@ def run_imitation(
     rec_cmd = np.empty((K, m))
     extras: dict[str, list[Any]] = {}
 
-    controller.reset(tuple(C.columns), eps, imitator=imitator, world=world, dt=demonstration.dt)
-    subgoals.reset(eps, tol)
     s = world.reset(imitator.rest_state() if start is None else np.asarray(start, dtype=float))
+    controller.reset(tuple(C.columns), eps, imitator=imitator, world=world, dt=demonstration.dt,
+                     start=s)
+    subgoals.reset(eps, tol)
     rec_b[0] = s
     subgoals.observe(0, targets[0])
     if T == 1:

@@ -39,6 +39,10 @@ Limits. Position limits are the DOF ranges. For the joint at the base of segment
 * ``effort = 3 * m_beyond * g * reach`` [N m], ``m_beyond`` being the mass of every link
   beyond the joint: enough to hold the limb against gravity in its worst pose with a safety
   factor of 3 (a floor of :data:`EFFORT_FLOOR` keeps a zero-length leaf movable);
+* joints that carry the body's weight (a segment on the way to one of ``body.feet``) add
+  ``SUPPORT_FACTOR * body.mass * g * lever``: the whole weight standing on that leg, its
+  ground reaction off the joint's vertical by at most ``lever``, the longest horizontal
+  extent of a foot segment at rest (at least :data:`SUPPORT_LEVER_MIN`);
 * ``velocity = clip(sqrt(g / reach), 3, 6)`` [rad/s]: the pendulum frequency of the limb, so
   that bodies of different size move at the same Froude number. Short limbs (the AIBO-like
   dog, wrists, ankles) get 6 rad/s, a human's hip and torso 3 rad/s.
@@ -76,6 +80,10 @@ VELOCITY_RANGE = (3.0, 6.0)
 """Joint velocity limits are ``sqrt(g / reach)`` clipped into this range [rad/s]."""
 EFFORT_FLOOR = 1e-3
 """Smallest effort limit written [N m] (a zero-length leaf would otherwise get 0)."""
+SUPPORT_FACTOR = 1.5
+"""Safety factor on the body weight a supporting leg joint must hold."""
+SUPPORT_LEVER_MIN = 0.05
+"""Smallest lever [m] of the ground reaction about a supporting joint."""
 PLACEHOLDER_FRACTION = 1e-3
 """A link without geometry weighs ``PLACEHOLDER_FRACTION * body.mass / n_segments`` [kg]."""
 PLACEHOLDER_RADIUS = 0.01
@@ -282,10 +290,18 @@ def _limits(body: Body, plan: _Plan) -> JointLimits:
     n = body.n_dofs
     vel, eff, reach, mass = np.zeros(n), np.zeros(n), np.zeros(n), np.zeros(n)
     lo, hi = VELOCITY_RANGE
+    lever = SUPPORT_LEVER_MIN
+    if body.feet:
+        base, tip = body.fk_rigid(body.rest_state())
+        for f in body.feet:
+            i = body.segment_index(f)
+            lever = max(lever, float(np.hypot(*(tip[i] - base[i])[:2])))
     for k, dof in enumerate(body.dof_names):
         m, r = _subtree(plan, by_dof[dof].child)
         reach[k], mass[k] = r, m
         eff[k] = max(SAFETY_FACTOR * m * GRAVITY * r, EFFORT_FLOOR)
+        if body.supports(dof.split(".")[0]):
+            eff[k] += SUPPORT_FACTOR * body.mass * GRAVITY * lever
         vel[k] = hi if r <= 0 else min(max(math.sqrt(GRAVITY / r), lo), hi)
     return JointLimits(tuple(by_dof[d].name for d in body.dof_names), body.lower.copy(),
                        body.upper.copy(), vel, eff, reach, mass)

@@ -40,8 +40,9 @@ class PaperController:
         self._eps = np.zeros(0)
         self.info: dict[str, float] = {}
 
-    def reset(self, dof_names: tuple[str, ...], eps: np.ndarray, **_: object) -> None:
-        """Prepare per-DOF caps once for a run."""
+    def reset(self, dof_names: tuple[str, ...], eps: np.ndarray,
+              start: np.ndarray | None = None, **_: object) -> None:
+        """Prepare per-DOF caps once for a run; DOFs with ``eps_j = 0`` hold ``start``."""
         if isinstance(self.rate_limit, Mapping):
             unknown = set(self.rate_limit) - set(dof_names)
             if unknown:
@@ -53,16 +54,25 @@ class PaperController:
             self._cap = np.full(len(dof_names), float(self.rate_limit))
         self._eps = np.asarray(eps, dtype=float)
         self._delta = np.zeros(len(dof_names))
+        self._free = self._eps == 0
+        self._hold = None if start is None else np.asarray(start, dtype=float)[self._free]
 
     def command(self, state: np.ndarray, subgoal: np.ndarray, target_action: np.ndarray
                 ) -> np.ndarray:
-        """The next joint state: ``state + clip(gain * eps * (subgoal - state), +-cap)``."""
+        """The next joint state: ``state + clip(gain * eps * (subgoal - state), +-cap)``.
+
+        DOFs with ``eps_j = 0`` are commanded to stay at their start (in a physics world
+        they would otherwise drift wherever gravity or contacts push them).
+        """
         d = self._delta
         np.subtract(subgoal, state, out=d)
         d *= self._eps
         d *= self.gain
         np.clip(d, -self._cap, self._cap, out=d)
-        return state + d
+        out = state + d
+        if self._hold is not None:
+            out[self._free] = self._hold
+        return out
 
     def params(self) -> dict:
         rl = (dict(self.rate_limit) if isinstance(self.rate_limit, Mapping)
