@@ -306,8 +306,11 @@ class Correspondence:
 
     def with_offset(self, offset: np.ndarray | Mapping[str, float] | None,
                     name: str | None = None) -> Correspondence:
-        """The same weights with offset ``b`` (m,) [rad] or ``{imitator DOF: value}``."""
-        if isinstance(offset, Mapping):
+        """The same weights with offset ``b`` (m,) [rad] or ``{imitator DOF: value}``
+        (``None``: the linear map)."""
+        if offset is None:
+            offset = np.zeros(len(self.columns))
+        elif isinstance(offset, Mapping):
             b = np.zeros(len(self.columns))
             for c, v in offset.items():
                 b[self.column_index(c)] = v

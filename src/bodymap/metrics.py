@@ -116,7 +116,8 @@ class InducedMetrics:
         """Eq. (5) on absolute states: C applied to the demonstrator's absolute state.
 
         An affine map's offset ``b`` is a relative pose of the imitator; its absolute image
-        ``T_b b`` is added instead, so both reference poses compare as equal here too.
+        ``T_b b`` is added instead of ``b``, so the metric at (demonstrator state, imitator
+        state + b) equals the linear map's at (demonstrator state, imitator state).
         """
         C = self.C
         if C.has_offset:

@@ -1,0 +1,286 @@
+"""Imitators by name: the built-in rigs, named URDF robots, or any URDF file.
+
+:func:`load_imitator` turns what a user types after ``--robot`` into an :class:`Imitator`:
+
+| name | what | base | default map |
+|---|---|---|---|
+| ``humanoid``, ``upper-torso``, ``quadruped``, ``dual-arm``, ``v`` | built-in paper body (exported to URDF for PyBullet) | mounted | ``humanoid-identity``, ``humanoid-upper-torso``, ``humanoid-quadruped``, ``humanoid-dual-arm``, ``v-identity`` |
+| ``a1`` | Unitree A1, ``pybullet_data/a1/a1.urdf`` | floating (stands on its feet) | ``humanoid-a1`` |
+| ``panda`` | one Franka Panda, ``pybullet_data/franka_panda/panda.urdf`` | fixed | ``humanoid-panda`` |
+| ``dual-panda`` | two Pandas side by side, a URDF generated at run time (:func:`dual_panda_urdf`) | fixed | ``humanoid-dual-panda`` |
+| a path | any URDF with 1-DOF joints | fixed unless ``free_base`` | none: give ``--map`` |
+
+Each imitator carries a **standing pose** (m,) [rad]: the pose it starts a retargeting run
+in and around which the ready-made maps place their targets (their ``[offset]`` tables).
+For the built-in bodies and an arbitrary URDF it is the rest state (0 clipped into the
+limits); the a1 stands on bent legs (thighs 0.8 / 1.0 rad front / rear, calves -1.5 rad: its
+calves cannot reach 0) and the Pandas start in Franka's "ready" pose.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import os
+import re
+import tempfile
+from collections.abc import Callable, Mapping
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from bodymap.body import Body
+from bodymap.errors import ConfigError, RobotLoadError, UnknownNameError
+from bodymap.fileio import write_text
+from bodymap.robot import Robot, pybullet_data_path
+
+__all__ = [
+    "A1_STANDING",
+    "BUILTIN_RIGS",
+    "NAMED_ROBOTS",
+    "PANDA_READY",
+    "Imitator",
+    "NamedRobot",
+    "dual_panda_urdf",
+    "imitator_names",
+    "load_imitator",
+]
+
+#: Built-in rigs and their ready-made map (``bodymap/data/maps/NAME.toml``).
+BUILTIN_RIGS: dict[str, str] = {
+    "humanoid": "humanoid-identity",
+    "upper-torso": "humanoid-upper-torso",
+    "quadruped": "humanoid-quadruped",
+    "dual-arm": "humanoid-dual-arm",
+    "v": "v-identity",
+}
+
+#: The a1 standing on its four feet [rad]: hips level, thighs 0.8 (front) / 1.0 (rear),
+#: calves -1.5 (the toes a little behind the hips: a longer support polygon).
+A1_STANDING: dict[str, float] = {
+    **{f"{leg}_hip_joint": 0.0 for leg in ("FR", "FL", "RR", "RL")},
+    **{f"{leg}_upper_joint": 0.8 for leg in ("FR", "FL")},
+    **{f"{leg}_upper_joint": 1.0 for leg in ("RR", "RL")},
+    **{f"{leg}_lower_joint": -1.5 for leg in ("FR", "FL", "RR", "RL")},
+}
+
+#: Franka's "ready" pose of one Panda [rad] (joint 1..7), fingers half open [m].
+PANDA_READY: tuple[float, ...] = (0.0, -0.785, 0.0, -2.356, 0.0, 1.571, 0.785, 0.02, 0.02)
+
+#: Distance [m] between the two Panda bases of ``dual-panda`` (human shoulders: ~0.4 m).
+DUAL_PANDA_SPACING = 0.7
+
+
+@dataclass(frozen=True)
+class Imitator:
+    """What a retargeting run acts on.
+
+    Attributes:
+        name: The name the user gave (``"a1"``, ``"quadruped"``, a file stem).
+        model: The control model: a paper :class:`~bodymap.body.Body` or a URDF :class:`Robot`.
+        urdf: The URDF PyBullet loads (for a Body: ``None``, exported when a world needs it).
+        floating_base: True if the robot stands free (PyBullet: not fixed to the world; the
+            QP's balance constraint applies).
+        standing: The standing pose (m,) [rad], in ``model.dof_names`` order, within limits.
+        joint_names: URDF joint name of each DOF (m,) (``SEG_theta`` for a paper body), the
+            column names of the written joint trajectory.
+        default_map: Name of the ready-made map for this imitator, if any.
+        kind: ``"rig"`` (built-in body), ``"named"`` or ``"urdf"``.
+    """
+
+    name: str
+    model: Any
+    urdf: Path | None
+    floating_base: bool
+    standing: np.ndarray
+    joint_names: tuple[str, ...]
+    default_map: str | None
+    kind: str
+
+    @property
+    def dof_names(self) -> tuple[str, ...]:
+        return tuple(self.model.dof_names)
+
+    @property
+    def lower(self) -> np.ndarray:
+        return np.asarray(self.model.lower)
+
+    @property
+    def upper(self) -> np.ndarray:
+        return np.asarray(self.model.upper)
+
+
+@dataclass(frozen=True)
+class NamedRobot:
+    """A URDF robot known by name.
+
+    Attributes:
+        description: One line for listings.
+        urdf: Returns the URDF file (may build it, e.g. :func:`dual_panda_urdf`).
+        floating_base: Default base (``free_base`` overrides it).
+        standing: ``{joint name: value}`` of the standing pose; others 0 clipped into limits.
+        default_map: Name of the ready-made map.
+    """
+
+    description: str
+    urdf: Callable[[], Path]
+    floating_base: bool
+    standing: Mapping[str, float] = field(default_factory=dict)
+    default_map: str | None = None
+
+
+def _panda_ready(prefixes: tuple[str, ...]) -> dict[str, float]:
+    names = [f"panda_joint{k}" for k in range(1, 8)] + ["panda_finger_joint1",
+                                                        "panda_finger_joint2"]
+    return {f"{p}{n}": v for p in prefixes for n, v in zip(names, PANDA_READY)}
+
+
+def _cache_dir() -> Path:
+    """``$BODYMAP_CACHE`` or ``$XDG_CACHE_HOME/bodymap`` or ``~/.cache/bodymap``; a temp
+    folder if none of them can be created."""
+    env = os.environ.get("BODYMAP_CACHE")
+    base = Path(env) if env else Path(os.environ.get("XDG_CACHE_HOME", Path.home() / ".cache"))
+    d = base if env else base / "bodymap"
+    try:
+        d.mkdir(parents=True, exist_ok=True)
+        if os.access(d, os.W_OK):
+            return d
+    except OSError:
+        pass
+    d = Path(tempfile.gettempdir()) / f"bodymap-cache-{os.getuid() if hasattr(os, 'getuid') else 0}"
+    d.mkdir(parents=True, exist_ok=True)
+    return d
+
+
+def _prefixed_panda(text: str, prefix: str, mesh_dir: Path) -> tuple[str, str]:
+    """The links and joints of ``panda.urdf`` with ``prefix`` on every link and joint name
+    and absolute mesh paths; also the name of its root link (prefixed)."""
+    body = text.split("<robot", 1)[1].split(">", 1)[1].rsplit("</robot>", 1)[0]
+    body = re.sub(r'(<(?:link|joint)\s+name=")', rf"\g<1>{prefix}", body)
+    body = re.sub(r'(<(?:parent|child)\s+link=")', rf"\g<1>{prefix}", body)
+
+    def mesh(m: re.Match[str]) -> str:
+        rel = m.group(2)
+        rel = rel.removeprefix("package://")
+        return f'{m.group(1)}{(mesh_dir / rel).as_posix()}"'
+
+    body = re.sub(r'(<mesh\s+filename=")([^"]+)"', mesh, body)
+    roots = re.findall(r'<link\s+name="([^"]+)"', body)
+    children = set(re.findall(r'<child\s+link="([^"]+)"', body))
+    root = [r for r in roots if r not in children]
+    if len(root) != 1:
+        raise RobotLoadError(f"panda.urdf: expected one root link, found {root}")
+    return body, root[0]
+
+
+def dual_panda_urdf(spacing: float = DUAL_PANDA_SPACING, cache: str | os.PathLike[str] | None = None
+                    ) -> Path:
+    """Two Franka Pandas side by side, as one fixed-base URDF (built once, then cached).
+
+    The arms of ``pybullet_data/franka_panda/panda.urdf`` are copied with every link and
+    joint name prefixed (``left_panda_joint1``, ``right_panda_link0``, ...), mesh paths made
+    absolute, and their bases welded to a massless ``dual_panda_base`` link at
+    ``y = +-spacing / 2`` [m], both facing +x: a dual-arm robot with the human's left arm on
+    the left (+y).
+
+    Args:
+        spacing: Distance between the two bases [m].
+        cache: Folder for the generated file (default :func:`_cache_dir`); the file name
+            carries a hash of the source file and the spacing, so a changed source or spacing
+            makes a new file.
+
+    Returns:
+        The path of the generated URDF.
+    """
+    if not (np.isfinite(spacing) and spacing > 0):
+        raise ConfigError(f"spacing={spacing!r}; expected a positive distance [m]")
+    src = pybullet_data_path("franka_panda/panda.urdf")
+    text = src.read_text()
+    key = hashlib.sha1(f"{text}|{spacing!r}|{src.parent}".encode()).hexdigest()[:12]
+    folder = Path(cache) if cache is not None else _cache_dir()
+    folder.mkdir(parents=True, exist_ok=True)
+    out = folder / f"dual_panda-{key}.urdf"
+    if out.is_file():
+        return out
+    parts = ['<?xml version="1.0"?>',
+             ("<!-- Generated by bodymap.robots.dual_panda_urdf from " f"{src} -->"),
+             '<robot name="dual_panda">',
+             '  <link name="dual_panda_base">',
+             ('    <inertial><origin xyz="0 0 0"/><mass value="0.001"/>'
+             '<inertia ixx="1e-6" ixy="0" ixz="0" iyy="1e-6" iyz="0" izz="1e-6"/></inertial>'),
+             '  </link>']
+    for prefix, y in (("left_", spacing / 2.0), ("right_", -spacing / 2.0)):
+        body, root = _prefixed_panda(text, prefix, src.parent)
+        parts.append(body)
+        parts.append(f'  <joint name="{prefix}mount" type="fixed">\n'
+                     f'    <parent link="dual_panda_base"/>\n    <child link="{root}"/>\n'
+                     f'    <origin xyz="0 {y:.6g} 0" rpy="0 0 0"/>\n  </joint>')
+    parts.append("</robot>\n")
+    write_text(out, "\n".join(parts))
+    return out
+
+
+NAMED_ROBOTS: dict[str, NamedRobot] = {
+    "a1": NamedRobot("Unitree A1 quadruped (pybullet_data/a1/a1.urdf), free on its feet",
+                     lambda: pybullet_data_path("a1/a1.urdf"), True, A1_STANDING, "humanoid-a1"),
+    "panda": NamedRobot("one Franka Panda arm (pybullet_data/franka_panda/panda.urdf)",
+                        lambda: pybullet_data_path("franka_panda/panda.urdf"), False,
+                        _panda_ready(("",)), "humanoid-panda"),
+    "dual-panda": NamedRobot("two Franka Pandas side by side (generated URDF)", dual_panda_urdf,
+                             False, _panda_ready(("left_", "right_")), "humanoid-dual-panda"),
+}
+
+
+def imitator_names() -> tuple[str, ...]:
+    """Every name :func:`load_imitator` accepts besides a path."""
+    return (*BUILTIN_RIGS, *NAMED_ROBOTS)
+
+
+def _standing(model: Any, values: Mapping[str, float], who: str) -> np.ndarray:
+    s = np.clip(np.zeros(len(model.dof_names)), model.lower, model.upper)
+    for name, v in values.items():
+        s[model.dof_index(name)] = v
+    if not (np.all(s >= model.lower) and np.all(s <= model.upper)):
+        bad = [n for n, x, lo, hi in zip(model.dof_names, s, model.lower, model.upper)
+               if not lo <= x <= hi]
+        raise ConfigError(f"{who}: standing pose outside the joint limits at {', '.join(bad)}")
+    return s
+
+
+def load_imitator(spec: str | os.PathLike[str], free_base: bool | None = None) -> Imitator:
+    """The imitator called ``spec``: a built-in rig, a named robot, or a URDF path.
+
+    Args:
+        spec: See the module table. A string containing a path separator or ending in
+            ``.urdf`` is a path.
+        free_base: Stand the robot free (floating base) or fix it; default: the robot's own
+            (a1 free, everything else fixed).
+
+    Raises:
+        UnknownNameError: a name that is neither a rig, a named robot nor an existing file
+            (lists the names).
+        RobotLoadError: a URDF that cannot be loaded (names the file and the reason).
+    """
+    from bodymap.bodies import get_body
+
+    text = os.fspath(spec)
+    if text in BUILTIN_RIGS:
+        body: Body = get_body(text)
+        from bodymap.urdf import urdf_joint_name
+
+        return Imitator(text, body, None, bool(free_base), body.rest_state(),
+                        tuple(urdf_joint_name(d) for d in body.dof_names), BUILTIN_RIGS[text], "rig")
+    if text in NAMED_ROBOTS:
+        nr = NAMED_ROBOTS[text]
+        floating = nr.floating_base if free_base is None else bool(free_base)
+        path = nr.urdf()
+        robot = Robot.from_urdf(path, floating_base=floating, name=text)
+        return Imitator(text, robot, path, floating, _standing(robot, nr.standing, text),
+                        tuple(robot.joint_names), nr.default_map, "named")
+    path = Path(text)
+    if path.suffix.lower() != ".urdf" and os.sep not in text and not path.exists():
+        raise UnknownNameError("robot", text, [*imitator_names(), "<path of a .urdf file>"])
+    robot = Robot.from_urdf(path, floating_base=bool(free_base))
+    return Imitator(robot.name, robot, path, bool(free_base), robot.rest_state(),
+                    tuple(robot.joint_names), None, "urdf")
