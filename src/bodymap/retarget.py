@@ -98,6 +98,7 @@ __all__ = [
     "read_motion",
     "retarget",
     "retarget_command",
+    "see_clip",
 ]
 
 #: Seconds the run may go on after the clip's last frame to reach its final pose.
@@ -233,6 +234,155 @@ def marker_map_for(clip: MotionClip, body: Body) -> MarkerMap:
     if set(deepmimic.joints()) <= set(clip.joint_names):
         return deepmimic
     return bvh_marker_map(clip, body)
+
+
+# --------------------------------------------------------------------------- perception
+def _pick(x: np.ndarray, lo: float, hi: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """The 2 pi-equivalent of ``x`` (T,) in ``[lo, hi]`` (clamped), whether there is one, and
+    whether it is the only one (as :func:`bodymap.motion.perception._in_range` finds them)."""
+    from bodymap.motion.perception import RANGE_TOL
+
+    two_pi = 2.0 * math.pi
+    y = x + two_pi * np.ceil((lo - RANGE_TOL - x) / two_pi)
+    valid = y <= hi + RANGE_TOL
+    unique = y + two_pi > hi + RANGE_TOL
+    return np.clip(y, lo, hi), valid, unique
+
+
+def _perceive_rigid(body: Body, dirs: dict[str, np.ndarray]) -> Any:
+    """:func:`bodymap.motion.perception.perceive` with the rigid FK, vectorised over frames.
+
+    Frame by frame, ``perceive`` picks among the in-range angle pairs of each segment (two
+    per direction) by the residual of the subtree below it, then by the distance to the
+    previous frame. Where a segment has exactly one in-range pair, with no pole, no zero
+    direction and no clipping, that pair is the only choice and does not depend on the
+    previous frame: such segment-frames are computed here for all frames at once (numpy).
+    The others are handed to ``perceive`` itself, a run of frames at a time (continuing from
+    the frame before) and only for the subtree below the topmost such segment, with the
+    (forced) ancestors that give its parent frame. The result equals ``perceive``'s
+    (tests/test_retarget.py checks it on every shipped clip). Returns None for bodies with
+    one-angle segments (left to ``perceive``).
+    """
+    from bodymap.body import segment_rotation
+    from bodymap.motion.perception import POLE_EPS, Perception, PerceptionInfo, perceive
+
+    names = body.segment_names
+    order = [i for i in body.order if names[i] in dirs]
+    T = len(next(iter(dirs.values())))
+    rest = body.rest_state()
+    states = np.tile(rest, (T, 1))
+    parent = body.parent_index
+    live: set[int] = set()
+    for i in order:  # segments with a perceived descendant (or perceived themselves)
+        while i >= 0 and i not in live:
+            live.add(i)
+            i = parent[i]
+    R: dict[int, np.ndarray] = {body.root: np.broadcast_to(np.eye(3), (T, 3, 3))}
+    unit: dict[int, np.ndarray] = {}
+    ok: dict[int, np.ndarray] = {}  # perceived segment -> (T,) its choice is forced
+    for i in body.order:
+        p = parent[i]
+        if p < 0 or i not in live:
+            continue
+        seg = body.segments[i]
+        name = seg.name
+        if name not in dirs:
+            fixed = body.fixed_rotation(name)
+            if fixed is None:  # movable, not perceived: stays at rest
+                const = [rest[body.dof_index(f"{name}.{a}")] if seg.is_movable(a)
+                         else seg.range_of(a)[0] for a in ("theta", "phi")]
+                fixed = segment_rotation(*const)
+            R[i] = R[p] @ fixed
+            continue
+        if not (seg.is_movable("theta") and seg.is_movable("phi")):
+            return None
+        d = np.asarray(dirs[name], dtype=float)
+        norm = np.linalg.norm(d, axis=1)
+        d = d / np.where(norm > 0.0, norm, 1.0)[:, None]
+        unit[i] = d
+        v = np.einsum("tji,tj->ti", R[p], d)  # R_p^T d
+        h = np.hypot(v[:, 0], v[:, 1])
+        a0 = np.arctan2(v[:, 1], v[:, 0])
+        b0 = np.arctan2(v[:, 2], h)
+        (tlo, thi), (plo, phi_hi) = seg.range_of("theta"), seg.range_of("phi")
+        t, tv, tu = _pick(a0, tlo, thi)
+        ph, pv, pu = _pick(b0, plo, phi_hi)
+        _, t2v, _ = _pick(a0 + math.pi, tlo, thi)
+        _, p2v, _ = _pick(math.pi - b0, plo, phi_hi)
+        ok[i] = (norm > 0.0) & (h >= POLE_EPS) & tv & pv & tu & pu & ~(t2v & p2v)
+        states[:, body.dof_index(f"{name}.theta")] = t
+        states[:, body.dof_index(f"{name}.phi")] = ph
+        ct, st, cp, sp = np.cos(t), np.sin(t), np.cos(ph), np.sin(ph)
+        rot = np.zeros((T, 3, 3))
+        rot[:, 0, 0], rot[:, 0, 1], rot[:, 0, 2] = ct * cp, -st, -ct * sp
+        rot[:, 1, 0], rot[:, 1, 1], rot[:, 1, 2] = st * cp, ct, -st * sp
+        rot[:, 2, 0], rot[:, 2, 2] = sp, cp
+        R[i] = R[p] @ rot
+    ach = np.stack([R[i][:, :, 0] for i in order], axis=1)  # (T, k, 3)
+    want = np.stack([unit[i] for i in order], axis=1)
+    residual = np.arctan2(np.linalg.norm(np.cross(ach, want), axis=-1),
+                          np.einsum("tki,tki->tk", ach, want))
+    residual[np.linalg.norm(want, axis=-1) == 0.0] = 0.0
+    clipped = np.zeros((T, body.n_dofs), dtype=bool)
+    held = np.zeros((T, body.n_dofs), dtype=bool)
+
+    def ancestors(i: int) -> list[int]:
+        out, j = [], parent[i]
+        while j >= 0:
+            if j in ok:
+                out.append(j)
+            j = parent[j]
+        return out[::-1]
+
+    below = {i: [j for j in order if j == i or i in ancestors(j)] for i in order}
+    always = {i: bool(ok[i].all()) for i in order}
+    tops = [i for i in order if not always[i] and all(always[a] for a in ancestors(i))]
+    if tops:  # disjoint subtrees whose ancestors' choices are forced in every frame
+        segs = sorted({j for top in tops for j in ancestors(top) + below[top]},
+                      key=body.order.index)
+        mine_segs = [j for top in tops for j in below[top]]
+        dofs = [body.dof_index(f"{names[j]}.{a}") for j in mine_segs for a in ("theta", "phi")]
+        cols = [order.index(j) for j in mine_segs]
+        bad = ~np.logical_and.reduce([ok[j] for j in mine_segs])
+        edges = np.flatnonzero(np.diff(np.concatenate(([0], bad.view(np.int8), [0]))))
+        for a, b in zip(edges[::2], edges[1::2]):
+            part = perceive(body, {names[j]: np.asarray(dirs[names[j]])[a:b] for j in segs},
+                            "rigid", initial=None if a == 0 else states[a - 1])
+            states[a:b, dofs] = part.states[:, dofs]
+            clipped[a:b, dofs] = part.info.clipped[:, dofs]
+            held[a:b, dofs] = part.info.held[:, dofs]
+            mine = [part.info.segments.index(names[j]) for j in mine_segs]
+            residual[a:b, cols] = part.info.residual[:, mine]
+    info = PerceptionInfo(body.name, "rigid", body.dof_names, tuple(names[i] for i in order),
+                          clipped, held, residual)
+    return Perception(states, info)
+
+
+def see_clip(clip: MotionClip, body: Body, marker_map: MarkerMap, fk: str = "rigid",
+             dt: float | None = None) -> ClipPerception:
+    """:func:`bodymap.motion.perception.clip_to_demonstration`, with the rigid inversion
+    vectorised (:func:`_perceive_rigid`); same arguments, same result."""
+    if fk != "rigid":
+        return clip_to_demonstration(clip, body, marker_map, fk=fk, dt=dt)  # type: ignore[arg-type]
+    from bodymap.motion.perception import marker_directions
+    from bodymap.motion.scripted import Demonstration
+
+    for s in marker_map.segments:
+        body.segment_index(s)
+    for j in marker_map.joints():
+        clip.joint_index(j)
+    step = clip.frame_time if dt is None else float(dt)
+    even = clip.frames < 2 or bool(np.allclose(np.diff(clip.times), step, rtol=0.0, atol=1e-9))
+    if dt is not None or not even:
+        clip = clip.resample(step)
+    dirs = marker_directions(clip, marker_map)
+    seen = _perceive_rigid(body, dirs)
+    if seen is None:
+        from bodymap.motion.perception import perceive
+
+        seen = perceive(body, dirs, "rigid")
+    label = Path(clip.source).stem if clip.source else "clip"
+    return ClipPerception(Demonstration(body, seen.states, step, label), seen.info, dirs)
 
 
 # --------------------------------------------------------------------------- maps
@@ -646,13 +796,13 @@ def prepare(motion: str | os.PathLike[str] | MotionClip, robot: str | os.PathLik
     clip = motion if isinstance(motion, MotionClip) else read_motion(
         motion, bvh_up=bvh_up, bvh_forward=bvh_forward)
     mm = marker_map_for(clip, body)
-    seen = clip_to_demonstration(clip, body, mm, fk=fk)  # type: ignore[arg-type]
+    seen = see_clip(clip, body, mm, fk=fk)
     if opt.world == "pybullet":
         from bodymap.sim.rig import PHYSICS_HZ
 
         step = _physics_dt(seen.demonstration.dt, PHYSICS_HZ)
         if abs(step - seen.demonstration.dt) > 0.01 * step:
-            seen = clip_to_demonstration(clip, body, mm, fk=fk, dt=step)  # type: ignore[arg-type]
+            seen = see_clip(clip, body, mm, fk=fk, dt=step)
         else:  # retime by < 1 % (e.g. 0.033332 s frames -> 8 physics steps of 1/240 s)
             seen = seen._replace(demonstration=dataclasses.replace(seen.demonstration, dt=step))
     targets = C.target_state(seen.demonstration.states)
