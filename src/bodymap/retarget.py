@@ -563,6 +563,32 @@ class _RecordingWorld:
         self.world.close()
 
 
+class _TimedController:
+    """Wraps a controller: adds up the time spent in :meth:`command`."""
+
+    def __init__(self, controller: Any) -> None:
+        self.controller = controller
+        self.name = controller.name
+        self.command_time = 0.0
+
+    @property
+    def info(self) -> Any:
+        return self.controller.info
+
+    def reset(self, dof_names: tuple[str, ...], eps: np.ndarray, **context: Any) -> None:
+        self.controller.reset(dof_names, eps, **context)
+
+    def command(self, state: np.ndarray, subgoal: np.ndarray, target_action: np.ndarray
+                ) -> np.ndarray:
+        t0 = time.perf_counter()
+        out = self.controller.command(state, subgoal, target_action)
+        self.command_time += time.perf_counter() - t0
+        return out
+
+    def params(self) -> dict[str, Any]:
+        return self.controller.params()
+
+
 class _LinkTree:
     """A URDF robot as :func:`bodymap.plots.segment_points` draws it (links parent -> child)."""
 
@@ -824,10 +850,15 @@ def _world(job: _Prepared, dt: float) -> Any:
     from bodymap.sim.rig import PyBulletRig
 
     demo = job.seen.demonstration.body
+    video = opt.extra.get("video")
+    # The demonstrator's ghost is only worth its cost (posing 28 joints every step, ~3x the
+    # rest of the framework's work per step) when someone watches: with a video.
+    ghost = video is not None
     return PyBulletRig(im.urdf or urdf_for(im.model), im.dof_names,
                        fixed_base=not im.floating_base, control_dt=dt,
-                       demonstrator_urdf=urdf_for(demo), demonstrator_dofs=demo.dof_names,
-                       video=opt.extra.get("video"), rest_state=im.standing)
+                       demonstrator_urdf=urdf_for(demo) if ghost else None,
+                       demonstrator_dofs=demo.dof_names if ghost else None,
+                       video=video, rest_state=im.standing)
 
 
 def _controller(job: _Prepared, dt: float) -> Any:
@@ -863,7 +894,7 @@ def run_prepared(job: _Prepared, subgoals: SubgoalSource | None = None, *,
     max_steps = min(opt.max_steps, T - 1 + max(1, math.ceil(settle / dt - 1e-9)))
     world = _RecordingWorld(_world(job, dt))
     try:
-        controller = _controller(job, dt)
+        controller = _TimedController(_controller(job, dt))
         t0 = time.perf_counter()
         res = run_imitation(demo, job.C, im.model, controller, world, subgoals, tol=opt.tol,
                             max_steps=max_steps, start=im.standing, name=demo.name, fk=job.fk,
@@ -875,7 +906,7 @@ def run_prepared(job: _Prepared, subgoals: SubgoalSource | None = None, *,
     a = res.arrays
     K = len(a["t"])
     joints = a["imitator_state"]
-    base = _base_poses(job, world, controller, a, K)
+    base = _base_poses(job, world, controller.controller, a, K)
     if not (np.all(np.isfinite(joints)) and np.all(np.isfinite(base))):
         k = int(np.argwhere(~(np.isfinite(joints).all(1) & np.isfinite(base).all(1)))[0, 0])
         raise BodymapError(f"retargeting {job.clip.source} onto {im.name}: the run produced "
@@ -883,6 +914,7 @@ def run_prepared(job: _Prepared, subgoals: SubgoalSource | None = None, *,
     out = Retargeting(res, im, job.seen.info, a["t"].copy(), joints.copy(), base,
                       job.clip.loop, job.map_source, job.clip.source)
     res.summary["retarget"] = _summary(job, out, world, loop_time, T)
+    res.summary["retarget"]["timing"]["controller_s"] = controller.command_time
     res.summary["world_options"] = {k: v for k, v in opt.extra.items()
                                     if isinstance(v, (int, float, str, bool, type(None)))}
     return out
@@ -964,9 +996,8 @@ def _summary(job: _Prepared, r: Retargeting, world: _RecordingWorld, loop_time: 
         "joint_limits": {"tol_rad": tol, "violations": int(np.count_nonzero(viol)),
                          "max_excess_rad": float(max(0.0, over.max())) if over.size else 0.0,
                          "held": not bool(viol.any())},
-        "timing": {"loop_s": loop_time, "world_s": world.apply_time,
-                   "framework_s": loop_time - world.apply_time,
-                   "steps": n - 1},
+        "timing": {"run_s": loop_time, "loop_s": float(res.summary["wall_time_s"]),
+                   "world_s": world.apply_time, "steps": n - 1},
         "files": {"joints_csv": "joints.csv", "motion": "motion.json",
                   "motion_layout": list(MOTION_LAYOUT)},
     }

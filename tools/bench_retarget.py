@@ -1,0 +1,193 @@
+"""Benchmark retargeting a DeepMimic clip onto the a1 (the numbers of the retargeting issue).
+
+Two measurements, medians over ``--repeat`` runs (garbage collection off during a run):
+
+1. **Kinematic world**, QP controller with balance (free-standing a1, the QP moves its
+   free-flyer base), everything included: reading the clip, perception (rigid-FK inversion),
+   loading the robot and the controller, the imitation loop until the clip's last frame is
+   reached and the final pose settled. Reported as clip frames per second, end to end
+   ("cold": the a1 loaded in every run) and with the robot model loaded once ("warm", as
+   when one robot retargets many clips), with the time of each stage. For reference, GMR
+   (general motion retargeting) reports 35-70 fps for its own task-space problem.
+2. **PyBullet physics**, the a1 standing free, QP with balance (and the paper controller for
+   comparison): per control step, the time inside ``pybullet.stepSimulation`` (all physics
+   substeps) against the rest of the loop (controller, subgoals, the rig's motor and state
+   calls, recording): the framework's overhead in percent of PyBullet's stepping.
+
+Run: ``python tools/bench_retarget.py [--clip humanoid3d_walk.txt] [--repeat 15]``.
+"""
+
+from __future__ import annotations
+
+import argparse
+import gc
+import statistics
+import time
+from pathlib import Path
+
+import pybullet
+import pybullet_data
+
+import bodymap.retarget as rt
+from bodymap.report import RunOptions
+from bodymap.retarget import (
+    _controller,
+    marker_map_for,
+    prepare,
+    read_motion,
+    retarget,
+    run_prepared,
+    see_clip,
+)
+from bodymap.robots import load_imitator
+
+
+def _median(xs: list[float]) -> float:
+    return statistics.median(xs)
+
+
+def _timed(fn):  # type: ignore[no-untyped-def]
+    gc.collect()
+    gc.disable()
+    try:
+        t0 = time.perf_counter()
+        out = fn()
+        return out, time.perf_counter() - t0
+    finally:
+        gc.enable()
+
+
+def kinematic(clip: Path, repeat: int) -> dict[str, float]:
+    opt = RunOptions(controller="qp", extra={"free_base": True, "balance": True})
+    im = load_imitator("a1")
+    retarget(clip, im, options=opt)  # warm-up (imports, caches)
+    cold, warm, read, seen, setup, loop, steps = [], [], [], [], [], [], []
+    for _ in range(repeat):
+        r, t = _timed(lambda: retarget(clip, "a1", options=opt))
+        cold.append(t)
+        r, t = _timed(lambda: retarget(clip, im, options=opt))
+        warm.append(t)
+        steps.append(r.summary["steps"])
+        loop.append(r.summary["retarget"]["timing"]["loop_s"])
+        c, t = _timed(lambda: read_motion(clip))
+        read.append(t)
+        job = prepare(c, im, None, opt)
+        body = job.seen.demonstration.body
+        _, t = _timed(lambda c=c, body=body: see_clip(c, body, marker_map_for(c, body)))
+        seen.append(t)
+        _, t = _timed(lambda job=job: _controller(job, job.seen.demonstration.dt))
+        setup.append(t)
+    frames = read_motion(clip).frames
+    return {"frames": frames, "steps": _median(steps), "cold_s": _median(cold),
+            "warm_s": _median(warm), "read_s": _median(read), "perceive_s": _median(seen),
+            "controller_setup_s": _median(setup), "loop_s": _median(loop),
+            "fps_cold": frames / _median(cold), "fps_warm": frames / _median(warm)}
+
+
+class _StepClock:
+    """Adds up the time spent in ``pybullet.stepSimulation`` during the control loop (the
+    calls made inside the world's ``apply``; the rig's set-down before the loop is left out)."""
+
+    def __init__(self) -> None:
+        self.real = pybullet.stepSimulation
+        self.real_apply = rt._RecordingWorld.apply
+        self.total = 0.0
+        self.armed = False
+
+    def step(self, *args, **kwargs):  # type: ignore[no-untyped-def]
+        if not self.armed:
+            return self.real(*args, **kwargs)
+        t0 = time.perf_counter()
+        out = self.real(*args, **kwargs)
+        self.total += time.perf_counter() - t0
+        return out
+
+    def apply(self, world, command):  # type: ignore[no-untyped-def]
+        self.armed = True
+        try:
+            return self.real_apply(world, command)
+        finally:
+            self.armed = False
+
+    def __enter__(self):  # type: ignore[no-untyped-def]
+        pybullet.stepSimulation = self.step
+        clock = self
+        rt._RecordingWorld.apply = lambda world, command: clock.apply(world, command)
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        pybullet.stepSimulation = self.real
+        rt._RecordingWorld.apply = self.real_apply
+
+
+def physics(clip: Path, repeat: int, controller: str) -> dict[str, float]:
+    extra = {"free_base": True}
+    if controller == "qp":
+        extra["balance"] = True
+    opt = RunOptions(world="pybullet", controller=controller, extra=extra)
+    im = load_imitator("a1")
+    job = prepare(clip, im, None, opt)
+    run_prepared(job)  # warm-up
+    rows: list[dict[str, float]] = []
+    for _ in range(repeat):
+        with _StepClock() as clock:
+            r, _ = _timed(lambda: run_prepared(job))
+        s = r.summary["retarget"]
+        tm = s["timing"]
+        n = tm["steps"]
+        bal = s["balance"]
+        rows.append({
+            "physics": clock.total / n,
+            "rig": (tm["world_s"] - clock.total) / n,
+            "controller": tm["controller_s"] / n,
+            "rest": (tm["loop_s"] - tm["world_s"] - tm["controller_s"]) / n,
+            "framework": (tm["loop_s"] - clock.total) / n,
+            "overhead": 100.0 * (tm["loop_s"] - clock.total) / clock.total,
+            "tilt": bal["max_tilt_deg"],
+            "margin": bal.get("com_margin_m", {}).get("min") or float("nan"),
+            "viol": s["joint_limits"]["violations"],
+        })
+    med = {k: _median([row[k] for row in rows]) for k in rows[0]}
+    med["tilt"] = max(row["tilt"] for row in rows)
+    med["margin"] = min(row["margin"] for row in rows)
+    med["viol"] = max(row["viol"] for row in rows)
+    return med
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--clip", default="humanoid3d_walk.txt",
+                    help="a clip in pybullet_data/data/motions, or a path")
+    ap.add_argument("--repeat", type=int, default=15)
+    args = ap.parse_args()
+    clip = Path(args.clip)
+    if not clip.is_file():
+        clip = Path(pybullet_data.getDataPath()) / "data" / "motions" / args.clip
+    k = kinematic(clip, args.repeat)
+    print(f"clip {clip.name}: {k['frames']} frames, {k['steps']:.0f} control steps "
+          f"(median of {args.repeat} runs)\n")
+    print("kinematic world, a1, QP + balance, reading and perception included")
+    print(f"  end to end, robot loaded each run  {1e3 * k['cold_s']:8.2f} ms  "
+          f"{k['fps_cold']:8.0f} frames/s")
+    print(f"  end to end, robot loaded once      {1e3 * k['warm_s']:8.2f} ms  "
+          f"{k['fps_warm']:8.0f} frames/s")
+    print(f"    read clip {1e3 * k['read_s']:.2f} ms, perceive {1e3 * k['perceive_s']:.2f} ms, "
+          f"QP controller set-up {1e3 * k['controller_setup_s']:.2f} ms, loop "
+          f"{1e3 * k['loop_s']:.2f} ms ({1e6 * k['loop_s'] / k['steps']:.0f} us/step)")
+    print("  (target: >= 5000 frames/s; GMR reports 35-70 fps for its task-space problem)\n")
+    print("PyBullet, a1 standing free, per control step "
+          f"({k['frames']} frames + settle; physics 240 Hz, 8 substeps per 1/30 s step)")
+    print(f"  {'controller':10s} {'physics':>8s} {'framework':>10s} {'overhead':>9s}   "
+          f"{'(controller':>11s} {'rig calls':>9s} {'session)':>9s}   {'max tilt':>8s} "
+          f"{'min CoM margin':>14s} {'limit viol.':>11s}")
+    for c in ("qp", "paper"):
+        p = physics(clip, max(3, args.repeat // 3), c)
+        us = {key: 1e6 * p[key] for key in ("physics", "framework", "controller", "rig", "rest")}
+        print(f"  {c:10s} {us['physics']:6.0f}us {us['framework']:8.0f}us {p['overhead']:8.1f}%   "
+              f"{us['controller']:9.0f}us {us['rig']:7.0f}us {us['rest']:7.0f}us   "
+              f"{p['tilt']:7.1f}d {1e3 * p['margin']:12.1f}mm {p['viol']:11.0f}")
+    print("  (target: framework <= 10% on top of PyBullet's stepping)")
+
+
+if __name__ == "__main__":
+    main()
