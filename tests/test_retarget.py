@@ -545,3 +545,20 @@ def test_vectorised_perception_falls_back_at_poles_and_zero_directions():
     assert np.array_equal(got.info.clipped, ref.info.clipped)
     assert np.array_equal(got.info.held, ref.info.held)
     assert np.allclose(got.info.residual, ref.info.residual, rtol=0, atol=1e-12)
+
+
+@pytest.mark.parametrize("controller", ["paper", "qp"])
+def test_retargeter_reuses_its_controller_with_the_same_results(controller):
+    from bodymap.retarget import Retargeter
+
+    if controller == "qp" and not _qp_available():
+        pytest.skip("needs bodymap.control.qp_controller")
+    opt = RunOptions(controller=controller, extra={"free_base": True} if controller == "qp" else {})
+    rt = Retargeter("a1", options=opt)
+    first = rt.run(WALK)
+    again = rt.run(WALK)
+    fresh = retarget(WALK, "a1", options=opt)
+    for key in ("imitator_state", "command", "target_state"):
+        assert np.array_equal(first.run.arrays[key], again.run.arrays[key]), key
+        assert np.array_equal(first.run.arrays[key], fresh.run.arrays[key]), key
+    assert np.array_equal(first.base, again.base)

@@ -31,15 +31,13 @@ import pybullet_data
 import bodymap.retarget as rt
 from bodymap.report import RunOptions
 from bodymap.retarget import (
-    _controller,
+    Retargeter,
     marker_map_for,
-    prepare,
     read_motion,
     retarget,
     run_prepared,
     see_clip,
 )
-from bodymap.robots import load_imitator
 
 
 def _median(xs: list[float]) -> float:
@@ -57,30 +55,30 @@ def _timed(fn):  # type: ignore[no-untyped-def]
         gc.enable()
 
 
-def kinematic(clip: Path, repeat: int) -> dict[str, float]:
-    opt = RunOptions(controller="qp", extra={"free_base": True, "balance": True})
-    im = load_imitator("a1")
-    retarget(clip, im, options=opt)  # warm-up (imports, caches)
+def kinematic(clip: Path, repeat: int, controller: str = "qp") -> dict[str, float]:
+    extra = {"free_base": True, "balance": True} if controller == "qp" else {"free_base": True}
+    opt = RunOptions(controller=controller, extra=extra)
+    warm_rt = Retargeter("a1", options=opt)
+    warm_rt.run(clip)  # warm-up (imports, caches)
     cold, warm, read, seen, setup, loop, steps = [], [], [], [], [], [], []
     for _ in range(repeat):
         r, t = _timed(lambda: retarget(clip, "a1", options=opt))
         cold.append(t)
-        r, t = _timed(lambda: retarget(clip, im, options=opt))
+        r, t = _timed(lambda: warm_rt.run(clip))
         warm.append(t)
         steps.append(r.summary["steps"])
         loop.append(r.summary["retarget"]["timing"]["loop_s"])
         c, t = _timed(lambda: read_motion(clip))
         read.append(t)
-        job = prepare(c, im, None, opt)
-        body = job.seen.demonstration.body
+        body = warm_rt.demonstrator
         _, t = _timed(lambda c=c, body=body: see_clip(c, body, marker_map_for(c, body)))
         seen.append(t)
-        _, t = _timed(lambda job=job: _controller(job, job.seen.demonstration.dt))
+        _, t = _timed(lambda: Retargeter("a1", options=opt).controller(r.summary["dt"]))
         setup.append(t)
     frames = read_motion(clip).frames
     return {"frames": frames, "steps": _median(steps), "cold_s": _median(cold),
             "warm_s": _median(warm), "read_s": _median(read), "perceive_s": _median(seen),
-            "controller_setup_s": _median(setup), "loop_s": _median(loop),
+            "setup_s": _median(setup), "loop_s": _median(loop),
             "fps_cold": frames / _median(cold), "fps_warm": frames / _median(warm)}
 
 
@@ -125,13 +123,14 @@ def physics(clip: Path, repeat: int, controller: str) -> dict[str, float]:
     if controller == "qp":
         extra["balance"] = True
     opt = RunOptions(world="pybullet", controller=controller, extra=extra)
-    im = load_imitator("a1")
-    job = prepare(clip, im, None, opt)
-    run_prepared(job)  # warm-up
+    rt_ = Retargeter("a1", options=opt)
+    job = rt_.prepare(clip)
+    ctrl = rt_.controller(job.seen.demonstration.dt)
+    run_prepared(job, controller=ctrl)  # warm-up
     rows: list[dict[str, float]] = []
     for _ in range(repeat):
         with _StepClock() as clock:
-            r, _ = _timed(lambda: run_prepared(job))
+            r, _ = _timed(lambda: run_prepared(job, controller=ctrl))
         s = r.summary["retarget"]
         tm = s["timing"]
         n = tm["steps"]
@@ -166,14 +165,18 @@ def main() -> None:
     k = kinematic(clip, args.repeat)
     print(f"clip {clip.name}: {k['frames']} frames, {k['steps']:.0f} control steps "
           f"(median of {args.repeat} runs)\n")
-    print("kinematic world, a1, QP + balance, reading and perception included")
-    print(f"  end to end, robot loaded each run  {1e3 * k['cold_s']:8.2f} ms  "
-          f"{k['fps_cold']:8.0f} frames/s")
-    print(f"  end to end, robot loaded once      {1e3 * k['warm_s']:8.2f} ms  "
-          f"{k['fps_warm']:8.0f} frames/s")
-    print(f"    read clip {1e3 * k['read_s']:.2f} ms, perceive {1e3 * k['perceive_s']:.2f} ms, "
-          f"QP controller set-up {1e3 * k['controller_setup_s']:.2f} ms, loop "
-          f"{1e3 * k['loop_s']:.2f} ms ({1e6 * k['loop_s'] / k['steps']:.0f} us/step)")
+    for c in ("qp", "paper"):
+        k = k if c == "qp" else kinematic(clip, args.repeat, c)
+        what = "QP + balance" if c == "qp" else "paper controller (for comparison)"
+        print(f"kinematic world, a1, {what}, reading and perception included")
+        print(f"  end to end, everything loaded each run   {1e3 * k['cold_s']:8.2f} ms  "
+              f"{k['fps_cold']:8.0f} frames/s")
+        print(f"  end to end, robot/map/controller once    {1e3 * k['warm_s']:8.2f} ms  "
+              f"{k['fps_warm']:8.0f} frames/s")
+        print(f"    read clip {1e3 * k['read_s']:.2f} ms, perceive {1e3 * k['perceive_s']:.2f} "
+              f"ms, robot+map+controller set-up {1e3 * k['setup_s']:.2f} ms, loop "
+              f"{1e3 * k['loop_s']:.2f} ms ({1e6 * k['loop_s'] / k['steps']:.0f} us/step, "
+              f"{k['steps']:.0f} steps)")
     print("  (target: >= 5000 frames/s; GMR reports 35-70 fps for its task-space problem)\n")
     print("PyBullet, a1 standing free, per control step "
           f"({k['frames']} frames + settle; physics 240 Hz, 8 substeps per 1/30 s step)")

@@ -88,6 +88,7 @@ __all__ = [
     "DEFAULT_SETTLE",
     "FALL_TILT",
     "MOTION_LAYOUT",
+    "Retargeter",
     "Retargeting",
     "bvh_marker_map",
     "conform",
@@ -249,6 +250,77 @@ def _pick(x: np.ndarray, lo: float, hi: float) -> tuple[np.ndarray, np.ndarray, 
     return np.clip(y, lo, hi), valid, unique
 
 
+def _segment_rotations(t: np.ndarray, p: np.ndarray) -> np.ndarray:
+    """(T, 3, 3) ``Rz(t) @ Ry(-p)`` (:func:`bodymap.body.segment_rotation`) for (T,) angles."""
+    ct, st, cp, sp = np.cos(t), np.sin(t), np.cos(p), np.sin(p)
+    rot = np.zeros((len(t), 3, 3))
+    rot[:, 0, 0], rot[:, 0, 1], rot[:, 0, 2] = ct * cp, -st, -ct * sp
+    rot[:, 1, 0], rot[:, 1, 1], rot[:, 1, 2] = st * cp, ct, -st * sp
+    rot[:, 2, 0], rot[:, 2, 2] = sp, cp
+    return rot
+
+
+def _is_below(body: Body, j: int, i: int) -> bool:
+    k = body.parent_index[j]
+    while k >= 0:
+        if k == i:
+            return True
+        k = body.parent_index[k]
+    return False
+
+
+def _perceived_children(body: Body, i: int, perceived: set[int]) -> list[tuple[int, np.ndarray]]:
+    """The perceived segments whose nearest perceived ancestor is ``i``, each with the
+    constant rotation (3, 3) of the unperceived segments between (fixed, or movable at rest)."""
+    from bodymap.body import segment_rotation
+
+    rest = body.rest_state()
+    out = []
+    for c in perceived:
+        path, k = [], body.parent_index[c]
+        while k >= 0 and k != i and k not in perceived:
+            path.append(k)
+            k = body.parent_index[k]
+        if k != i:
+            continue
+        M = np.eye(3)
+        for k in reversed(path):
+            seg = body.segments[k]
+            fixed = body.fixed_rotation(seg.name)
+            if fixed is None:
+                fixed = segment_rotation(*[rest[body.dof_index(f"{seg.name}.{a}")]
+                                           if seg.is_movable(a) else seg.range_of(a)[0]
+                                           for a in ("theta", "phi")])
+            M = M @ fixed
+        out.append((c, M))
+    return out
+
+
+def _miss_bound(body: Body, c: int, R_parent: np.ndarray, d: np.ndarray) -> np.ndarray:
+    """(T,) a lower bound [rad] on the angle between direction ``d`` (T, 3) of segment ``c``
+    and any direction ``c`` can take within its ranges from parent frames ``R_parent``.
+
+    Only for a segment whose phi range lies inside (-90, 90) deg (then its azimuth is its
+    theta): with ``delta`` the azimuth's angular distance to the theta range and ``e`` the
+    direction's elevation, no reachable direction is nearer than
+    ``atan2(cos e sin delta', sqrt(sin^2 e + cos^2 e cos^2 delta'))``, ``delta' = min(delta,
+    90 deg)``. Other segments get 0 (no bound).
+    """
+    seg = body.segments[c]
+    (tlo, thi), (plo, phi_hi) = seg.range_of("theta"), seg.range_of("phi")
+    if not (seg.is_movable("theta") and seg.is_movable("phi")
+            and -math.pi / 2 < plo and phi_hi < math.pi / 2):
+        return np.zeros(len(d))
+    u = np.einsum("tji,tj->ti", R_parent, d)
+    az = np.arctan2(u[:, 1], u[:, 0])
+    el = np.arcsin(np.clip(u[:, 2], -1.0, 1.0))
+    mid, half = 0.5 * (tlo + thi), 0.5 * (thi - tlo)
+    gap = np.abs((az - mid + math.pi) % (2.0 * math.pi) - math.pi) - half
+    delta = np.clip(gap, 0.0, math.pi / 2)
+    ce, se = np.cos(el), np.sin(el)
+    return np.arctan2(np.abs(ce) * np.sin(delta), np.sqrt(se * se + (ce * np.cos(delta)) ** 2))
+
+
 def _perceive_rigid(body: Body, dirs: dict[str, np.ndarray]) -> Any:
     """:func:`bodymap.motion.perception.perceive` with the rigid FK, vectorised over frames.
 
@@ -280,6 +352,7 @@ def _perceive_rigid(body: Body, dirs: dict[str, np.ndarray]) -> Any:
     R: dict[int, np.ndarray] = {body.root: np.broadcast_to(np.eye(3), (T, 3, 3))}
     unit: dict[int, np.ndarray] = {}
     ok: dict[int, np.ndarray] = {}  # perceived segment -> (T,) its choice is forced
+    alt: dict[int, tuple[np.ndarray, np.ndarray]] = {}  # segment -> other pair's frames
     for i in body.order:
         p = parent[i]
         if p < 0 or i not in live:
@@ -307,22 +380,35 @@ def _perceive_rigid(body: Body, dirs: dict[str, np.ndarray]) -> Any:
         (tlo, thi), (plo, phi_hi) = seg.range_of("theta"), seg.range_of("phi")
         t, tv, tu = _pick(a0, tlo, thi)
         ph, pv, pu = _pick(b0, plo, phi_hi)
-        _, t2v, _ = _pick(a0 + math.pi, tlo, thi)
-        _, p2v, _ = _pick(math.pi - b0, plo, phi_hi)
-        ok[i] = (norm > 0.0) & (h >= POLE_EPS) & tv & pv & tu & pu & ~(t2v & p2v)
+        t2, t2v, t2u = _pick(a0 + math.pi, tlo, thi)
+        p2, p2v, p2u = _pick(math.pi - b0, plo, phi_hi)
+        ok[i] = (norm > 0.0) & (h >= POLE_EPS) & tv & pv & tu & pu
+        if np.any(ok[i] & t2v & p2v):  # the other pair reaches it too: decided below
+            alt[i] = (R[p] @ _segment_rotations(t2, p2), ok[i] & t2v & p2v & t2u & p2u)
+        ok[i] &= ~(t2v & p2v)
         states[:, body.dof_index(f"{name}.theta")] = t
         states[:, body.dof_index(f"{name}.phi")] = ph
-        ct, st, cp, sp = np.cos(t), np.sin(t), np.cos(ph), np.sin(ph)
-        rot = np.zeros((T, 3, 3))
-        rot[:, 0, 0], rot[:, 0, 1], rot[:, 0, 2] = ct * cp, -st, -ct * sp
-        rot[:, 1, 0], rot[:, 1, 1], rot[:, 1, 2] = st * cp, ct, -st * sp
-        rot[:, 2, 0], rot[:, 2, 2] = sp, cp
-        R[i] = R[p] @ rot
+        R[i] = R[p] @ _segment_rotations(t, ph)
     ach = np.stack([R[i][:, :, 0] for i in order], axis=1)  # (T, k, 3)
     want = np.stack([unit[i] for i in order], axis=1)
     residual = np.arctan2(np.linalg.norm(np.cross(ach, want), axis=-1),
                           np.einsum("tki,tki->tk", ach, want))
     residual[np.linalg.norm(want, axis=-1) == 0.0] = 0.0
+    # Both pairs of a segment reach its direction: perceive() takes the pair whose subtree
+    # has the smaller residual (ties: the one nearer the previous frame). Where the other
+    # pair's subtree provably misses by more than the chosen one's (plus a margin), the
+    # choice is forced after all: a child's residual under that pair is at least the angle
+    # from its direction to the nearest direction its ranges allow (:func:`_miss_bound`).
+    col = {j: c for c, j in enumerate(order)}
+    for i, (R_alt, unique) in alt.items():
+        kids = _perceived_children(body, i, set(order))
+        sub = [j for j in order if j == i or _is_below(body, j, i)]
+        res_here = residual[:, [col[j] for j in sub]].sum(axis=1)
+        sub_ok = np.logical_and.reduce([ok[j] for j in sub if j != i] or [np.ones(T, bool)])
+        bound = np.zeros(T)
+        for c, M in kids:
+            bound = np.maximum(bound, _miss_bound(body, c, R_alt @ M, unit[c]))
+        ok[i] |= unique & sub_ok & (bound > res_here + 1e-8)
     clipped = np.zeros((T, body.n_dofs), dtype=bool)
     held = np.zeros((T, body.n_dofs), dtype=bool)
 
@@ -750,13 +836,19 @@ def _rates(imitator: Imitator, dt: float) -> dict[str, float]:
     return {n: float(x) * dt for n, x in zip(model.dof_names, v)}
 
 
+_STANDING_BASES: dict[tuple[str, bool, bytes], np.ndarray] = {}
+
+
 def _standing_base(imitator: Imitator, state: np.ndarray) -> np.ndarray:
     """Root pose (7: xyz, quaternion xyzw) of a robot at ``state`` with its lowest contact
-    point on the plane z = 0 (a floating base), or the identity (a mount)."""
+    point on the plane z = 0 (a floating base), or the identity (a mount). Cached."""
     base = np.array([0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 1.0])
     model = imitator.model
     if not imitator.floating_base or isinstance(model, Body) or not model.feet:
         return base
+    key = (str(model.path), imitator.floating_base, np.asarray(state, dtype=float).tobytes())
+    if key in _STANDING_BASES:
+        return _STANDING_BASES[key].copy()
     model.update(state)
     lowest = np.inf
     try:
@@ -769,6 +861,7 @@ def _standing_base(imitator: Imitator, state: np.ndarray) -> np.ndarray:
     except ImportError:
         lowest = float(model.foot_positions()[:, 2].min())
     base[2] = -lowest
+    _STANDING_BASES[key] = base.copy()
     return base
 
 
@@ -796,48 +889,108 @@ class _Prepared:
         self.C, self.map_source, self.options, self.fk = C, map_source, options, fk
 
 
+class Retargeter:
+    """One robot and one map, any number of clips: the robot model, the map and the
+    controller are loaded and checked once (:meth:`run` per clip).
+
+    Args:
+        robot: A built-in rig, a named robot or a URDF path
+            (:func:`bodymap.robots.load_imitator`), or an :class:`~bodymap.robots.Imitator`.
+        mapping: A correspondence file, a ready-made map's name, or a
+            :class:`~bodymap.correspondence.Correspondence`; default the robot's own map.
+        options: World, controller, gain, rate limit, tolerance, ... (``RunOptions``; its
+            ``extra`` holds ``free_base``, ``balance``, ``margin``, ``video``, ...). The rate
+            limit defaults to each joint's velocity limit times the step; the FK to ``"rigid"``.
+        settle: A run stops this long [s] after the clip's last frame at the latest (or at
+            ``options.max_steps``), or earlier once the final pose is reached within tol.
+
+    Raises:
+        CorrespondenceError, UnknownNameError, ConfigError, RobotLoadError: bad inputs.
+    """
+
+    def __init__(self, robot: str | os.PathLike[str] | Imitator,
+                 mapping: str | os.PathLike[str] | Correspondence | None = None,
+                 options: RunOptions | None = None, *, settle: float = DEFAULT_SETTLE) -> None:
+        from bodymap.bodies import get_body
+
+        opt = options or RunOptions()
+        opt.check()
+        if not (settle >= 0 and math.isfinite(settle)):
+            raise ConfigError(f"settle={settle!r}; expected a time >= 0 [s]")
+        imitator = robot if isinstance(robot, Imitator) else load_imitator(
+            robot, free_base=opt.extra.get("free_base"))
+        spec = mapping if mapping is not None else imitator.default_map
+        if spec is None:
+            raise ConfigError(f"robot {imitator.name!r} has no ready-made map; give --map FILE "
+                              f"(a correspondence file from the humanoid's DOFs to its joints; "
+                              f"ready-made maps to copy from: {', '.join(map_names())})")
+        demo_name = _declared_demonstrator(spec) or "humanoid"
+        if demo_name not in _DEMONSTRATORS:
+            raise CorrespondenceError(f"{_map_file(spec)}: demonstrator {demo_name!r}: a motion "
+                                      f"clip is perceived as {' or '.join(_DEMONSTRATORS)} only")
+        self.demonstrator = get_body(demo_name)
+        self.correspondence, self.map_source = load_map(spec, self.demonstrator, imitator.model)
+        self.imitator = imitator
+        self.options = opt
+        self.fk = opt.fk or "rigid"
+        self.settle = float(settle)
+        self._controllers: dict[float, Any] = {}
+
+    def prepare(self, motion: str | os.PathLike[str] | MotionClip, *, bvh_up: str = "y",
+                bvh_forward: str | None = None) -> _Prepared:
+        """Read, check and perceive a clip (nothing run, nothing written)."""
+        opt, body, C, fk = self.options, self.demonstrator, self.correspondence, self.fk
+        clip = motion if isinstance(motion, MotionClip) else read_motion(
+            motion, bvh_up=bvh_up, bvh_forward=bvh_forward)
+        mm = marker_map_for(clip, body)
+        seen = see_clip(clip, body, mm, fk=fk)
+        if opt.world == "pybullet":
+            from bodymap.sim.rig import PHYSICS_HZ
+
+            step = _physics_dt(seen.demonstration.dt, PHYSICS_HZ)
+            if abs(step - seen.demonstration.dt) > 0.01 * step:
+                seen = see_clip(clip, body, mm, fk=fk, dt=step)
+            else:  # retime by < 1 % (e.g. 0.033332 s frames -> 8 physics steps of 1/240 s)
+                seen = seen._replace(demonstration=dataclasses.replace(seen.demonstration,
+                                                                       dt=step))
+        targets = C.target_state(seen.demonstration.states)
+        bad = np.argwhere(~np.isfinite(targets))
+        if len(bad):
+            k, j = bad[0]
+            raise MotionFileError(f"{clip.source}: frame {k}: the target of {C.columns[j]} is "
+                                  "not finite")
+        return _Prepared(clip, seen, self.imitator, C, self.map_source, opt, fk)
+
+    def controller(self, dt: float) -> Any:
+        """The run's controller for step ``dt`` [s], built once (``reset`` starts each run)."""
+        if dt not in self._controllers:
+            job = _Prepared(None, None, self.imitator, self.correspondence,  # type: ignore[arg-type]
+                            self.map_source, self.options, self.fk)
+            self._controllers[dt] = _controller(job, dt)
+        return self._controllers[dt]
+
+    def run(self, motion: str | os.PathLike[str] | MotionClip,
+            subgoals: SubgoalSource | None = None, *, out: str | os.PathLike[str] | None = None,
+            figures: bool = True, bvh_up: str = "y", bvh_forward: str | None = None,
+            progress: Callable[[int, int], None] | None = None) -> Retargeting:
+        """Retarget one clip; write the run folder if ``out`` (checked before the run)."""
+        if out is not None:
+            _check_output(Path(out))
+        job = self.prepare(motion, bvh_up=bvh_up, bvh_forward=bvh_forward)
+        r = run_prepared(job, subgoals, settle=self.settle, progress=progress,
+                         controller=self.controller(job.seen.demonstration.dt))
+        if out is not None:
+            r.write(out, figures=figures)
+        return r
+
+
 def prepare(motion: str | os.PathLike[str] | MotionClip, robot: str | os.PathLike[str] | Imitator,
             mapping: str | os.PathLike[str] | Correspondence | None = None,
             options: RunOptions | None = None, *, bvh_up: str = "y",
             bvh_forward: str | None = None) -> _Prepared:
     """Read and check every input of a run (module doc); raise before anything is run."""
-    from bodymap.bodies import get_body
-
-    opt = options or RunOptions()
-    opt.check()
-    fk = opt.fk or "rigid"
-    imitator = robot if isinstance(robot, Imitator) else load_imitator(
-        robot, free_base=opt.extra.get("free_base"))
-    spec = mapping if mapping is not None else imitator.default_map
-    if spec is None:
-        raise ConfigError(f"robot {imitator.name!r} has no ready-made map; give --map FILE "
-                          f"(a correspondence file from the humanoid's DOFs to its joints; "
-                          f"ready-made maps to copy from: {', '.join(map_names())})")
-    demo_name = _declared_demonstrator(spec) or "humanoid"
-    if demo_name not in _DEMONSTRATORS:
-        raise CorrespondenceError(f"{_map_file(spec)}: demonstrator {demo_name!r}: a motion "
-                                  f"clip is perceived as {' or '.join(_DEMONSTRATORS)} only")
-    body = get_body(demo_name)
-    C, source = load_map(spec, body, imitator.model)
-    clip = motion if isinstance(motion, MotionClip) else read_motion(
-        motion, bvh_up=bvh_up, bvh_forward=bvh_forward)
-    mm = marker_map_for(clip, body)
-    seen = see_clip(clip, body, mm, fk=fk)
-    if opt.world == "pybullet":
-        from bodymap.sim.rig import PHYSICS_HZ
-
-        step = _physics_dt(seen.demonstration.dt, PHYSICS_HZ)
-        if abs(step - seen.demonstration.dt) > 0.01 * step:
-            seen = see_clip(clip, body, mm, fk=fk, dt=step)
-        else:  # retime by < 1 % (e.g. 0.033332 s frames -> 8 physics steps of 1/240 s)
-            seen = seen._replace(demonstration=dataclasses.replace(seen.demonstration, dt=step))
-    targets = C.target_state(seen.demonstration.states)
-    bad = np.argwhere(~np.isfinite(targets))
-    if len(bad):
-        k, j = bad[0]
-        raise MotionFileError(f"{clip.source}: frame {k}: the target of {C.columns[j]} is not "
-                              "finite")
-    return _Prepared(clip, seen, imitator, C, source, opt, fk)
+    return Retargeter(robot, mapping, options).prepare(motion, bvh_up=bvh_up,
+                                                        bvh_forward=bvh_forward)
 
 
 def _world(job: _Prepared, dt: float) -> Any:
@@ -883,8 +1036,10 @@ def _controller(job: _Prepared, dt: float) -> Any:
 
 def run_prepared(job: _Prepared, subgoals: SubgoalSource | None = None, *,
                  settle: float = DEFAULT_SETTLE,
-                 progress: Callable[[int, int], None] | None = None) -> Retargeting:
-    r"""Run a :func:`prepare`\ d retargeting (in memory; nothing written)."""
+                 progress: Callable[[int, int], None] | None = None,
+                 controller: Any = None) -> Retargeting:
+    r"""Run a :func:`prepare`\ d retargeting (in memory; nothing written); ``controller``
+    (default: a new one) is reset at the start of the run."""
     if not (settle >= 0 and math.isfinite(settle)):
         raise ConfigError(f"settle={settle!r}; expected a time >= 0 [s]")
     demo = job.seen.demonstration
@@ -894,7 +1049,8 @@ def run_prepared(job: _Prepared, subgoals: SubgoalSource | None = None, *,
     max_steps = min(opt.max_steps, T - 1 + max(1, math.ceil(settle / dt - 1e-9)))
     world = _RecordingWorld(_world(job, dt))
     try:
-        controller = _TimedController(_controller(job, dt))
+        controller = _TimedController(controller if controller is not None
+                                      else _controller(job, dt))
         t0 = time.perf_counter()
         res = run_imitation(demo, job.C, im.model, controller, world, subgoals, tol=opt.tol,
                             max_steps=max_steps, start=im.standing, name=demo.name, fk=job.fk,
@@ -1052,11 +1208,9 @@ def retarget(motion: str | os.PathLike[str] | MotionClip, robot: str | os.PathLi
     """
     if out is not None:
         _check_output(Path(out))
-    job = prepare(motion, robot, mapping, options, bvh_up=bvh_up, bvh_forward=bvh_forward)
-    r = run_prepared(job, subgoals, settle=settle, progress=progress)
-    if out is not None:
-        r.write(out, figures=figures)
-    return r
+    return Retargeter(robot, mapping, options, settle=settle).run(
+        motion, subgoals, out=out, figures=figures, bvh_up=bvh_up, bvh_forward=bvh_forward,
+        progress=progress)
 
 
 def retarget_command(args: Any, options: RunOptions, subgoals: SubgoalSource | None,
