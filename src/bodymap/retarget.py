@@ -41,6 +41,21 @@ The written joint trajectory has one row per recorded step of the run (row 0 = t
   The base pose is the root link's in the world (z up): read back from PyBullet, or the QP's
   own free-flyer motion in the kinematic world, or fixed (standing on the plane / on the
   mount) when nothing moves it.
+
+A run plays the clip's frames, then goes on at most ``settle`` seconds (default 1 s) until
+the final pose is reached within ``tol`` (or ``max_steps``). ``summary.json`` gains a
+``"retarget"`` section: perception (clipped frames, largest residual), robot (joint names,
+standing pose), map (file, affine or not, mapped joints), tracking (the induced
+relative-state metric during the clip and at the end, RMS and largest joint error over the
+mapped joints [rad]), joint limits (violations beyond 0 in the kinematic world, beyond
+:data:`bodymap.sim.rig.LIMIT_TOL` in PyBullet), balance (free base: largest tilt, lowest
+root, fell or not; with the QP: CoM margin, slack, solver status counts) and timing.
+
+API: :func:`retarget` for one clip; :class:`Retargeter` for many clips onto one robot (the
+robot model, the map and the controller are loaded once); :func:`read_motion`,
+:func:`marker_map_for` / :func:`bvh_marker_map`, :func:`see_clip` (perception);
+:func:`load_map`, :func:`map_names` (ready-made maps in ``bodymap/data/maps``),
+:func:`conform` (a hand-written map placed onto two bodies' DOFs).
 """
 
 from __future__ import annotations
