@@ -577,3 +577,13 @@ def test_a1_qp_with_balance_tracks_better_than_standing_still():
     moved = (a["imitator_state"] - a["target_state"])[rows][:, eps]
     still = (r.imitator.standing - a["target_state"])[rows][:, eps]
     assert np.sqrt(np.mean(moved ** 2)) < 0.5 * np.sqrt(np.mean(still ** 2))
+
+
+def test_a_subgoal_memory_runs_until_it_is_done():
+    from bodymap.subgoals import SubgoalMemory
+
+    r = retarget(WALK, "dual-arm", subgoals=SubgoalMemory("keypoints"))
+    assert r.summary["converged"] and r.summary["subgoals"]["subgoals_pending"] == 0
+    assert r.summary["steps"] > r.summary["demonstration_steps"] + 30  # past the 1 s default
+    short = retarget(WALK, "dual-arm", subgoals=SubgoalMemory("keypoints"), settle=0.1)
+    assert short.summary["steps"] <= short.summary["demonstration_steps"] + 3

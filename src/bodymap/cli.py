@@ -229,9 +229,9 @@ def build_parser() -> argparse.ArgumentParser:
                     help="BVH: the file's up axis (default y)")
     rt.add_argument("--bvh-forward", default=None, metavar="AXIS",
                     help="BVH: the way the file's character faces (default z for y up)")
-    rt.add_argument("--settle", type=float, default=1.0, metavar="S",
+    rt.add_argument("--settle", type=float, default=None, metavar="S",
                     help="go on at most this long after the clip's last frame to reach its "
-                         "final pose [s] (default 1)")
+                         "final pose [s] (default 1; with --subgoals memory: until done)")
     rt.add_argument("--no-figures", action="store_true", help="skip the PNG figures")
     _add_run_options(rt)
     rt.add_argument("--video", default=None, metavar="PATH",

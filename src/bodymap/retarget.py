@@ -42,8 +42,9 @@ The written joint trajectory has one row per recorded step of the run (row 0 = t
   own free-flyer motion in the kinematic world, or fixed (standing on the plane / on the
   mount) when nothing moves it.
 
-A run plays the clip's frames, then goes on at most ``settle`` seconds (default 1 s) until
-the final pose is reached within ``tol`` (or ``max_steps``). ``summary.json`` gains a
+A run plays the clip's frames, then goes on at most ``settle`` seconds until the final pose
+is reached within ``tol`` (default: 1 s with reactive subgoals; with a subgoal memory, until
+the memory is done or ``max_steps``). ``summary.json`` gains a
 ``"retarget"`` section: perception (clipped frames, largest residual), robot (joint names,
 standing pose), map (file, affine or not, mapped joints), tracking (the induced
 relative-state metric during the clip and at the end, RMS and largest joint error over the
@@ -918,6 +919,8 @@ class Retargeter:
             limit defaults to each joint's velocity limit times the step; the FK to ``"rigid"``.
         settle: A run stops this long [s] after the clip's last frame at the latest (or at
             ``options.max_steps``), or earlier once the final pose is reached within tol.
+            Default (None): :data:`DEFAULT_SETTLE` with reactive subgoals; no limit but
+            ``max_steps`` with a subgoal memory (which pursues its subgoals after the clip).
 
     Raises:
         CorrespondenceError, UnknownNameError, ConfigError, RobotLoadError: bad inputs.
@@ -925,12 +928,12 @@ class Retargeter:
 
     def __init__(self, robot: str | os.PathLike[str] | Imitator,
                  mapping: str | os.PathLike[str] | Correspondence | None = None,
-                 options: RunOptions | None = None, *, settle: float = DEFAULT_SETTLE) -> None:
+                 options: RunOptions | None = None, *, settle: float | None = None) -> None:
         from bodymap.bodies import get_body
 
         opt = options or RunOptions()
         opt.check()
-        if not (settle >= 0 and math.isfinite(settle)):
+        if settle is not None and not (settle >= 0 and math.isfinite(settle)):
             raise ConfigError(f"settle={settle!r}; expected a time >= 0 [s]")
         imitator = robot if isinstance(robot, Imitator) else load_imitator(
             robot, free_base=opt.extra.get("free_base"))
@@ -948,7 +951,7 @@ class Retargeter:
         self.imitator = imitator
         self.options = opt
         self.fk = opt.fk or "rigid"
-        self.settle = float(settle)
+        self.settle = None if settle is None else float(settle)
         self._controllers: dict[float, Any] = {}
 
     def prepare(self, motion: str | os.PathLike[str] | MotionClip, *, bvh_up: str = "y",
@@ -992,7 +995,10 @@ class Retargeter:
         if out is not None:
             _check_output(Path(out))
         job = self.prepare(motion, bvh_up=bvh_up, bvh_forward=bvh_forward)
-        r = run_prepared(job, subgoals, settle=self.settle, progress=progress,
+        settle = self.settle
+        if settle is None:
+            settle = DEFAULT_SETTLE if subgoals is None or subgoals.name == "reactive" else math.inf
+        r = run_prepared(job, subgoals, settle=settle, progress=progress,
                          controller=self.controller(job.seen.demonstration.dt))
         if out is not None:
             r.write(out, figures=figures)
@@ -1055,13 +1061,14 @@ def run_prepared(job: _Prepared, subgoals: SubgoalSource | None = None, *,
                  controller: Any = None) -> Retargeting:
     r"""Run a :func:`prepare`\ d retargeting (in memory; nothing written); ``controller``
     (default: a new one) is reset at the start of the run."""
-    if not (settle >= 0 and math.isfinite(settle)):
+    if not settle >= 0:
         raise ConfigError(f"settle={settle!r}; expected a time >= 0 [s]")
     demo = job.seen.demonstration
     dt = demo.dt
     im, opt = job.imitator, job.options
     T = demo.n_steps
-    max_steps = min(opt.max_steps, T - 1 + max(1, math.ceil(settle / dt - 1e-9)))
+    max_steps = opt.max_steps if math.isinf(settle) else min(
+        opt.max_steps, T - 1 + max(1, math.ceil(settle / dt - 1e-9)))
     world = _RecordingWorld(_world(job, dt))
     try:
         controller = _TimedController(controller if controller is not None
@@ -1197,7 +1204,7 @@ def retarget(motion: str | os.PathLike[str] | MotionClip, robot: str | os.PathLi
              mapping: str | os.PathLike[str] | Correspondence | None = None,
              options: RunOptions | None = None, subgoals: SubgoalSource | None = None, *,
              out: str | os.PathLike[str] | None = None, figures: bool = True,
-             settle: float = DEFAULT_SETTLE, bvh_up: str = "y", bvh_forward: str | None = None,
+             settle: float | None = None, bvh_up: str = "y", bvh_forward: str | None = None,
              progress: Callable[[int, int], None] | None = None) -> Retargeting:
     """Retarget a motion file onto a robot (module doc); write the run folder if ``out``.
 
@@ -1214,8 +1221,8 @@ def retarget(motion: str | os.PathLike[str] | MotionClip, robot: str | os.PathLi
         subgoals: Reactive (default) or a :class:`~bodymap.subgoals.SubgoalMemory`.
         out: The run folder; checked before the run, written after it.
         figures: Write ``metrics.png`` and ``traces.png``.
-        settle: The run stops this long [s] after the clip's last frame at the latest (or
-            at ``options.max_steps``), or earlier once the final pose is reached within tol.
+        settle: How long [s] the run may go on after the clip's last frame (see
+            :class:`Retargeter`; default 1 s reactive, until done with a memory).
 
     Raises:
         MotionFileError, CorrespondenceError, UnknownNameError, ConfigError, RobotLoadError:
@@ -1234,7 +1241,7 @@ def retarget_command(args: Any, options: RunOptions, subgoals: SubgoalSource | N
     left its joint limits."""
     r = retarget(args.motion, args.robot, args.map, options, subgoals, out=args.out,
                  figures=not getattr(args, "no_figures", False),
-                 settle=getattr(args, "settle", DEFAULT_SETTLE),
+                 settle=getattr(args, "settle", None),
                  bvh_up=getattr(args, "bvh_up", "y"), bvh_forward=getattr(args, "bvh_forward", None),
                  progress=progress)
     s = r.summary["retarget"]
