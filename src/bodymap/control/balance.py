@@ -1,0 +1,294 @@
+"""Support polygons for balance: where a robot's feet touch the ground, and how far its
+centre of mass is from the edge of the polygon they span.
+
+Everything here is plain geometry in the ground plane (x, y) [m]; the QP constraint built on
+it is :class:`bodymap.control.constraints.CoMPolygon`.
+
+* **Contact points of a foot** (:func:`foot_contact_points`) come from the foot link's
+  collision shapes in the URDF: a sphere touches with its centre over the ground, a cylinder
+  or capsule with the centres of its two ends (a lying cylinder touches along the segment
+  between them, a standing one under one end), a box with its corners. Of these candidates
+  only those within ``tol`` of the foot's lowest one in a reference pose are kept
+  (:func:`lowest_points`): the tip of a leg that stands on its end, both ends of a lying
+  foot, the four bottom corners of a flat sole.
+* **The support polygon** (:class:`SupportPolygon`) is the convex hull of the stance feet's
+  contact points, stored as counter-clockwise vertices. Its half-planes ``N p <= b`` (one per
+  edge, outward unit normals ``N``) shrunk by a margin ``m`` are ``N p <= b - m``; the signed
+  distance of a point to the edge (:meth:`SupportPolygon.signed_distance`) is positive inside.
+
+Note on line feet: a cylinder lying on the ground (the feet of bodymap's exported humanoid)
+touches along a line, so one such foot spans a polygon of zero area; balancing on it is
+impossible in statics, and :meth:`SupportPolygon.area` says so (the controller then never
+lifts the other foot).
+"""
+
+from __future__ import annotations
+
+import math
+import xml.etree.ElementTree as ET
+from collections.abc import Sequence
+from pathlib import Path
+
+import numpy as np
+
+from bodymap.errors import ConfigError, RobotLoadError, ShapeError
+
+__all__ = [
+    "SupportPolygon",
+    "convex_hull",
+    "foot_contact_points",
+    "lowest_points",
+    "signed_distance",
+]
+
+
+# ---------------------------------------------------------------------------- geometry
+def convex_hull(points: np.ndarray, tol: float = 1e-9) -> np.ndarray:
+    """Indices of the convex hull of 2-D points, counter-clockwise (Andrew's monotone chain).
+
+    Args:
+        points: (k, 2) [m].
+        tol: cross products below this [m^2] count as collinear (those points are dropped).
+
+    Returns:
+        (h,) int indices into ``points``; h = 1 for coincident points, 2 for collinear ones.
+    """
+    pts = np.asarray(points, dtype=float)
+    if pts.ndim != 2 or pts.shape[1] != 2:
+        raise ShapeError(f"points have shape {pts.shape}; expected (k, 2)")
+    k = len(pts)
+    if k == 0:
+        return np.zeros(0, dtype=int)
+    order = sorted(range(k), key=lambda i: (pts[i, 0], pts[i, 1]))
+    P = [tuple(pts[i]) for i in range(k)]
+
+    def cross(o: int, a: int, b: int) -> float:
+        return ((P[a][0] - P[o][0]) * (P[b][1] - P[o][1])
+                - (P[a][1] - P[o][1]) * (P[b][0] - P[o][0]))
+
+    lower: list[int] = []
+    for i in order:
+        while len(lower) >= 2 and cross(lower[-2], lower[-1], i) <= tol:
+            lower.pop()
+        lower.append(i)
+    upper: list[int] = []
+    for i in reversed(order):
+        while len(upper) >= 2 and cross(upper[-2], upper[-1], i) <= tol:
+            upper.pop()
+        upper.append(i)
+    hull = lower[:-1] + upper[:-1]
+    if not hull:  # one point, or all points coincide
+        return np.array([order[0]], dtype=int)
+    # coincident points give a two-point "hull" of the same point twice
+    if len(hull) == 2 and math.dist(P[hull[0]], P[hull[1]]) <= math.sqrt(tol):
+        return np.array([hull[0]], dtype=int)
+    return np.array(hull, dtype=int)
+
+
+def _segment_distance(p: np.ndarray, a: np.ndarray, b: np.ndarray) -> float:
+    ab = b - a
+    L2 = float(ab @ ab)
+    t = 0.0 if L2 == 0.0 else min(1.0, max(0.0, float((p - a) @ ab) / L2))
+    return float(np.hypot(*(p - (a + t * ab))))
+
+
+def signed_distance(point: np.ndarray, vertices: np.ndarray) -> float:
+    """Signed distance [m] of a 2-D point to the boundary of a convex polygon, positive inside.
+
+    Args:
+        point: (2,) [m].
+        vertices: (h, 2) counter-clockwise vertices [m] (a point or a segment for h = 1, 2:
+            then the distance is never positive).
+    """
+    p = np.asarray(point, dtype=float)[:2]
+    V = np.asarray(vertices, dtype=float)
+    h = len(V)
+    if h == 0:
+        return -math.inf
+    if h == 1:
+        return -float(np.hypot(*(p - V[0])))
+    if h == 2:
+        return -_segment_distance(p, V[0], V[1])
+    E = np.roll(V, -1, axis=0) - V
+    L = np.hypot(E[:, 0], E[:, 1])
+    N = np.column_stack([E[:, 1], -E[:, 0]]) / L[:, None]
+    s = float(np.min(np.sum(N * V, axis=1) - N @ p))
+    if s >= 0.0:
+        return s
+    return -min(_segment_distance(p, V[i], V[(i + 1) % h]) for i in range(h))
+
+
+class SupportPolygon:
+    """The convex hull of stance contact points, with its half-planes and distances.
+
+    The vertex order is decided once (:meth:`set_points`, a convex hull), and the vertices'
+    positions can then be refreshed every step (:meth:`move_points`) without re-sorting:
+    the cyclic order of a convex polygon does not change while its points slide a little.
+
+    Attributes:
+        vertices: (h, 2) counter-clockwise vertices [m].
+        normals: (h, 2) outward unit normals of the edges (edge i runs from vertex i to i+1);
+            empty for h < 3.
+        offsets: (h,) ``b`` with ``normals @ p <= b`` inside [m].
+        index: (h,) which of the given points each vertex is.
+    """
+
+    def __init__(self, points: np.ndarray | None = None) -> None:
+        self.vertices = np.zeros((0, 2))
+        self.normals = np.zeros((0, 2))
+        self.offsets = np.zeros(0)
+        self.index = np.zeros(0, dtype=int)
+        if points is not None:
+            self.set_points(points)
+
+    def set_points(self, points: np.ndarray) -> None:
+        """New points (k, 2) [m]: the hull is recomputed."""
+        pts = np.asarray(points, dtype=float).reshape(-1, 2)
+        self.index = convex_hull(pts)
+        self.move_points(pts)
+
+    def move_points(self, points: np.ndarray) -> None:
+        """Same points as the last :meth:`set_points`, moved (k, 2) [m]; the order is kept."""
+        V = np.asarray(points, dtype=float).reshape(-1, 2)[self.index]
+        self.vertices = V
+        if len(V) < 3:
+            self.normals = np.zeros((0, 2))
+            self.offsets = np.zeros(0)
+            return
+        E = np.roll(V, -1, axis=0) - V
+        L = np.hypot(E[:, 0], E[:, 1])
+        N = np.empty_like(E)
+        N[:, 0] = E[:, 1] / L
+        N[:, 1] = -E[:, 0] / L
+        self.normals = N
+        self.offsets = np.einsum("ij,ij->i", N, V)
+
+    @property
+    def n_edges(self) -> int:
+        """Number of half-planes (0 for a point or a segment)."""
+        return len(self.normals)
+
+    def area(self) -> float:
+        """Area [m^2] (0 for fewer than 3 vertices)."""
+        V = self.vertices
+        if len(V) < 3:
+            return 0.0
+        x, y = V[:, 0], V[:, 1]
+        return 0.5 * float(np.dot(x, np.roll(y, -1)) - np.dot(y, np.roll(x, -1)))
+
+    def inradius(self) -> float:
+        """Largest margin [m] any point can keep from every edge (0 without area)."""
+        if self.n_edges == 0:
+            return 0.0
+        # the Chebyshev centre: max t s.t. N c + t <= b; for small polygons enumerate triples
+        from itertools import combinations
+
+        N, b = self.normals, self.offsets
+        best = 0.0
+        for i, j, k in combinations(range(len(N)), 3):
+            M = np.array([[N[i, 0], N[i, 1], 1.0], [N[j, 0], N[j, 1], 1.0],
+                          [N[k, 0], N[k, 1], 1.0]])
+            if abs(np.linalg.det(M)) < 1e-12:
+                continue
+            c = np.linalg.solve(M, b[[i, j, k]])
+            if np.all(N @ c[:2] + c[2] <= b + 1e-12):
+                best = max(best, float(c[2]))
+        return best
+
+    def signed_distance(self, point: np.ndarray) -> float:
+        """Signed distance [m] of ``point`` (2,) to the polygon's edge, positive inside."""
+        if self.n_edges:
+            p = np.asarray(point, dtype=float)
+            s = float(np.min(self.offsets - self.normals @ p[:2]))
+            if s >= 0.0:
+                return s
+        return signed_distance(point, self.vertices)
+
+    def __repr__(self) -> str:
+        return f"SupportPolygon({len(self.vertices)} vertices, area {self.area():.4g} m^2)"
+
+
+# ---------------------------------------------------------------------------- contact points
+def _floats(text: str | None, n: int, default: float = 0.0) -> np.ndarray:
+    if not text:
+        return np.full(n, default)
+    v = np.array([float(t) for t in text.split()])
+    if v.shape != (n,):
+        raise RobotLoadError(f"expected {n} numbers, got {text!r}")
+    return v
+
+
+def _rpy_matrix(rpy: np.ndarray) -> np.ndarray:
+    r, p, y = rpy
+    cr, sr, cp, sp, cy, sy = math.cos(r), math.sin(r), math.cos(p), math.sin(p), math.cos(y), math.sin(y)
+    return np.array([
+        [cy * cp, cy * sp * sr - sy * cr, cy * sp * cr + sy * sr],
+        [sy * cp, sy * sp * sr + cy * cr, sy * sp * cr - cy * sr],
+        [-sp, cp * sr, cp * cr],
+    ])
+
+
+def foot_contact_points(urdf: str | Path, link: str) -> np.ndarray:
+    """Candidate contact points of a link, from its collision shapes, in the link frame [m].
+
+    Sphere: its centre. Cylinder or capsule: the centres of its two ends. Box: its eight
+    corners. Mesh (or no collision shape): the link origin. Pick the touching ones with
+    :func:`lowest_points`.
+
+    Args:
+        urdf: The URDF file.
+        link: The link's name.
+
+    Returns:
+        (k, 3) points in the link frame [m].
+
+    Raises:
+        RobotLoadError: unreadable file or no such link.
+    """
+    try:
+        root = ET.fromstring(Path(urdf).read_bytes().replace(b"\x00", b""))
+    except (OSError, ET.ParseError) as exc:
+        raise RobotLoadError(f"cannot read URDF {urdf}: {exc}") from exc
+    el = next((e for e in root.findall("link") if e.get("name") == link), None)
+    if el is None:
+        raise RobotLoadError(f"URDF {urdf} has no link {link!r}")
+    points: list[np.ndarray] = []
+    for col in el.findall("collision"):
+        origin = col.find("origin")
+        xyz = _floats(None if origin is None else origin.get("xyz"), 3)
+        R = _rpy_matrix(_floats(None if origin is None else origin.get("rpy"), 3))
+        geom = col.find("geometry")
+        shape = None if geom is None or len(geom) == 0 else geom[0]
+        if shape is None:
+            continue
+        if shape.tag == "sphere":
+            points.append(xyz)
+        elif shape.tag in ("cylinder", "capsule"):
+            half = 0.5 * float(shape.get("length", "0"))
+            points += [xyz + R[:, 2] * half, xyz - R[:, 2] * half]
+        elif shape.tag == "box":
+            sx, sy, sz = 0.5 * _floats(shape.get("size"), 3)
+            for cx in (-sx, sx):
+                for cy in (-sy, sy):
+                    for cz in (-sz, sz):
+                        points.append(xyz + R @ np.array([cx, cy, cz]))
+        else:  # mesh: no cheap skeleton; the link origin
+            points.append(np.zeros(3))
+    if not points:
+        points.append(np.zeros(3))
+    return np.array(points)
+
+
+def lowest_points(points_world: np.ndarray, tol: float = 0.01,
+                  up: Sequence[float] = (0.0, 0.0, 1.0)) -> np.ndarray:
+    """Indices of the points within ``tol`` [m] of the lowest one along ``up``.
+
+    Args:
+        points_world: (k, 3) points in the world [m].
+        tol: height band [m].
+        up: the world's up direction.
+    """
+    if not (tol >= 0):
+        raise ConfigError(f"tol={tol!r}; expected >= 0 [m]")
+    h = np.asarray(points_world, dtype=float) @ np.asarray(up, dtype=float)
+    return np.flatnonzero(h <= h.min() + tol)

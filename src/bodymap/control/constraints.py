@@ -1,0 +1,244 @@
+r"""The constraints of one control step: joint limits with velocity bounds, stance feet, and
+the centre of mass over the support polygon.
+
+Every constraint is a :class:`bodymap.control.qp.QPConstraint` (one interface, Pink's
+``compute_qp_inequalities`` shape): it has a fixed number of rows, returns QP-ready pieces
+from ``compute_qp_*`` for inspection, and writes the same numbers in place with ``fill``
+for the hot path. Both read this step's kinematics from a :class:`StepKinematics` (computed
+once per step by the controller; the constraints never call Pinocchio themselves).
+
+The decision vector ``x`` is the motion of one step in Pinocchio's velocity order: for a
+free-standing rig first the base's 6 free-flyer coordinates (linear then angular, in the
+base frame; [m], [rad]), then one displacement per joint [rad] (or [m]); for a mounted rig
+the joints only.
+
+=====================  ==========================================================  ========
+constraint             rows                                                        kind
+=====================  ==========================================================  ========
+:class:`JointBox`      ``clip(lower - q, -c, c) <= dq <= clip(upper - q, -c, c)``   box
+:class:`StanceFeet`    ``J_foot x = b`` (3 rows a point foot, 6 a flat one)          equality
+:class:`CoMPolygon`    ``N J_xy x <= max(b - margin - N c, -com_step)``              soft ineq.
+:class:`GroundClearance`  ``-J_z x <= z - ground`` for each contact point in the air        ineq.
+=====================  ==========================================================  ========
+
+``c`` is the per-step cap ``min(rate_limit, v_max dt)``. The box is never empty: a joint
+outside its limits (a start outside them) gets a box that moves it back at full speed
+(both bounds equal to the cap towards the inside), which is what a slack on the limit with
+an unbounded penalty would do; the excess that remains is reported by the controller.
+The polygon rows let a CoM that is outside the shrunk polygon (after a push, or when a foot
+is being unloaded) come back at ``com_step`` per step instead of all at once; their slack
+(soft rows, large penalty) is used only when even that is impossible.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+
+from bodymap.control.balance import SupportPolygon
+from bodymap.control.qp import (
+    Box,
+    BoxConstraint,
+    Constraint,
+    Equality,
+    EqualityConstraint,
+    InequalityConstraint,
+)
+from bodymap.errors import ConfigError, ShapeError
+
+__all__ = ["CoMPolygon", "GroundClearance", "JointBox", "StanceFeet", "StepKinematics"]
+
+
+@dataclass
+class StepKinematics:
+    """What the constraints read in one step (filled by the controller, views where possible).
+
+    Attributes:
+        n: number of step variables (Pinocchio's nv).
+        joint_q: (n_joint,) joint positions in velocity order [rad] / [m] (the entries of
+            ``x`` after the base's).
+        com: (3,) centre of mass in the world [m].
+        com_jacobian: (3, n) d com / d x.
+        foot_jacobians: per foot, (6, n) LOCAL_WORLD_ALIGNED Jacobian of its contact frame
+            (linear rows first).
+        foot_targets: per foot, (6,) the motion its held rows ask for (a drift correction
+            towards where the foot is held; zeros keep it exactly where it is).
+        contact_jacobians: per contact point (its index in the controller's list), (6, n)
+            LOCAL_WORLD_ALIGNED Jacobian; filled for the points of feet in the air only.
+        contact_z: (k,) height of every contact point [m].
+        ground: height of the ground at the contact points [m].
+        polygon: the support polygon the CoM must stay in (stance feet only).
+        margin: the polygon is shrunk by this much [m].
+        com_step: the fastest the CoM is asked to come back into the polygon [m/step].
+    """
+
+    n: int
+    joint_q: np.ndarray
+    com: np.ndarray = field(default_factory=lambda: np.zeros(3))
+    com_jacobian: np.ndarray | None = None
+    foot_jacobians: list[np.ndarray] = field(default_factory=list)
+    foot_targets: list[np.ndarray] = field(default_factory=list)
+    contact_jacobians: dict[int, np.ndarray] = field(default_factory=dict)
+    contact_z: np.ndarray = field(default_factory=lambda: np.zeros(0))
+    ground: float = 0.0
+    polygon: SupportPolygon = field(default_factory=SupportPolygon)
+    margin: float = 0.0
+    com_step: float = np.inf
+
+
+class JointBox(BoxConstraint):
+    """Joint position limits and per-step velocity bounds on the joint part of ``x``.
+
+    Args:
+        n: number of step variables.
+        lower, upper: (n_joint,) position limits [rad] / [m] (``±inf`` for none), in the
+            order of the joint entries of ``x``.
+        cap: (n_joint,) largest ``|dq|`` per step [rad/step] (> 0).
+        first: index of the first joint entry of ``x`` (6 for a free-flyer base, else 0);
+            the entries before it (the base) are unbounded.
+    """
+
+    def __init__(self, n: int, lower: np.ndarray, upper: np.ndarray, cap: np.ndarray,
+                 first: int = 0, **kwargs: Any) -> None:
+        super().__init__(n, **kwargs)
+        self.lower = np.array(lower, dtype=float)
+        self.upper = np.array(upper, dtype=float)
+        self.cap = np.array(cap, dtype=float)
+        k = n - first
+        for name, a in (("lower", self.lower), ("upper", self.upper), ("cap", self.cap)):
+            if a.shape != (k,):
+                raise ShapeError(f"{name} has shape {a.shape}; expected ({k},) (joints)")
+        if np.any(self.lower > self.upper):
+            raise ConfigError("lower limits must not exceed upper limits")
+        if not np.all(self.cap > 0):
+            raise ConfigError(f"velocity caps must be > 0 [rad/step], got {self.cap}")
+        self.first = int(first)
+        self._neg_cap = -self.cap
+
+    def compute_qp_box(self, context: StepKinematics) -> Box:
+        lb, ub = np.empty(self.size), np.empty(self.size)
+        self.fill(lb, ub, context)
+        return Box(lb, ub)
+
+    def fill(self, lb_out: np.ndarray, ub_out: np.ndarray, context: StepKinematics) -> None:
+        f = self.first
+        if f:
+            lb_out[:f] = -np.inf
+            ub_out[:f] = np.inf
+        q = context.joint_q
+        lo, hi = lb_out[f:], ub_out[f:]
+        np.subtract(self.lower, q, out=lo)
+        np.clip(lo, self._neg_cap, self.cap, out=lo)
+        np.subtract(self.upper, q, out=hi)
+        np.clip(hi, self._neg_cap, self.cap, out=hi)
+
+    def excess(self, joint_q: np.ndarray) -> float:
+        """How far (max over joints) positions (n_joint,) are outside the limits [rad] / [m]."""
+        e = max(float(np.max(self.lower - joint_q)), float(np.max(joint_q - self.upper)))
+        return max(e, 0.0)
+
+
+class StanceFeet(EqualityConstraint):
+    """Stance feet do not move: ``J_foot x = b`` for each foot held on the ground (``b``
+    from :attr:`StepKinematics.foot_targets`: zero, or a small correction of drift).
+
+    Args:
+        feet: indices (into ``StepKinematics.foot_jacobians``) of the feet held.
+        rows: per held foot, 3 (a point foot: its contact point stays, it may pivot) or 6
+            (a flat foot: its frame keeps position and orientation).
+    """
+
+    def __init__(self, feet: tuple[int, ...], rows: tuple[int, ...], **kwargs: Any) -> None:
+        if len(feet) != len(rows) or not feet:
+            raise ConfigError("StanceFeet needs one row count (3 or 6) per held foot")
+        if any(r not in (3, 6) for r in rows):
+            raise ConfigError(f"rows per foot must be 3 or 6, got {rows}")
+        super().__init__(int(sum(rows)), **kwargs)
+        self.feet = tuple(int(f) for f in feet)
+        self.rows = tuple(int(r) for r in rows)
+        starts = np.concatenate([[0], np.cumsum(self.rows)])
+        self._slices = [(f, slice(int(a), int(a) + r))
+                        for f, a, r in zip(self.feet, starts, self.rows)]
+
+    def compute_qp_equalities(self, context: StepKinematics) -> Equality:
+        A, b = np.empty((self.size, context.n)), np.empty(self.size)
+        self.fill(A, b, context)
+        return Equality(A, b)
+
+    def fill(self, A_out: np.ndarray, b_out: np.ndarray, context: StepKinematics) -> None:
+        J = context.foot_jacobians
+        b = context.foot_targets
+        for f, s in self._slices:
+            k = s.stop - s.start
+            A_out[s] = J[f][:k]
+            if b:
+                b_out[s] = b[f][:k]
+            else:
+                b_out[s] = 0.0
+
+
+class CoMPolygon(InequalityConstraint):
+    """The horizontal CoM stays inside the support polygon shrunk by ``margin``.
+
+    Rows ``N_i J_xy x <= max(b_i - margin - N_i c, -com_step)`` for the polygon's edges
+    (``N_i`` outward unit normal, ``b_i`` offset, ``c`` the CoM's xy, ``J_xy`` the first two
+    rows of the CoM Jacobian). Rows beyond the polygon's edge count are disabled (``h = inf``).
+    Soft by default (one slack per row).
+
+    Args:
+        size: the most edges a polygon can have (the number of contact points).
+        penalty: cost per metre of violation (default the problem's default penalty).
+    """
+
+    def __init__(self, size: int, *, soft: bool = True, **kwargs: Any) -> None:
+        super().__init__(size, soft=soft, **kwargs)
+
+    def compute_qp_inequalities(self, context: StepKinematics) -> Constraint:
+        G, h = np.empty((self.size, context.n)), np.empty(self.size)
+        self.fill(G, h, context)
+        return Constraint(G, h)
+
+    def fill(self, G_out: np.ndarray, h_out: np.ndarray, context: StepKinematics) -> None:
+        poly = context.polygon
+        k = poly.n_edges
+        if k > self.size:
+            raise ShapeError(f"{self.name}: polygon has {k} edges, room for {self.size}")
+        N = poly.normals
+        assert context.com_jacobian is not None
+        np.matmul(N, context.com_jacobian[:2], out=G_out[:k])
+        h = h_out[:k]
+        np.subtract(poly.offsets, N @ context.com[:2], out=h)
+        h -= context.margin
+        np.maximum(h, -context.com_step, out=h)
+        if k < self.size:
+            G_out[k:] = 0.0
+            h_out[k:] = np.inf
+
+
+class GroundClearance(InequalityConstraint):
+    """Feet in the air stay above the ground: ``z_c + J_z,c x >= ground`` per contact point.
+
+    Args:
+        points: indices of the contact points (into ``StepKinematics.contact_jacobians``
+            and ``contact_z``) of the feet in the air in this layout.
+    """
+
+    def __init__(self, points: tuple[int, ...], **kwargs: Any) -> None:
+        if not points:
+            raise ConfigError("GroundClearance needs at least one contact point")
+        super().__init__(len(points), **kwargs)
+        self.points = tuple(int(i) for i in points)
+
+    def compute_qp_inequalities(self, context: StepKinematics) -> Constraint:
+        G, h = np.empty((self.size, context.n)), np.empty(self.size)
+        self.fill(G, h, context)
+        return Constraint(G, h)
+
+    def fill(self, G_out: np.ndarray, h_out: np.ndarray, context: StepKinematics) -> None:
+        J = context.contact_jacobians
+        z = context.contact_z
+        for r, i in enumerate(self.points):
+            np.negative(J[i][2], out=G_out[r])
+            h_out[r] = z[i] - context.ground

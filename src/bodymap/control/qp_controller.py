@@ -1,0 +1,1155 @@
+r"""The QP controller: every control step minimises a weighted induced metric under joint
+limits, velocity bounds and balance.
+
+Decision variable: ``x`` (n,), the motion of one step in Pinocchio's velocity order: the
+joint displacements ``dq`` [rad], preceded for a free-standing rig by the base's free-flyer
+motion (6: linear [m] then angular [rad], base frame). Cost, with ``E = diag(eps)`` the
+paper's corrective term (eq. 6) and ``g`` the gain towards the subgoal:
+
+.. math::
+
+    w_{rel} \| E(dq - g(S_{sub} - S)) \| + w_{abs} \| E(T dq - g(S^{abs}_{sub} - S^{abs})) \|
+    + w_{act} \| E(dq - A_{target}) \| + \tfrac{\lambda}{2} \|x\|^2
+
+in squared L2 (``norm="l2"``, a smooth QP; each term then carries a factor 1/2) or in L1
+(``norm="l1"``, the paper's own metric exactly, through one slack per row). ``S`` is the
+imitator's relative state, ``T`` its absolute matrix (``S^abs = T S + c``), ``S_sub`` the
+subgoal, ``A_target`` the induced target action (paper eqs. 3-7).
+
+Constraints (:mod:`bodymap.control.constraints`, one interface): joint limits intersected
+with the velocity bound ``min(rate_limit, v_max dt)`` as a box; for a free-standing rig with
+balance on, the stance feet stay where they are (``J_foot x = 0``) and the CoM's horizontal
+projection stays in the support polygon of the stance feet shrunk by ``margin`` (soft rows
+with a large penalty). A foot the subgoal would move by more than ``move_threshold`` is
+first taken out of the polygon while still held on the ground (the robot shifts its weight),
+and released once the CoM is inside the smaller polygon with the margin; it lands again
+(and is held) when the subgoal brings it back to the ground.
+
+Infeasibility never ends a run: the box is never empty (a joint outside its limits is moved
+back at full speed), the polygon rows are soft, and if the stance feet still make the
+problem infeasible the same step is solved with soft feet (status ``relaxed``); only if that
+fails too the robot stays still (status < 0). Every step's status, slack, number of active
+constraints, CoM position and margin and solve time go into :attr:`QPController.info`.
+
+Solvers. ``"daqp"`` (the default) is a fast path: the problem's layout is built once
+(:class:`bodymap.control.qp.QPProblem`), its Hessian is constant, each step only writes the
+linear term, the bounds and the constraint rows into the preallocated arrays and calls one
+``daqp.Model`` kept alive (warm active set); the answer is checked for primal feasibility.
+Every other name of :func:`bodymap.control.solvers.make_solver` (``"osqp"`` kept alive,
+``"daqp-kkt"`` for the layer's daqp with its full KKT check, ``"qpsolvers:<backend>"``)
+goes through the generic layer: :meth:`QPProblem.update` and a KKT-checked solve.
+``tools/bench_control_step.py`` times them all.
+
+Absolute target. The controller is given the subgoal (a relative target ``S^a C``) only, so
+its absolute target is the imitator's absolute state at the subgoal, ``T S_sub + c``. The
+paper's absolute metric compares with ``C`` applied to the demonstrator's *absolute* state,
+``(T_a S^a + c_a) C``, which is a different vector unless ``C`` commutes with the two
+bodies' absolute matrices and offsets (e.g. identity between equal bodies). With the default
+target the absolute term has the same minimiser as the relative one when nothing binds and
+only changes how a constrained step distributes its error (errors near the root count once
+per descendant). Pass ``absolute_target=`` to :meth:`QPController.command` for the paper's.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import pinocchio as pin
+
+from bodymap.control.balance import (
+    SupportPolygon,
+    foot_contact_points,
+    lowest_points,
+)
+from bodymap.control.constraints import (
+    CoMPolygon,
+    GroundClearance,
+    JointBox,
+    StanceFeet,
+    StepKinematics,
+)
+from bodymap.control.qp import Objective, QPProblem, QPTask, Residual
+from bodymap.errors import ConfigError, UnknownNameError
+
+__all__ = [
+    "DEFAULT_SOLVER",
+    "STATUS_CODES",
+    "InducedTask",
+    "QPController",
+    "StepResult",
+]
+
+DEFAULT_SOLVER = "daqp"  # the fast path; see tools/bench_control_step.py and the module doc
+
+#: ``qp_status`` codes recorded per step (also in :meth:`QPController.params`).
+STATUS_CODES: dict[str, int] = {
+    "solved": 0,
+    "solved_inaccurate": 1,
+    "relaxed": 2,  # infeasible with hard stance feet; solved with soft feet
+    "infeasible": -1,
+    "max_iter": -2,
+    "unbounded": -3,
+    "time_limit": -4,
+    "rejected": -5,
+    "failed": -6,
+}
+_DAQP_STATUS = {1: "solved", 2: "solved", -1: "infeasible", -3: "unbounded", -4: "max_iter"}
+
+_ZERO6 = np.zeros(6)
+_DRIFT_DEADBAND = 5e-4  # [m] / [rad]: held feet are corrected once they drift this far
+_PROJECTION_DAMPING = 1e-4  # [m^2]: row directions weaker than ~1 cm per unit of x are left out
+
+# foot phases (recorded per step as ``foot_phase``)
+SWING, UNLOADING, STANCE = 0, 1, 2
+
+
+class InducedTask(QPTask):
+    """One induced-metric term: residual ``J x - t`` with constant ``J`` (k, n) and weights.
+
+    The controller writes the target ``t`` (k,) in place every step; ``J`` and ``w`` never
+    change, so the L2 Hessian ``J^T W J`` is computed once.
+
+    Args:
+        J: (k, n) constant Jacobian (selection of the DOFs with eps = 1, or rows of ``T``).
+        w: weight of every row (> 0), or (k,) weights.
+        norm: ``"l2"`` or ``"l1"``.
+        name: label.
+    """
+
+    def __init__(self, J: np.ndarray, w: float | np.ndarray, *, norm: str, name: str) -> None:
+        J = np.array(J, dtype=float, ndmin=2)
+        super().__init__(J.shape[0], norm=norm, name=name)
+        self.J = J
+        self.w = np.array(np.broadcast_to(np.asarray(w, dtype=float), (self.size,)))
+        self.t = np.zeros(self.size)
+        self._WJ = self.w[:, None] * J
+        self._H = J.T @ self._WJ
+        self._WJT = np.ascontiguousarray(self._WJ.T)
+
+    def compute_residual(self, context: Any) -> Residual:
+        return Residual(self.J, self.t, self.w)
+
+    def compute_qp_objective(self, context: Any) -> Objective:
+        return Objective(self._H, -(self._WJT @ self.t), 0.5 * float(self.t @ (self.w * self.t)))
+
+    def subtract_linear(self, out: np.ndarray) -> None:
+        """``out -= J^T W t`` (the L2 linear term), in place; out (n,)."""
+        out -= self._WJT @ self.t
+
+
+@dataclass
+class StepResult:
+    """What one solve returned (also summarised in :attr:`QPController.info`).
+
+    Attributes:
+        x: (n,) the step (zeros when the solve failed).
+        status: a key of :data:`STATUS_CODES`.
+        slack: largest slack used by a soft constraint (polygon [m], feet [m]).
+        active: number of active constraints (bounds and rows; slacks' own bounds excluded).
+        solve_time: wall time of the solver call [s].
+        iterations: solver iterations (None if unknown).
+        z: the solver's full primal vector (x and slacks), None after a failure.
+    """
+
+    x: np.ndarray
+    status: str
+    slack: float
+    active: int
+    solve_time: float
+    iterations: int | None = None
+    z: np.ndarray | None = None
+
+
+@dataclass
+class _Foot:
+    """A foot of the rig: its link, its contact frames and how it is held."""
+
+    links: tuple[str, ...]
+    body_frame: int
+    contact_frames: list[int]
+    rows: int  # 3: point foot (one contact point), 6: flat foot
+    hold_frame: int  # the frame whose Jacobian the stance rows use
+    phase: int = STANCE
+    affected: bool = False  # some eps != 0 DOF moves it (so the subgoal may lift it)
+    anchor_p: np.ndarray | None = None  # where the hold frame is held (world) [m]
+    anchor_R: np.ndarray | None = None  # and its orientation (flat feet)
+
+
+class _Layout:
+    """One fixed QP layout (a set of feet held) and what the fast path needs to refill it."""
+
+    def __init__(self, problem: QPProblem, tasks: list[InducedTask], box: JointBox,
+                 feet: StanceFeet | None, polygon: CoMPolygon | None,
+                 clearance: GroundClearance | None = None) -> None:
+        self.problem = problem
+        self.tasks = tasks
+        self.box = box
+        self.feet = feet
+        self.polygon = polygon
+        n = problem.n
+        self.l2 = [t for t in tasks if t.norm == "l2"]
+        self.l1 = []
+        for t in tasks:
+            if t.norm == "l1":
+                b = problem.block(t.name)
+                self.l1.append((t, problem.u[b.rows], problem.l[b.rows2]))
+        self.rows: list[tuple[str, Any, np.ndarray, np.ndarray, Any, Any]] = []
+        self.clearance = clearance
+        for con in (feet, polygon, clearance):
+            if con is None:
+                continue
+            b = problem.block(con.name)
+            A = problem.A[b.rows, :n]
+            u = problem.u[b.rows]
+            if con.kind == "equality":
+                if con.soft:
+                    self.rows.append(("soft_eq", con, A, u, problem.A[b.rows2, :n],
+                                      problem.l[b.rows2]))
+                else:
+                    self.rows.append(("eq", con, A, u, problem.l[b.rows], None))
+            else:
+                self.rows.append(("ineq", con, A, u, None, None))
+        self.qx = problem.q[:n]
+        self.lbx = problem.lb[:n]
+        self.ubx = problem.ub[:n]
+        self.soft = [problem.block(c.name) for c in (feet, polygon) if c is not None and c.soft]
+        self.slack_cols = np.arange(n, problem.n_var)
+        self.n_eq = int(problem.equality.sum())
+        self.model: Any = None  # daqp.Model, set up on first use
+        self.relaxed: _Layout | None = None
+
+    def refill(self, ctx: StepKinematics) -> None:
+        """Write this step's numbers (the Hessian is constant; see QPProblem.update)."""
+        qx = self.qx
+        qx[...] = 0.0
+        for t in self.l2:
+            t.subtract_linear(qx)
+        for t, hi, lo in self.l1:
+            hi[...] = t.t
+            lo[...] = t.t
+        self.box.fill(self.lbx, self.ubx, ctx)
+        for kind, con, A, u, A2, l2 in self.rows:
+            con.fill(A, u, ctx)
+            if kind == "eq":
+                A2[...] = u  # A2 is the lower bound here
+            elif kind == "soft_eq":
+                A2[...] = A
+                l2[...] = u
+        p = self.problem
+        p.A_version += 1  # rows depend on the kinematics; solvers of the layer resend A
+        p.updated = True
+
+
+class QPController:
+    """One QP per control step (module doc). The session's controller protocol:
+    :meth:`reset`, :meth:`command`, :meth:`params`, :attr:`info`.
+
+    Args:
+        urdf_path: The imitator's URDF (an exported paper body or any robot with 1-DOF joints).
+        dof_names: The run's DOF names (m,), matched to the file's joints by name (a paper
+            DOF ``SEG.theta`` is the joint ``SEG_theta``).
+        gain: Fraction of the error to the subgoal removed per step, (0, 1] (the paper's 0.5).
+        rate_limit: Cap on each DOF's change per step [rad/step]: one number, ``inf``, or a
+            mapping ``{dof: cap}`` (others ``default_rate``). The velocity bound is
+            ``min(rate_limit, v_max * dt)`` with ``v_max`` from the URDF.
+        weights: ``(relative, absolute, action)`` weights of the induced metrics, >= 0, not
+            all 0; default ``(1, 0, 0)`` (the metric the paper minimises).
+        norm: ``"l2"`` (squared, smooth) or ``"l1"`` (the paper's metric, exactly).
+        solver: ``"daqp"`` (fast path, default), ``"daqp-kkt"``, ``"osqp"`` or
+            ``"qpsolvers:<backend>"``.
+        balance: Keep the CoM over the support polygon and the stance feet planted
+            (needs ``floating_base``); default: on for a floating base.
+        margin: The polygon is shrunk by this much [m] (>= 0).
+        floating_base: The rig stands free (Pinocchio free-flyer; the base's motion is part
+            of ``x``) instead of on a mount.
+        absolute_model: What defines the absolute state ``T S + c``: an object with
+            ``absolute_matrix`` (m, m) and optionally ``absolute_offset`` (m,) in the run's
+            DOF order (a :class:`~bodymap.body.Body` or :class:`~bodymap.robot.Robot`);
+            default the URDF robot's own.
+        feet: Foot links (default: :class:`~bodymap.robot.Robot`'s choice for a floating base).
+        damping: Weight of ``0.5 * damping * ||x||^2`` (> 0).
+        penalty: Cost per unit of slack of the soft constraints (> 0).
+        com_speed: Fastest the CoM is asked to re-enter the polygon [m/s] (> 0).
+        unload_depth: Before a foot is released the CoM is brought this fraction of the way
+            from the edge of the remaining polygon to its deepest point (its inradius), and at
+            least ``margin`` inside.
+        com_accel: Largest change of that re-entry speed [m/s^2]; default ``g * margin / h``
+            with h the CoM's height at the start (the centre of pressure of an inverted
+            pendulum so accelerated stays within the margin).
+        move_threshold: A foot the subgoal would move (lift, slide or turn) by more than
+            this is lifted [m].
+        contact_tol: A foot within this height of the ground touches it [m].
+        release_tol: A foot is released once the CoM is within this of the full margin [m].
+        posture: Weight of a term holding the DOFs with eps = 0 at the run's start (as the
+            paper controller does; in a physics world they would otherwise sag), >= 0. With
+            balance on it also picks, among the ways to shift the weight, the one that moves
+            the stance legs least (a straight leg tilting rather than a knee folding), and
+            the posture held is the one at the last change of a foot's phase.
+        foot_gain: Fraction of a held foot's drift from its anchor corrected per step, in
+            [0, 1]. In the kinematic world the anchor is where the foot was put down; in
+            PyBullet only the height and the sole's tilt are corrected (a lifted stance foot
+            is pressed back onto the ground; where it slid to is the ground's business).
+        level: With balance on, weight of a term turning the base back upright (``gain`` of
+            its tilt per step; >= 0): the weight is shifted by the legs, not by tipping the
+            trunk.
+        land_tol: A lifted foot lands once the subgoal no longer lifts it, it is within
+            ``contact_tol`` of the ground and its leg's imitated DOFs are within this of
+            the subgoal [rad] (so that the imitation is finished by the leg, not by moving
+            the body over a planted foot).
+        held_weight: While a foot the subgoal wants to lift is still held on the ground, the
+            weights of the imitated DOFs that move it are scaled by this factor in [0, 1]: a
+            planted leg cannot follow a lifting target, and meeting it by moving the body over
+            the planted foot is not the imitation wanted (the leg catches up once released).
+        default_rate: Cap for DOFs a rate mapping does not name [rad/step].
+        check: ``"primal"`` (fast path: reject answers violating a bound by > 1e-6 relative)
+            or ``"none"``.
+        solver_settings: Passed to the solver (daqp settings, OSQP settings, ...).
+
+    Raises:
+        ConfigError: a bad option (checked here, once), balance without a floating base.
+        RobotLoadError: the URDF cannot be loaded.
+        UnknownNameError: a DOF or foot name that does not exist.
+        SolverError: an unknown or uninstalled solver (lists the available ones).
+    """
+
+    name = "qp"
+
+    def __init__(
+        self,
+        urdf_path: str | Path,
+        dof_names: Sequence[str],
+        *,
+        gain: float = 0.5,
+        rate_limit: float | Mapping[str, float] = 0.05,
+        weights: Sequence[float] | None = None,
+        norm: str = "l2",
+        solver: str | None = None,
+        balance: bool | None = None,
+        margin: float = 0.02,
+        floating_base: bool = False,
+        absolute_model: Any = None,
+        feet: Sequence[str] | None = None,
+        damping: float = 1e-6,
+        penalty: float = 1e3,
+        com_speed: float = 0.1,
+        move_threshold: float = 0.01,
+        contact_tol: float = 0.01,
+        release_tol: float = 0.002,
+        posture: float = 1e-3,
+        foot_gain: float = 0.5,
+        level: float = 1.0,
+        land_tol: float = 0.002,
+        com_accel: float | None = None,
+        unload_depth: float = 0.75,
+        held_weight: float = 0.0,
+        default_rate: float = 0.05,
+        check: str = "primal",
+        solver_settings: Mapping[str, Any] | None = None,
+    ) -> None:
+        from bodymap.robot import Robot
+
+        if not (0 < gain <= 1):
+            raise ConfigError(f"gain={gain!r}; expected a fraction in (0, 1]")
+        w = (1.0, 0.0, 0.0) if weights is None else tuple(float(v) for v in weights)
+        if len(w) != 3 or not all(math.isfinite(v) and v >= 0 for v in w) or not any(w):
+            raise ConfigError(f"weights={weights!r}; expected (relative, absolute, action) "
+                              ">= 0, not all 0")
+        if norm not in ("l2", "l1"):
+            raise ConfigError(f"norm={norm!r}; expected 'l2' or 'l1'")
+        for label, v in (("margin", margin), ("move_threshold", move_threshold),
+                         ("contact_tol", contact_tol), ("release_tol", release_tol)):
+            if not (math.isfinite(v) and v >= 0):
+                raise ConfigError(f"{label}={v!r}; expected a finite length >= 0 [m]")
+        for label, v in (("damping", damping), ("penalty", penalty), ("com_speed", com_speed)):
+            if not (math.isfinite(v) and v > 0):
+                raise ConfigError(f"{label}={v!r}; expected a finite number > 0")
+        rates = list(rate_limit.values()) if isinstance(rate_limit, Mapping) else [rate_limit]
+        for r in [*rates, default_rate]:
+            if not (r > 0):
+                raise ConfigError(f"rate limit {r!r}; expected a positive cap [rad/step] or inf")
+        if check not in ("primal", "none"):
+            raise ConfigError(f"check={check!r}; expected 'primal' or 'none'")
+        floating_base = bool(floating_base)
+        balance = floating_base if balance is None else bool(balance)
+        if balance and not floating_base:
+            raise ConfigError("balance needs a free-standing rig (floating_base=True, "
+                              "--free-base); a mounted rig cannot fall")
+        self.gain = float(gain)
+        self.weights = w
+        self.norm = norm
+        self.solver_name = DEFAULT_SOLVER if solver is None else str(solver)
+        self.balance = balance
+        self.margin = float(margin)
+        self.floating_base = floating_base
+        self.damping = float(damping)
+        self.penalty = float(penalty)
+        self.com_speed = float(com_speed)
+        self.move_threshold = float(move_threshold)
+        self.contact_tol = float(contact_tol)
+        self.release_tol = float(release_tol)
+        if not (math.isfinite(posture) and posture >= 0):
+            raise ConfigError(f"posture={posture!r}; expected a finite weight >= 0")
+        self.posture = float(posture)
+        if not (0 <= foot_gain <= 1):
+            raise ConfigError(f"foot_gain={foot_gain!r}; expected a fraction in [0, 1]")
+        self.foot_gain = float(foot_gain)
+        if not (math.isfinite(level) and level >= 0):
+            raise ConfigError(f"level={level!r}; expected a finite weight >= 0")
+        if not (land_tol > 0):
+            raise ConfigError(f"land_tol={land_tol!r}; expected > 0 [rad]")
+        self.level = float(level)
+        self.land_tol = float(land_tol)
+        if com_accel is not None and not (math.isfinite(com_accel) and com_accel > 0):
+            raise ConfigError(f"com_accel={com_accel!r}; expected a finite number > 0 [m/s^2]")
+        self._com_accel_opt = None if com_accel is None else float(com_accel)
+        self._com_accel = 1.0
+        if not (0 <= unload_depth < 1):
+            raise ConfigError(f"unload_depth={unload_depth!r}; expected a fraction in [0, 1)")
+        self.unload_depth = float(unload_depth)
+        if not (0 <= held_weight <= 1):
+            raise ConfigError(f"held_weight={held_weight!r}; expected a factor in [0, 1]")
+        self.held_weight = float(held_weight)
+        self.rate_limit = rate_limit
+        self.default_rate = float(default_rate)
+        self.check = check
+        self.solver_settings = dict(solver_settings or {})
+        self.dof_names = tuple(dof_names)
+
+        # -- the model: our own Robot instance, with frames added at the contact points
+        self.urdf_path = Path(urdf_path)
+        robot = Robot.from_urdf(self.urdf_path, floating_base=floating_base)
+        self.robot = robot
+        file_index = _match_dofs(robot.joint_names, self.dof_names, self.urdf_path.name)
+        m = len(self.dof_names)
+        self.n_dofs = m
+        model = robot.model
+        self.nv = model.nv
+        self._first = 6 if floating_base else 0
+        pin_ids = robot._pin_ids[file_index]  # Pinocchio joint of each of our DOFs
+        self._v_of_dof = np.array([model.joints[int(j)].idx_v for j in pin_ids], dtype=np.intp)
+        self._q_of_dof = np.array([model.joints[int(j)].idx_q for j in pin_ids], dtype=np.intp)
+        nq_of_dof = np.array([model.joints[int(j)].nq for j in pin_ids])
+        self._continuous = nq_of_dof == 2
+        # joint entries of x in velocity order -> our DOF index
+        self._dof_of_vj = np.argsort(self._v_of_dof)
+        self.lower = robot.lower[file_index]
+        self.upper = robot.upper[file_index]
+        self.velocity_limit = robot.velocity_limit[file_index]
+        if absolute_model is None:
+            T = robot.absolute_matrix[np.ix_(file_index, file_index)]
+            c = np.zeros(m)
+        else:
+            T = np.asarray(absolute_model.absolute_matrix, dtype=float)
+            c = np.asarray(getattr(absolute_model, "absolute_offset", np.zeros(m)), dtype=float)
+            if T.shape != (m, m) or c.shape != (m,):
+                raise ConfigError(f"absolute_model has absolute_matrix {T.shape} and offset "
+                                  f"{c.shape}; expected ({m}, {m}) and ({m},)")
+        self.absolute_matrix, self.absolute_offset = T, c
+
+        self._feet: list[_Foot] = []
+        if floating_base:
+            if feet is None:  # the body's own feet (a paper body declares them), else the robot's
+                feet = tuple(getattr(absolute_model, "feet", ()) or ()) or robot.feet
+            self._add_contact_frames(tuple(feet))
+        self._data = model.createData()  # after the frames were added
+        self._data_pred = model.createData()  # for predicted foot heights
+        self._q = pin.neutral(model)
+        self._pin_ok = self._pin_contiguous()
+        self._solver: Any = None
+        self._layouts: dict[Any, _Layout] = {}
+        self._last_layout: _Layout | None = None
+        self.info: dict[str, Any] = {}
+        self._ready = False
+
+    # ------------------------------------------------------------------ set-up helpers
+    def _add_contact_frames(self, links: Sequence[str]) -> None:
+        """One foot per rigid body carrying foot links (a humanoid's toe and heel segments
+        hang from the same ankle joint: one foot), with a Pinocchio frame at each of its
+        contact points (:func:`bodymap.control.balance.foot_contact_points`, the lowest in
+        the URDF's zero pose)."""
+        robot, model = self.robot, self.robot.model
+        data = model.createData()
+        pin.framesForwardKinematics(model, data, pin.neutral(model))
+        groups: dict[int, list[str]] = {}
+        for link in links:
+            groups.setdefault(model.frames[robot.frame_id(link)].parentJoint, []).append(link)
+        for members in groups.values():
+            cands = []  # (link, frame id, local point, world point)
+            for link in members:
+                fid = robot.frame_id(link)
+                oMf = data.oMf[fid]
+                for pt in foot_contact_points(self.urdf_path, link):
+                    cands.append((link, fid, pt, oMf.rotation @ pt + oMf.translation))
+            keep = lowest_points(np.array([c[3] for c in cands]), self.contact_tol)
+            cfs = []
+            for i, k in enumerate(keep):
+                link, fid, pt, _ = cands[k]
+                frame = model.frames[fid]
+                placement = frame.placement * pin.SE3(np.eye(3), pt)
+                cf = pin.Frame(f"{link}__contact{i}", frame.parentJoint, fid, placement,
+                               pin.FrameType.OP_FRAME)
+                cfs.append(model.addFrame(cf, False))
+            body = robot.frame_id(members[0])
+            rows = 3 if len(cfs) == 1 else 6
+            self._feet.append(_Foot(tuple(members), body, cfs, rows,
+                                    cfs[0] if rows == 3 else body))
+        self._contact_frames = [f for foot in self._feet for f in foot.contact_frames]
+        self._contact_owner = np.array([i for i, foot in enumerate(self._feet)
+                                        for _ in foot.contact_frames], dtype=int)
+
+    def _pin_contiguous(self) -> bool:
+        """True when our DOFs fill q (after the base) in order: state -> q is one slice."""
+        first_q = 7 if self.floating_base else 0
+        return (not self._continuous.any()
+                and np.array_equal(self._q_of_dof, np.arange(first_q, first_q + self.n_dofs)))
+
+    # ------------------------------------------------------------------ protocol
+    def reset(self, dof_names: Sequence[str], eps: np.ndarray, **context: Any) -> None:
+        """Prepare a run: DOF names (must be the controller's), ``eps`` (m,), and the
+        session's context (``world``, ``dt`` [s])."""
+        if tuple(dof_names) != self.dof_names:
+            raise ConfigError(f"the run's DOFs {tuple(dof_names)} are not the controller's "
+                              f"{self.dof_names}")
+        eps = np.asarray(eps, dtype=float)
+        if eps.shape != (self.n_dofs,):
+            raise ConfigError(f"eps has shape {eps.shape}; expected ({self.n_dofs},)")
+        dt = float(context.get("dt", 0.05))
+        if not (dt > 0 and math.isfinite(dt)):
+            raise ConfigError(f"dt={dt!r}; expected a positive step [s]")
+        self.dt = dt
+        self._world = context.get("world")
+        self._eps_idx = np.flatnonzero(eps != 0)
+        self._eps = (eps != 0).astype(float)
+        if isinstance(self.rate_limit, Mapping):
+            unknown = set(self.rate_limit) - set(self.dof_names)
+            if unknown:
+                raise UnknownNameError("imitator DOF (rate limit)", min(unknown),
+                                       self.dof_names)
+            rate = np.array([self.rate_limit.get(n, self.default_rate) for n in self.dof_names])
+        else:
+            rate = np.full(self.n_dofs, float(self.rate_limit))
+        self.cap = np.minimum(rate, self.velocity_limit * dt)  # [rad/step], our DOF order
+        n = self.nv
+        self._rest_idx = np.flatnonzero(self._eps == 0)
+        start = context.get("start")
+        self._hold_state = None if start is None else np.array(start, dtype=float)
+        self._layouts = {}
+        self._solver = None
+        if self.solver_name != "daqp":
+            from bodymap.control.solvers import make_solver
+
+            name = "daqp" if self.solver_name == "daqp-kkt" else self.solver_name
+            self._solver_factory = lambda: make_solver(name, **self.solver_settings)
+            self._solver_factory()  # fail now, before the run, on an unknown name
+        else:
+            import daqp
+
+            self._daqp = daqp
+        # velocity-order views of the per-DOF vectors (joint entries of x)
+        o = self._dof_of_vj
+        self._box = JointBox(n, self.lower[o], self.upper[o], self.cap[o], first=self._first)
+        self._joint_q = np.zeros(self.n_dofs)
+        self._dq = np.zeros(self.n_dofs)
+        self._diff = np.zeros(self.n_dofs)
+        self.base_pose = None
+        self._ready = False
+        self.info = {}
+
+    def _make_tasks(self, n: int, quiet: np.ndarray) -> list[InducedTask]:
+        """The cost terms of one layout; ``quiet`` (m,) bool marks the imitated DOFs of held
+        feet the subgoal wants to lift (their weight is scaled by ``held_weight``)."""
+        k = self._eps_idx
+        S = np.zeros((len(k), n))  # selection of the eps DOFs' entries of x
+        S[np.arange(len(k)), self._v_of_dof[k]] = 1.0
+        scale = np.where(quiet[k], self.held_weight, 1.0)
+        tasks = []
+        w_rel, w_abs, w_act = self.weights
+        if w_rel > 0 and len(k):
+            tasks.append(InducedTask(S, w_rel * scale, norm=self.norm, name="relative_state"))
+        if w_abs > 0 and len(k):
+            J = np.zeros((len(k), n))
+            J[:, self._v_of_dof] = self.absolute_matrix[k]
+            tasks.append(InducedTask(J, w_abs * scale, norm=self.norm, name="absolute_state"))
+        if w_act > 0 and len(k):
+            tasks.append(InducedTask(S, w_act * scale, norm=self.norm, name="action"))
+        if self.balance and self.level > 0:
+            L = np.zeros((3, n))
+            L[:, 3:6] = np.eye(3)
+            tasks.append(InducedTask(L, self.level, norm="l2", name="level"))
+        rest = self._rest_idx
+        if self.posture > 0 and len(rest):
+            P = np.zeros((len(rest), n))
+            P[np.arange(len(rest)), self._v_of_dof[rest]] = 1.0
+            tasks.append(InducedTask(P, self.posture, norm="l2", name="posture"))
+        return tasks
+
+    def _layout(self, held: tuple[int, ...], quiet_feet: tuple[int, ...], ctx: StepKinematics,
+                relaxed: bool = False) -> _Layout:
+        key = (held, quiet_feet, relaxed)
+        lay = self._layouts.get(key)
+        if lay is not None:
+            return lay
+        constraints: list[Any] = [self._box]
+        feet = polygon = None
+        if self.balance and held:
+            feet = StanceFeet(held, tuple(self._feet[f].rows for f in held), soft=relaxed,
+                              penalty=self.penalty, name="stance_feet")
+            constraints.append(feet)
+        if self.balance:
+            polygon = CoMPolygon(len(self._contact_frames), penalty=self.penalty,
+                                 name="com_polygon")
+            constraints.append(polygon)
+        clearance = None
+        air = tuple(i for i, f in enumerate(self._contact_owner) if f not in held)
+        if self.balance and air:
+            clearance = GroundClearance(air, name="ground_clearance")
+            constraints.append(clearance)
+        quiet = np.zeros(self.n_dofs, dtype=bool)
+        for i in quiet_feet:
+            quiet[self._foot_eps[i]] = True
+        tasks = self._make_tasks(self.nv, quiet)
+        problem = QPProblem(self.nv, tasks, constraints, damping=self.damping,
+                            default_penalty=self.penalty)
+        problem.update(ctx)  # the constant parts (Hessian, L1 rows, slack costs), once
+        lay = _Layout(problem, tasks, self._box, feet, polygon, clearance)
+        self._layouts[key] = lay
+        return lay
+
+    # ------------------------------------------------------------------ kinematics
+    def _world_base(self) -> np.ndarray | None:
+        extras = getattr(self._world, "last_extras", None)
+        if extras and "base_position" in extras:
+            return np.concatenate([extras["base_position"], extras["base_orientation"]])
+        return None
+
+    def _fill_q(self, state: np.ndarray, base: np.ndarray | None,
+                q: np.ndarray | None = None) -> None:
+        """Write a state (m,) and a base pose (7,) into a Pinocchio configuration (default ours)."""
+        if q is None:
+            q = self._q
+        if self._pin_ok:
+            q[self._q_of_dof[0]:self._q_of_dof[0] + self.n_dofs] = state
+        else:
+            c = self._continuous
+            q[self._q_of_dof[~c]] = state[~c]
+            q[self._q_of_dof[c]] = np.cos(state[c])
+            q[self._q_of_dof[c] + 1] = np.sin(state[c])
+        if base is not None:
+            q[:7] = base
+
+    def _kinematics(self, state: np.ndarray, base: np.ndarray | None) -> StepKinematics:
+        model, data = self.robot.model, self._data
+        self._fill_q(state, base)
+        ctx = self._ctx
+        ctx.joint_q = state if self._pin_ok else state[self._dof_of_vj]
+        if self.floating_base:
+            pin.computeJointJacobians(model, data, self._q)
+            pin.updateFramePlacements(model, data)
+            ctx.com_jacobian = pin.jacobianCenterOfMass(model, data, False)
+            ctx.com = data.com[0]
+            if self.balance:
+                lwa = pin.LOCAL_WORLD_ALIGNED
+                ctx.foot_jacobians = [pin.getFrameJacobian(model, data, f.hold_frame, lwa)
+                                      for f in self._feet]
+        return ctx
+
+    def _reentry_step(self, com_xy: np.ndarray, margin: float) -> float:
+        """How much [m] the CoM must gain on the shrunk polygon this step when it is outside.
+
+        A trapezoidal profile: at most ``com_speed * dt``, at most ``com_accel * dt^2`` more
+        than the step before, and slow enough to stop at the edge
+        (``sqrt(2 com_accel depth) dt``). An inverted pendulum of height h accelerated by a
+        moves its centre of pressure ``a h / g`` away from the CoM, so the default
+        ``com_accel = g margin / h`` keeps the pressure inside the polygon.
+        """
+        poly = self._polygon
+        if poly.n_edges == 0:
+            self._reentry = 0.0
+            return np.inf
+        depth = float(np.max(poly.normals @ com_xy - poly.offsets)) + margin
+        if depth <= 0.0:
+            self._reentry = 0.0
+            return np.inf
+        dt, a = self.dt, self._com_accel
+        r = min(self.com_speed * dt, self._reentry + a * dt * dt, math.sqrt(2.0 * a * depth) * dt)
+        self._reentry = r
+        return r
+
+    def _held_rows(self, ctx: StepKinematics) -> None:
+        """What the feet rows need once this step's phases are known."""
+        model, data = self.robot.model, self._data
+        ctx.foot_targets = self._foot_targets(data, ctx.foot_jacobians)
+        lwa = pin.LOCAL_WORLD_ALIGNED
+        ctx.contact_jacobians = {
+            k: pin.getFrameJacobian(model, data, self._contact_frames[k], lwa)
+            for k, owner in enumerate(self._contact_owner) if self._feet[owner].phase == SWING}
+
+    def _contacts_world(self, data: Any) -> np.ndarray:
+        oMf = data.oMf
+        return np.array([oMf[f].translation for f in self._contact_frames])
+
+    def _foot_heights(self, points: np.ndarray) -> np.ndarray:
+        z = np.full(len(self._feet), np.inf)
+        np.minimum.at(z, self._contact_owner, points[:, 2])
+        return z
+
+    def _first_step(self, state: np.ndarray) -> None:
+        """Place the base (kinematic world), find the ground and the stance feet."""
+        base = self._world_base() if self.floating_base else None
+        self._base_from_world = base is not None
+        if self.floating_base and base is None:
+            base = np.array([0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 1.0])
+            self._fill_q(state, base)
+            pin.framesForwardKinematics(self.robot.model, self._data, self._q)
+            if self._feet:
+                base[2] = -float(self._contacts_world(self._data)[:, 2].min())
+        self.base_pose = base
+        if self._hold_state is None:
+            self._hold_state = state.copy()
+        self._ctx = StepKinematics(self.nv, np.zeros(self.n_dofs), margin=self.margin,
+                                   com_step=self.com_speed * self.dt)
+        self._ground = 0.0
+        self._wants_lift: dict[int, bool] = {}
+        if self.floating_base and self._feet:
+            self._fill_q(state, base)
+            pin.framesForwardKinematics(self.robot.model, self._data, self._q)
+            pts = self._contacts_world(self._data)
+            z = self._foot_heights(pts)
+            self._ground = float(z.min())
+            self._ctx.ground = self._ground
+            self._reentry = 0.0
+            self._unload_margin = self.margin
+            if self._com_accel_opt is None:
+                pin.centerOfMass(self.robot.model, self._data, self._q)
+                h = max(float(self._data.com[0][2]) - self._ground, 1e-3)
+                self._com_accel = 9.81 * max(self.margin, 0.005) / h
+            else:
+                self._com_accel = self._com_accel_opt
+            self._ref_state = state.copy()
+            self._ref_q = self._q.copy()
+            self._ref_points = [np.array([self._data.oMf[f].translation for f in foot.contact_frames])
+                                for foot in self._feet]
+            self._ref_hold = [(self._data.oMf[f.hold_frame].translation.copy(),
+                               self._data.oMf[f.hold_frame].rotation.copy())
+                              for f in self._feet]
+            for i, foot in enumerate(self._feet):
+                foot.phase = STANCE if z[i] <= self._ground + self.contact_tol else SWING
+                self._anchor(foot, self._data)
+            self._mark_affected()
+            self._poly_key: tuple[int, ...] | None = None
+            self._polygon = SupportPolygon()
+            self._contact_poly = SupportPolygon()
+            self._refused: set[tuple[int, ...]] = set()
+        self._ready = True
+
+    def _mark_affected(self) -> None:
+        """Which feet some eps != 0 DOF can move (only those can be lifted by the subgoal)."""
+        model = self.robot.model
+        eps_joints: set[int] = set()
+        jid_of_v = {model.joints[j].idx_v: j for j in range(1, model.njoints)}
+        for k in self._eps_idx:
+            eps_joints.add(jid_of_v[int(self._v_of_dof[k])])
+        dof_of_joint = {int(jid_of_v[int(self._v_of_dof[k])]): int(k) for k in self._eps_idx}
+        self._foot_eps = []
+        for foot in self._feet:
+            j = model.frames[foot.body_frame].parentJoint
+            mine = []
+            while j > 0:
+                if j in eps_joints:
+                    mine.append(dof_of_joint[j])
+                j = model.parents[j]
+            foot.affected = bool(mine)
+            self._foot_eps.append(np.array(sorted(mine), dtype=np.intp))
+        self._affected = [i for i, f in enumerate(self._feet) if f.affected]
+
+    # ------------------------------------------------------------------ balance logic
+    def _predicted_move(self, subgoal: np.ndarray) -> dict[int, float]:
+        """How far [m] the subgoal would move each affected foot, on the robot as it stood.
+
+        The eps != 0 DOFs of the reference configuration (the first step's: joints and base)
+        are set to the subgoal, and the largest displacement of the foot's contact points
+        from where they were is returned: a foot the target lifts, slides or turns on the
+        ground cannot stay planted. Measured on the reference and not on the current
+        configuration: a planted leg whose joint target the QP meets by moving the body
+        would otherwise never count as moving.
+        """
+        if not self._affected:
+            return {}
+        k = self._eps_idx
+        s = self._ref_state.copy()
+        s[k] = np.clip(subgoal[k], self.lower[k], self.upper[k])
+        q = self._ref_q.copy()
+        self._fill_q(s, None, q)
+        model, data = self.robot.model, self._data_pred
+        pin.forwardKinematics(model, data, q)
+        out = {}
+        for i in self._affected:
+            frames = self._feet[i].contact_frames
+            ref = self._ref_points[i]
+            out[i] = max(float(np.linalg.norm(
+                pin.updateFramePlacement(model, data, f).translation - ref[j]))
+                for j, f in enumerate(frames))
+        return out
+
+    def _update_phases(self, state: np.ndarray, subgoal: np.ndarray, com_xy: np.ndarray,
+                       pts: np.ndarray, lift: np.ndarray) -> None:
+        pred = self._predicted_move(subgoal)
+        feet = self._feet
+        self._wants_lift = {}
+        for i, want in pred.items():
+            foot = feet[i]
+            lifting = want > self.move_threshold
+            self._wants_lift[i] = lifting
+            if foot.phase == STANCE and lifting:
+                rest = tuple(j for j, f in enumerate(feet) if f.phase == STANCE and j != i)
+                if rest in self._refused:
+                    continue
+                r = SupportPolygon(self._points_of(rest, pts)).inradius()
+                if r > self.margin:
+                    foot.phase = UNLOADING
+                    # shift the weight well inside the smaller polygon, not just to its edge:
+                    # the lifted leg's swing then has room either way
+                    self._unload_margin = max(self.margin, self.unload_depth * r)
+                else:  # the other feet span no polygon that holds the margin: keep it down
+                    self._refused.add(rest)
+            elif foot.phase == UNLOADING:
+                if not lifting:
+                    foot.phase = STANCE
+                else:
+                    stance = [j for j, f in enumerate(feet) if f.phase == STANCE]
+                    poly = SupportPolygon(self._points_of(stance, pts))
+                    if poly.signed_distance(com_xy) >= self._unload_margin - self.release_tol:
+                        foot.phase = SWING
+            elif foot.phase == SWING and not lifting and lift[i] <= self.contact_tol:
+                k = self._foot_eps[i]  # land once its leg is where the subgoal wants it
+                if not len(k) or float(np.max(np.abs(subgoal[k] - state[k]))) <= self.land_tol:
+                    foot.phase = STANCE
+                    self._anchor(foot, self._data, land=True)
+
+    def _anchor(self, foot: _Foot, data: Any, land: bool = False) -> None:
+        """Hold a foot where it is (a landing foot: at its height of the first step)."""
+        M = data.oMf[foot.hold_frame]
+        foot.anchor_p = M.translation.copy()
+        foot.anchor_R = M.rotation.copy()
+        if land and self._ref_hold is not None:
+            i = self._feet.index(foot)
+            foot.anchor_p[2] = self._ref_hold[i][0][2]
+            R0 = self._ref_hold[i][1]  # level the sole as it was, keep the new heading
+            foot.anchor_R = _with_heading(R0, foot.anchor_R)
+
+    def _foot_targets(self, data: Any, jacobians: list[np.ndarray]) -> list[np.ndarray]:
+        """Per foot, the (6,) motion of its hold frame that brings it back to its anchor,
+        times ``foot_gain`` (the right-hand side of its stance rows).
+
+        Four straight legs on the ground are a singular, over-determined support: their
+        feet can only move up and down together with the base, so independent height
+        corrections would make the rows inconsistent. The corrections of the held feet are
+        therefore projected onto what their rows can do (a damped least-squares projection,
+        ``J J^T (J J^T + lambda I)^-1 b``), and only computed once some drift exceeds
+        ``_DRIFT_DEADBAND``.
+        """
+        feet = self._feet
+        out = [_ZERO6] * len(feet)
+        if self.foot_gain == 0.0:
+            return out
+        free_xy = self._base_from_world  # in physics the ground decides where a foot is
+        worst = 0.0
+        held = []
+        for i, foot in enumerate(feet):
+            if foot.phase == SWING or foot.anchor_p is None:
+                continue
+            M = data.oMf[foot.hold_frame]
+            b = np.zeros(6)
+            b[:3] = M.translation - foot.anchor_p
+            if free_xy:
+                b[:2] = 0.0
+            if foot.rows == 6:
+                b[3:] = pin.log3(M.rotation @ foot.anchor_R.T)
+                if free_xy:
+                    b[5] = 0.0
+            worst = max(worst, float(np.max(np.abs(b))))
+            out[i] = b
+            held.append(i)
+        if worst <= _DRIFT_DEADBAND:
+            return [_ZERO6] * len(feet)
+        rows = [(i, feet[i].rows) for i in held]
+        J = np.vstack([jacobians[i][:r] for i, r in rows])
+        b = -self.foot_gain * np.concatenate([out[i][:r] for i, r in rows])
+        JJ = J @ J.T
+        bc = JJ @ np.linalg.solve(JJ + _PROJECTION_DAMPING * np.eye(len(JJ)), b)
+        k = 0
+        for i, r in rows:
+            v = np.zeros(6)
+            v[:r] = bc[k:k + r]
+            out[i] = v
+            k += r
+        return out
+
+    def _points_of(self, feet: Sequence[int], pts: np.ndarray) -> np.ndarray:
+        mask = np.isin(self._contact_owner, feet)
+        return pts[mask, :2]
+
+    def _polygon_for(self, key: tuple[int, ...], pts: np.ndarray, poly: SupportPolygon,
+                     cached: tuple[int, ...] | None) -> None:
+        xy = self._points_of(key, pts)
+        if key != cached:
+            poly.set_points(xy)
+        else:
+            poly.move_points(xy)
+
+    # ------------------------------------------------------------------ the step
+    def command(self, state: np.ndarray, subgoal: np.ndarray, target_action: np.ndarray,
+                absolute_target: np.ndarray | None = None) -> np.ndarray:
+        """The next joint state (m,): one QP step from ``state`` towards ``subgoal``.
+
+        Args:
+            state: (m,) the imitator's joint state [rad].
+            subgoal: (m,) the current subgoal (relative target) [rad].
+            target_action: (m,) the induced target action of this step [rad].
+            absolute_target: (m,) absolute target; default ``T subgoal + c`` (module doc).
+        """
+        t_start = time.perf_counter()
+        if not self._ready:
+            self._first_step(np.asarray(state, dtype=float))
+        state = np.asarray(state, dtype=float)
+        base = None
+        if self.floating_base:
+            base = self._world_base() if self._base_from_world else self.base_pose
+        ctx = self._kinematics(state, base)
+        info: dict[str, Any] = {}
+        held: tuple[int, ...] = ()
+        quiet: tuple[int, ...] = ()
+        if self.floating_base:
+            com_xy = ctx.com[:2].copy()
+            pts = self._contacts_world(self._data)
+            lift = self._foot_heights(pts) - self._ground
+            ctx.contact_z = pts[:, 2]
+            if self.balance:
+                before = [f.phase for f in self._feet]
+                self._update_phases(state, subgoal, com_xy, pts, lift)
+                if any(f.phase != b for f, b in zip(self._feet, before)):
+                    # the DOFs nobody imitates hold the posture they have now: pulled back to
+                    # the start after a weight shift they would shift it back, at full speed
+                    r = self._rest_idx
+                    self._hold_state[r] = state[r]
+                held = tuple(i for i, f in enumerate(self._feet) if f.phase != SWING)
+                quiet = tuple(i for i in held if self._wants_lift.get(i, False))
+                stance = tuple(i for i, f in enumerate(self._feet) if f.phase == STANCE)
+                self._polygon_for(stance, pts, self._polygon, self._poly_key)
+                self._poly_key = stance
+                ctx.polygon = self._polygon
+                unloading = any(f.phase == UNLOADING for f in self._feet)
+                ctx.margin = self._unload_margin if unloading else self.margin
+                self._held_rows(ctx)
+                info["support_margin"] = self._polygon.signed_distance(com_xy)
+                ctx.com_step = self._reentry_step(com_xy, ctx.margin)
+            # the margin recorded: to the polygon of the feet on the ground (within
+            # contact_tol), whatever the controller holds; a hull is reused only while its
+            # feet are held (held feet do not move, a foot leaving the ground does)
+            touching = tuple(np.flatnonzero(lift <= self.contact_tol).tolist())
+            if self.balance and touching == self._poly_key:
+                contact = self._polygon
+            else:
+                contact = self._contact_poly
+                contact.set_points(self._points_of(touching, pts))
+            info["com_xy"] = com_xy
+            info["com_margin"] = contact.signed_distance(com_xy)
+            info["foot_lift"] = lift
+            info["foot_phase"] = np.array([f.phase for f in self._feet], dtype=np.int8)
+        else:
+            info["com_xy"] = np.full(2, np.nan)
+            info["com_margin"] = math.nan
+        lay = self._layout(held, quiet, ctx)
+        self._write_targets(lay, state, subgoal, target_action, absolute_target)
+        result = self._solve(lay, ctx)
+        self._last_layout = lay
+        if result.status in ("infeasible", "failed", "rejected") and lay.feet is not None:
+            soft = self._layout(held, quiet, ctx, relaxed=True)
+            self._write_targets(soft, state, subgoal, target_action, absolute_target)
+            relaxed = self._solve(soft, ctx)
+            if relaxed.status in ("solved", "solved_inaccurate"):
+                relaxed.status = "relaxed"
+                result = relaxed
+        x = result.x
+        dq = self._dq
+        np.take(x, self._v_of_dof, out=dq)
+        nxt = state + dq
+        if self.floating_base and not self._base_from_world:
+            self._q = pin.integrate(self.robot.model, self._q, x)
+            self.base_pose = self._q[:7].copy()
+            info["base_position"] = self.base_pose[:3]
+            info["base_orientation"] = self.base_pose[3:]
+        info["qp_status"] = STATUS_CODES[result.status]
+        info["qp_slack"] = result.slack
+        info["qp_limit_excess"] = self._box.excess(nxt[self._dof_of_vj])
+        info["qp_active"] = result.active
+        info["qp_solve_time"] = result.solve_time
+        info["qp_step_time"] = time.perf_counter() - t_start
+        self.info = info
+        self.last = result
+        return nxt
+
+    def _write_targets(self, lay: _Layout, state: np.ndarray, subgoal: np.ndarray,
+                       target_action: np.ndarray, absolute_target: np.ndarray | None) -> None:
+        """This step's targets ``t`` of the layout's cost terms."""
+        k = self._eps_idx
+        d = np.subtract(subgoal, state, out=self._diff)
+        d *= self.gain
+        for task in lay.tasks:
+            if task.name == "relative_state":
+                task.t[...] = d[k]
+            elif task.name == "level":
+                R = self._data.oMi[1].rotation
+                zb = R[:, 2]
+                task.t[...] = self.gain * (R.T @ np.array([zb[1], -zb[0], 0.0]))
+            elif task.name == "posture":
+                task.t[...] = self._hold_state[self._rest_idx] - state[self._rest_idx]
+            elif task.name == "absolute_state":
+                if absolute_target is None:
+                    task.t[...] = (self.absolute_matrix[k] @ d)
+                else:
+                    cur = self.absolute_matrix[k] @ state + self.absolute_offset[k]
+                    task.t[...] = self.gain * (np.asarray(absolute_target)[k] - cur)
+            else:
+                task.t[...] = np.asarray(target_action)[k]
+
+
+    def _solve(self, lay: _Layout, ctx: StepKinematics) -> StepResult:
+        if self.solver_name == "daqp":
+            lay.refill(ctx)
+            return self._solve_daqp(lay)
+        p = lay.problem
+        p.update(ctx)
+        if self._solver is None:
+            self._solver = self._solver_factory()
+        sol = self._solver.solve(p)
+        z = sol.z if sol.ok else None
+        # slack used: the soft rows' violation at x (the layer computes it)
+        slack = sol.max_slack
+        return StepResult(sol.x, sol.status, slack, sol.n_active, sol.solve_time,
+                          sol.iterations, z)
+
+    def _daqp_setup(self, lay: _Layout) -> bool:
+        p = lay.problem
+        N = p.n_var
+        model = self._daqp.Model()
+        if self.solver_settings:
+            s = model.settings
+            s.update(self.solver_settings)
+            model.settings = s
+        sense = np.zeros(N + p.m, dtype=np.intc)
+        sense[N:][p.equality] = 5
+        flag, _ = model.setup(p.P, p.q, p.A, p.hi, p.lo, sense)
+        lay.model = model if flag >= 0 else None
+        return flag >= 0
+
+    def _solve_daqp(self, lay: _Layout) -> StepResult:
+        p = lay.problem
+        N = p.n_var
+        t0 = time.perf_counter()
+        warm = lay.model is not None
+        if not warm:
+            if not self._daqp_setup(lay):
+                return StepResult(np.zeros(p.n), "failed", math.nan, 0, time.perf_counter() - t0)
+        elif p.m:
+            lay.model.update(f=p.q, A=p.A, bupper=p.hi, blower=p.lo)
+        else:
+            lay.model.update(f=p.q, bupper=p.hi, blower=p.lo)
+        z, _, exitflag, info = lay.model.solve()
+        status = _DAQP_STATUS.get(int(exitflag), "failed")
+        if status != "solved" and warm and self._daqp_setup(lay):
+            # a warm active set can mislead daqp on nearly singular rows (straight legs);
+            # the same problem from a cold start is the reference answer
+            z, _, exitflag, info = lay.model.solve()
+            status = _DAQP_STATUS.get(int(exitflag), "failed")
+        solve_time = time.perf_counter() - t0
+        if status != "solved":
+            lay.model = None  # a failed solve's active set is no warm start
+            return StepResult(np.zeros(p.n), status, math.nan, 0, solve_time)
+        z = np.asarray(z)
+        if self.check == "primal":
+            Az = p.A @ z
+            viol = max(float(np.max(p.lb - z)), float(np.max(z - p.ub)),
+                       float(np.max(p.l - Az)) if p.m else 0.0,
+                       float(np.max(Az - p.u)) if p.m else 0.0)
+            scale = 1.0 + float(np.max(np.abs(z)))
+            if not viol <= 1e-6 * scale:  # nan fails too
+                lay.model = None
+                status = "rejected" if not viol <= 1e-3 * scale else "solved_inaccurate"
+                if status == "rejected":
+                    return StepResult(np.zeros(p.n), status, math.nan, 0, solve_time)
+        lam = info["lam"]
+        n = p.n
+        active = int(np.count_nonzero(lam[:n])) + int(np.count_nonzero(lam[N:]))
+        slack = float(np.max(z[n:])) if N > n else 0.0
+        return StepResult(z[:n], status, slack, active, solve_time,
+                          int(info.get("iterations", 0)), z)
+
+    # ------------------------------------------------------------------ reporting
+    @property
+    def problem(self) -> QPProblem | None:
+        """The QP of the last step (its arrays hold that step's numbers)."""
+        return None if self._last_layout is None else self._last_layout.problem
+
+    @property
+    def feet(self) -> tuple[tuple[str, ...], ...]:
+        """The feet (a floating base only), each as the links it is made of."""
+        return tuple(f.links for f in self._feet)
+
+    def foot_index(self, link: str) -> int:
+        """Index (in ``foot_lift``, ``foot_phase``) of the foot that link belongs to."""
+        for i, f in enumerate(self._feet):
+            if link in f.links:
+                return i
+        raise UnknownNameError("foot link", link, [ln for f in self._feet for ln in f.links])
+
+    def params(self) -> dict[str, Any]:
+        rl = (dict(self.rate_limit) if isinstance(self.rate_limit, Mapping)
+              else (None if math.isinf(self.rate_limit) else float(self.rate_limit)))
+        return {
+            "controller": self.name, "gain": self.gain, "rate_limit": rl,
+            "rate_limit_units": "rad/step", "velocity_bound": "min(rate_limit, v_max * dt)",
+            "weights": {"relative_state": self.weights[0], "absolute_state": self.weights[1],
+                        "action": self.weights[2]},
+            "norm": self.norm, "solver": self.solver_name, "balance": self.balance,
+            "margin_m": self.margin, "floating_base": self.floating_base,
+            "feet": ["+".join(f) for f in self.feet], "damping": self.damping, "penalty": self.penalty,
+            "com_speed_m_per_s": self.com_speed, "com_accel_m_per_s2": self._com_accel, "move_threshold_m": self.move_threshold,
+            "qp_status_codes": {v: k for k, v in STATUS_CODES.items()},
+            "foot_phase_codes": {SWING: "swing", UNLOADING: "unloading", STANCE: "stance"},
+            "absolute_target": "T @ subgoal + c (the imitator's absolute state at the subgoal)",
+        }
+
+
+def _with_heading(level: np.ndarray, current: np.ndarray) -> np.ndarray:
+    """``level`` (3, 3) turned about the world z axis to the heading of ``current`` (3, 3)."""
+    def yaw(R: np.ndarray) -> float:
+        return math.atan2(R[1, 0], R[0, 0])
+
+    a = yaw(current) - yaw(level)
+    c, s = math.cos(a), math.sin(a)
+    return np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]]) @ level
+
+
+def _match_dofs(joint_names: Sequence[str], dof_names: Sequence[str], what: str) -> np.ndarray:
+    """Index into the file's joints of each DOF (a DOF ``SEG.angle`` may be joint ``SEG_angle``)."""
+    index = {n: i for i, n in enumerate(joint_names)}
+    out = []
+    for d in dof_names:
+        k = index.get(d)
+        if k is None and "." in d:
+            seg, _, angle = d.rpartition(".")
+            k = index.get(f"{seg}_{angle}")
+        if k is None:
+            raise UnknownNameError(f"joint of {what}", d, joint_names)
+        out.append(k)
+    if len(out) != len(joint_names) or len(set(out)) != len(out):
+        raise ConfigError(f"{what}: the DOFs ({', '.join(dof_names)}) do not match the file's "
+                          f"movable joints one-to-one ({', '.join(joint_names)})")
+    return np.array(out, dtype=np.intp)
