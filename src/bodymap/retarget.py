@@ -630,7 +630,7 @@ class _RecordingWorld:
     def __init__(self, world: Any) -> None:
         self.world = world
         self.name = world.name
-        self.bases: list[np.ndarray] = []
+        self.bases: list[tuple[Any, Any]] = []  # (position, orientation xyzw) as read
         self.apply_time = 0.0
         on_step = getattr(world, "on_step", None)
         self.on_step = on_step
@@ -640,10 +640,13 @@ class _RecordingWorld:
         return getattr(self.world, "last_extras", None)
 
     def _record(self) -> None:
-        ex = self.last_extras
+        ex = getattr(self.world, "last_extras", None)
         if ex and "base_position" in ex:
-            self.bases.append(np.concatenate([np.asarray(ex["base_position"], dtype=float),
-                                              np.asarray(ex["base_orientation"], dtype=float)]))
+            self.bases.append((ex["base_position"], ex["base_orientation"]))
+
+    def base_array(self) -> np.ndarray:
+        """(rows, 7) base poses recorded: position xyz [m], quaternion xyzw."""
+        return np.array([(*pos, *quat) for pos, quat in self.bases], dtype=float).reshape(-1, 7)
 
     def reset(self, state: np.ndarray) -> np.ndarray:
         s = self.world.reset(state)
@@ -1103,7 +1106,7 @@ def _base_poses(job: _Prepared, world: _RecordingWorld, controller: Any,
     """(K, 7) root pose per row, quaternion w first."""
     im = job.imitator
     if len(world.bases) == K:  # PyBullet read back every row
-        xyzw = np.array(world.bases)
+        xyzw = world.base_array()
     elif "base_position" in a and im.floating_base:  # the QP's own free-flyer motion
         xyzw = np.column_stack([a["base_position"], a["base_orientation"]])
         xyzw[0] = _qp_first_base(controller, im) if K > 1 else _standing_base(im, im.standing)
