@@ -26,7 +26,7 @@ _URDF_CACHE: dict[str, Path] = {}
 def urdf_for(model: Any) -> Path:
     """A URDF file for a paper body (exported once per process) or a URDF robot's own file."""
     if not isinstance(model, Body):
-        return Path(model.urdf_path)
+        return Path(model.path)
     from bodymap.urdf import export_urdf
 
     text = export_urdf(model)

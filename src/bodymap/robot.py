@@ -346,6 +346,11 @@ class Robot:
         self._moving_share = moving / total if total > 0 else 1.0
         self._fixed_moment = (self._fixed_mass * np.asarray(fixed.lever) / total if total > 0
                               else np.zeros(3))
+        parent_of = {j.child: j.parent for j in tree.joints}
+        index = {ln: k for k, ln in enumerate(self.link_names)}
+        # link_parents[k]: index of link k's parent link (-1 for the root), for drawing.
+        self.link_parents = np.array([index.get(parent_of.get(ln, ""), -1)
+                                      for ln in self.link_names], dtype=int)
         self._leaf_links = tuple(ln for ln in self.link_names
                                  if not any(j.parent == ln for j in tree.joints))
         self.absolute_matrix = self._compute_absolute_matrix()
