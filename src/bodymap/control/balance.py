@@ -36,6 +36,7 @@ from bodymap.errors import ConfigError, RobotLoadError, ShapeError
 __all__ = [
     "SupportPolygon",
     "convex_hull",
+    "foot_contact_candidates",
     "foot_contact_points",
     "lowest_points",
     "signed_distance",
@@ -228,7 +229,14 @@ def _rpy_matrix(rpy: np.ndarray) -> np.ndarray:
     ])
 
 
-def foot_contact_points(urdf: str | Path, link: str) -> np.ndarray:
+def foot_contact_points(urdf: str | Path, link: str, shapes_only: bool = False) -> np.ndarray:
+    """Candidate contact points (k, 3) of a link in its frame [m]; see
+    :func:`foot_contact_candidates` (which also gives how far below each the shape reaches)."""
+    return foot_contact_candidates(urdf, link, shapes_only)[0]
+
+
+def foot_contact_candidates(urdf: str | Path, link: str,
+                            shapes_only: bool = False) -> tuple[np.ndarray, np.ndarray]:
     """Candidate contact points of a link, from its collision shapes, in the link frame [m].
 
     Sphere: its centre. Cylinder or capsule: the centres of its two ends. Box: its eight
@@ -238,9 +246,12 @@ def foot_contact_points(urdf: str | Path, link: str) -> np.ndarray:
     Args:
         urdf: The URDF file.
         link: The link's name.
+        shapes_only: Give no point for a link without collision shapes (instead of its origin).
 
     Returns:
-        (k, 3) points in the link frame [m].
+        ``(points (k, 3) in the link frame [m], reach (k,) [m])``: how far below a point the
+        shape may touch (a sphere's or cylinder's radius, 0 for a box corner or an origin);
+        k = 0 only with ``shapes_only``.
 
     Raises:
         RobotLoadError: unreadable file or no such link.
@@ -253,6 +264,7 @@ def foot_contact_points(urdf: str | Path, link: str) -> np.ndarray:
     if el is None:
         raise RobotLoadError(f"URDF {urdf} has no link {link!r}")
     points: list[np.ndarray] = []
+    reach: list[float] = []
     for col in el.findall("collision"):
         origin = col.find("origin")
         xyz = _floats(None if origin is None else origin.get("xyz"), 3)
@@ -263,20 +275,27 @@ def foot_contact_points(urdf: str | Path, link: str) -> np.ndarray:
             continue
         if shape.tag == "sphere":
             points.append(xyz)
+            reach.append(float(shape.get("radius", "0")))
         elif shape.tag in ("cylinder", "capsule"):
             half = 0.5 * float(shape.get("length", "0"))
             points += [xyz + R[:, 2] * half, xyz - R[:, 2] * half]
+            reach += [float(shape.get("radius", "0"))] * 2
         elif shape.tag == "box":
             sx, sy, sz = 0.5 * _floats(shape.get("size"), 3)
             for cx in (-sx, sx):
                 for cy in (-sy, sy):
                     for cz in (-sz, sz):
                         points.append(xyz + R @ np.array([cx, cy, cz]))
+                        reach.append(0.0)
         else:  # mesh: no cheap skeleton; the link origin
             points.append(np.zeros(3))
+            reach.append(0.0)
     if not points:
+        if shapes_only:
+            return np.zeros((0, 3)), np.zeros(0)
         points.append(np.zeros(3))
-    return np.array(points)
+        reach.append(0.0)
+    return np.array(points), np.array(reach)
 
 
 def lowest_points(points_world: np.ndarray, tol: float = 0.01,

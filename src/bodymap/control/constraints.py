@@ -50,6 +50,11 @@ from bodymap.errors import ConfigError, ShapeError
 
 __all__ = ["CoMPolygon", "GroundClearance", "JointBox", "StanceFeet", "StepKinematics"]
 
+#: The "no correction" foot target (6,): :class:`StanceFeet` skips rewriting zeros.
+ZERO_TARGET = np.zeros(6)
+ZERO_TARGET.setflags(write=False)
+_ZERO = ZERO_TARGET
+
 
 @dataclass
 class StepKinematics:
@@ -70,6 +75,8 @@ class StepKinematics:
         contact_z: (k,) height of every contact point [m].
         ground: height of the ground at the contact points [m].
         polygon: the support polygon the CoM must stay in (stance feet only).
+        polygon_depth: (edges,) ``b - N c``, how far the CoM is inside each edge's line [m]
+            (None: computed by the constraint).
         margin: the polygon is shrunk by this much [m].
         com_step: the fastest the CoM is asked to come back into the polygon [m/step].
     """
@@ -84,6 +91,7 @@ class StepKinematics:
     contact_z: np.ndarray = field(default_factory=lambda: np.zeros(0))
     ground: float = 0.0
     polygon: SupportPolygon = field(default_factory=SupportPolygon)
+    polygon_depth: np.ndarray | None = None
     margin: float = 0.0
     com_step: float = np.inf
 
@@ -116,6 +124,7 @@ class JointBox(BoxConstraint):
             raise ConfigError(f"velocity caps must be > 0 [rad/step], got {self.cap}")
         self.first = int(first)
         self._neg_cap = -self.cap
+        self._view_cache: tuple[np.ndarray, ...] | None = None
 
     def compute_qp_box(self, context: StepKinematics) -> Box:
         lb, ub = np.empty(self.size), np.empty(self.size)
@@ -124,20 +133,31 @@ class JointBox(BoxConstraint):
 
     def fill(self, lb_out: np.ndarray, ub_out: np.ndarray, context: StepKinematics) -> None:
         f = self.first
-        if f:
+        if f and lb_out[0] != -np.inf:  # the base's entries stay unbounded once written
             lb_out[:f] = -np.inf
             ub_out[:f] = np.inf
         q = context.joint_q
-        lo, hi = lb_out[f:], ub_out[f:]
+        lo, hi = self._views(lb_out, ub_out)
+        # clip(limit - q, -cap, cap) with ufuncs (np.clip costs several times more here)
         np.subtract(self.lower, q, out=lo)
-        np.clip(lo, self._neg_cap, self.cap, out=lo)
+        np.maximum(lo, self._neg_cap, out=lo)
+        np.minimum(lo, self.cap, out=lo)
         np.subtract(self.upper, q, out=hi)
-        np.clip(hi, self._neg_cap, self.cap, out=hi)
+        np.minimum(hi, self.cap, out=hi)
+        np.maximum(hi, self._neg_cap, out=hi)
+
+    def _views(self, lb_out: np.ndarray, ub_out: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """The joint parts of the output arrays (cached: the same arrays come every step)."""
+        c = self._view_cache
+        if c is None or c[0] is not lb_out or c[1] is not ub_out:
+            f = self.first
+            c = self._view_cache = (lb_out, ub_out, lb_out[f:], ub_out[f:])
+        return c[2], c[3]
 
     def excess(self, joint_q: np.ndarray) -> float:
         """How far (max over joints) positions (n_joint,) are outside the limits [rad] / [m]."""
-        e = max(float(np.max(self.lower - joint_q)), float(np.max(joint_q - self.upper)))
-        return max(e, 0.0)
+        e = float(np.maximum(self.lower - joint_q, joint_q - self.upper).max())
+        return max(0.0, e)
 
 
 class StanceFeet(EqualityConstraint):
@@ -161,6 +181,8 @@ class StanceFeet(EqualityConstraint):
         starts = np.concatenate([[0], np.cumsum(self.rows)])
         self._slices = [(f, slice(int(a), int(a) + r))
                         for f, a, r in zip(self.feet, starts, self.rows)]
+        self._b_seen: Any = None
+        self._b_nonzero = True
 
     def compute_qp_equalities(self, context: StepKinematics) -> Equality:
         A, b = np.empty((self.size, context.n)), np.empty(self.size)
@@ -171,10 +193,15 @@ class StanceFeet(EqualityConstraint):
         J = context.foot_jacobians
         b = context.foot_targets
         for f, s in self._slices:
-            k = s.stop - s.start
-            A_out[s] = J[f][:k]
-            if b:
-                b_out[s] = b[f][:k]
+            A_out[s] = J[f][: s.stop - s.start]
+        if b is self._b_seen and not self._b_nonzero:
+            return  # zeros written the step before, still zeros
+        self._b_seen = b
+        self._b_nonzero = False
+        for f, s in self._slices:
+            if b and b[f] is not _ZERO:
+                b_out[s] = b[f][: s.stop - s.start]
+                self._b_nonzero = True
             else:
                 b_out[s] = 0.0
 
@@ -209,8 +236,11 @@ class CoMPolygon(InequalityConstraint):
         assert context.com_jacobian is not None
         np.matmul(N, context.com_jacobian[:2], out=G_out[:k])
         h = h_out[:k]
-        np.subtract(poly.offsets, N @ context.com[:2], out=h)
-        h -= context.margin
+        if context.polygon_depth is not None:
+            np.subtract(context.polygon_depth, context.margin, out=h)
+        else:
+            np.subtract(poly.offsets, N @ context.com[:2], out=h)
+            h -= context.margin
         np.maximum(h, -context.com_step, out=h)
         if k < self.size:
             G_out[k:] = 0.0

@@ -55,7 +55,7 @@ from __future__ import annotations
 import math
 import time
 from collections.abc import Mapping, Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
@@ -64,10 +64,10 @@ import pinocchio as pin
 
 from bodymap.control.balance import (
     SupportPolygon,
-    foot_contact_points,
-    lowest_points,
+    foot_contact_candidates,
 )
 from bodymap.control.constraints import (
+    ZERO_TARGET,
     CoMPolygon,
     GroundClearance,
     JointBox,
@@ -101,8 +101,9 @@ STATUS_CODES: dict[str, int] = {
 }
 _DAQP_STATUS = {1: "solved", 2: "solved", -1: "infeasible", -3: "unbounded", -4: "max_iter"}
 
-_ZERO6 = np.zeros(6)
+_ZERO6 = ZERO_TARGET
 _DRIFT_DEADBAND = 5e-4  # [m] / [rad]: held feet are corrected once they drift this far
+_DRIFT_EVERY = 4  # steps between drift checks while nothing drifts
 _PROJECTION_DAMPING = 1e-4  # [m^2]: row directions weaker than ~1 cm per unit of x are left out
 
 # foot phases (recorded per step as ``foot_phase``)
@@ -179,6 +180,7 @@ class _Foot:
     affected: bool = False  # some eps != 0 DOF moves it (so the subgoal may lift it)
     anchor_p: np.ndarray | None = None  # where the hold frame is held (world) [m]
     anchor_R: np.ndarray | None = None  # and its orientation (flat feet)
+    candidates: list[tuple[int, float]] = field(default_factory=list)  # (frame, reach)
 
 
 class _Layout:
@@ -194,6 +196,16 @@ class _Layout:
         self.polygon = polygon
         n = problem.n
         self.l2 = [t for t in tasks if t.norm == "l2"]
+        # every L2 task's linear term at once: c = -[W1 J1; W2 J2; ...]^T [t1; t2; ...], the
+        # tasks' targets being views into one stacked vector
+        k = sum(t.size for t in self.l2)
+        self.t_all = np.zeros(k)
+        self.WJT_all = np.zeros((n, k))
+        a = 0
+        for task in self.l2:
+            self.WJT_all[:, a:a + task.size] = task._WJT
+            task.t = self.t_all[a:a + task.size]
+            a += task.size
         self.l1 = []
         for t in tasks:
             if t.norm == "l1":
@@ -222,14 +234,19 @@ class _Layout:
         self.slack_cols = np.arange(n, problem.n_var)
         self.n_eq = int(problem.equality.sum())
         self.model: Any = None  # daqp.Model, set up on first use
+        self.zz = np.zeros(problem.n_var + problem.m)  # [z; A z] of the answer check
+        self.w1 = np.zeros_like(self.zz)
+        self.w2 = np.zeros_like(self.zz)
         self.relaxed: _Layout | None = None
 
     def refill(self, ctx: StepKinematics) -> None:
         """Write this step's numbers (the Hessian is constant; see QPProblem.update)."""
         qx = self.qx
-        qx[...] = 0.0
-        for t in self.l2:
-            t.subtract_linear(qx)
+        if self.l2:
+            np.matmul(self.WJT_all, self.t_all, out=qx)
+            np.negative(qx, out=qx)
+        else:
+            qx[...] = 0.0
         for t, hi, lo in self.l1:
             hi[...] = t.t
             lo[...] = t.t
@@ -276,6 +293,8 @@ class QPController:
         damping: Weight of ``0.5 * damping * ||x||^2`` (> 0).
         penalty: Cost per unit of slack of the soft constraints (> 0).
         com_speed: Fastest the CoM is asked to re-enter the polygon [m/s] (> 0).
+        lift_feet: With balance on, let the subgoal lift feet (the swing logic above); if
+            false every foot that stands at the start stays held.
         unload_depth: Before a foot is released the CoM is brought this fraction of the way
             from the edge of the remaining polygon to its deepest point (its inradius), and at
             least ``margin`` inside.
@@ -299,9 +318,10 @@ class QPController:
             its tilt per step; >= 0): the weight is shifted by the legs, not by tipping the
             trunk.
         land_tol: A lifted foot lands once the subgoal no longer lifts it, it is within
-            ``contact_tol`` of the ground and its leg's imitated DOFs are within this of
-            the subgoal [rad] (so that the imitation is finished by the leg, not by moving
-            the body over a planted foot).
+            ``contact_tol`` of the ground and either its leg's imitated DOFs are within this
+            of the subgoal [rad] (so that the imitation is finished by the leg, not by moving
+            the body over a planted foot) or it is down on the ground (within a quarter of
+            ``contact_tol``).
         held_weight: While a foot the subgoal wants to lift is still held on the ground, the
             weights of the imitated DOFs that move it are scaled by this factor in [0, 1]: a
             planted leg cannot follow a lifting target, and meeting it by moving the body over
@@ -341,12 +361,13 @@ class QPController:
         move_threshold: float = 0.01,
         contact_tol: float = 0.01,
         release_tol: float = 0.002,
-        posture: float = 1e-3,
+        posture: float = 1e-4,
         foot_gain: float = 0.5,
         level: float = 1.0,
         land_tol: float = 0.002,
         com_accel: float | None = None,
         unload_depth: float = 0.75,
+        lift_feet: bool = True,
         held_weight: float = 0.0,
         default_rate: float = 0.05,
         check: str = "primal",
@@ -412,6 +433,7 @@ class QPController:
         if not (0 <= unload_depth < 1):
             raise ConfigError(f"unload_depth={unload_depth!r}; expected a fraction in [0, 1)")
         self.unload_depth = float(unload_depth)
+        self.lift_feet = bool(lift_feet)
         if not (0 <= held_weight <= 1):
             raise ConfigError(f"held_weight={held_weight!r}; expected a factor in [0, 1]")
         self.held_weight = float(held_weight)
@@ -457,8 +479,9 @@ class QPController:
             if feet is None:  # the body's own feet (a paper body declares them), else the robot's
                 feet = tuple(getattr(absolute_model, "feet", ()) or ()) or robot.feet
             self._add_contact_frames(tuple(feet))
+        self._model = model
         self._data = model.createData()  # after the frames were added
-        self._data_pred = model.createData()  # for predicted foot heights
+        self._data_pred = model.createData()  # for predicted foot positions
         self._q = pin.neutral(model)
         self._pin_ok = self._pin_contiguous()
         self._solver: Any = None
@@ -470,38 +493,52 @@ class QPController:
     # ------------------------------------------------------------------ set-up helpers
     def _add_contact_frames(self, links: Sequence[str]) -> None:
         """One foot per rigid body carrying foot links (a humanoid's toe and heel segments
-        hang from the same ankle joint: one foot), with a Pinocchio frame at each of its
-        contact points (:func:`bodymap.control.balance.foot_contact_points`, the lowest in
-        the URDF's zero pose)."""
+        hang from the same ankle joint: one foot), with a Pinocchio frame at each candidate
+        contact point (:func:`bodymap.control.balance.foot_contact_candidates`) of every
+        link of that body (Talos's sole link has no shape, the ankle link it is fixed to
+        carries the sole's box). Which candidates touch is decided at the first step, in the
+        pose the robot stands in (:meth:`_select_contacts`)."""
         robot, model = self.robot, self.robot.model
-        data = model.createData()
-        pin.framesForwardKinematics(model, data, pin.neutral(model))
         groups: dict[int, list[str]] = {}
         for link in links:
             groups.setdefault(model.frames[robot.frame_id(link)].parentJoint, []).append(link)
-        for members in groups.values():
-            cands = []  # (link, frame id, local point, world point)
-            for link in members:
+        for joint, members in groups.items():
+            body = [f.name for f in model.frames
+                    if f.type == pin.FrameType.BODY and f.parentJoint == joint]
+            cands = []  # (frame id, reach)
+            for link in [*members, *(b for b in body if b not in members)]:
                 fid = robot.frame_id(link)
-                oMf = data.oMf[fid]
-                for pt in foot_contact_points(self.urdf_path, link):
-                    cands.append((link, fid, pt, oMf.rotation @ pt + oMf.translation))
-            keep = lowest_points(np.array([c[3] for c in cands]), self.contact_tol)
-            cfs = []
-            for i, k in enumerate(keep):
-                link, fid, pt, _ = cands[k]
                 frame = model.frames[fid]
-                placement = frame.placement * pin.SE3(np.eye(3), pt)
-                cf = pin.Frame(f"{link}__contact{i}", frame.parentJoint, fid, placement,
-                               pin.FrameType.OP_FRAME)
-                cfs.append(model.addFrame(cf, False))
-            body = robot.frame_id(members[0])
-            rows = 3 if len(cfs) == 1 else 6
-            self._feet.append(_Foot(tuple(members), body, cfs, rows,
-                                    cfs[0] if rows == 3 else body))
+                pts, reach = foot_contact_candidates(self.urdf_path, link,
+                                                     shapes_only=link not in members)
+                for i, (pt, r) in enumerate(zip(pts, reach)):
+                    placement = frame.placement * pin.SE3(np.eye(3), pt)
+                    cf = pin.Frame(f"{link}__contact{i}", frame.parentJoint, fid, placement,
+                                   pin.FrameType.OP_FRAME)
+                    cands.append((model.addFrame(cf, False), float(r)))
+            body_frame = robot.frame_id(members[0])
+            foot = _Foot(tuple(members), body_frame, [c[0] for c in cands], 3, body_frame)
+            foot.candidates = cands
+            self._feet.append(foot)
+
+    def _select_contacts(self, data: Any) -> None:
+        """Keep, per foot, the candidates that reach within ``contact_tol`` of its lowest one
+        in the configuration ``data`` holds; a foot with one left is a point foot (3 rows,
+        it may pivot), with more a flat one (6 rows)."""
+        for foot in self._feet:
+            bottom = np.array([data.oMf[f].translation[2] - r for f, r in foot.candidates])
+            keep = np.flatnonzero(bottom <= bottom.min() + self.contact_tol)
+            foot.contact_frames = [foot.candidates[k][0] for k in keep]
+            foot.rows = 3 if len(keep) == 1 else 6
+            foot.hold_frame = foot.contact_frames[0] if foot.rows == 3 else foot.body_frame
         self._contact_frames = [f for foot in self._feet for f in foot.contact_frames]
         self._contact_owner = np.array([i for i, foot in enumerate(self._feet)
                                         for _ in foot.contact_frames], dtype=int)
+        # references into the data (Pinocchio updates them in place)
+        self._contact_M = [data.oMf[f] for f in self._contact_frames]
+        self._hold_M = [data.oMf[f.hold_frame] for f in self._feet]
+        counts = [len(f.contact_frames) for f in self._feet]
+        self._contact_starts = np.concatenate([[0], np.cumsum(counts)[:-1]]).astype(np.intp)
 
     def _pin_contiguous(self) -> bool:
         """True when our DOFs fill q (after the base) in order: state -> q is one slice."""
@@ -537,6 +574,7 @@ class QPController:
         self.cap = np.minimum(rate, self.velocity_limit * dt)  # [rad/step], our DOF order
         n = self.nv
         self._rest_idx = np.flatnonzero(self._eps == 0)
+        self._all_mapped = len(self._eps_idx) == self.n_dofs
         start = context.get("start")
         self._hold_state = None if start is None else np.array(start, dtype=float)
         self._layouts = {}
@@ -590,7 +628,10 @@ class QPController:
         return tasks
 
     def _layout(self, held: tuple[int, ...], quiet_feet: tuple[int, ...], ctx: StepKinematics,
-                relaxed: bool = False) -> _Layout:
+                relaxed: int = 0) -> _Layout:
+        """The layout of a set of held feet; ``relaxed``: 0 all hard, 1 soft polygon (the
+        CoM is coming back into it: the progress asked may be more than the joints can
+        give in one step), 2 soft polygon and soft feet (a step infeasible otherwise)."""
         key = (held, quiet_feet, relaxed)
         lay = self._layouts.get(key)
         if lay is not None:
@@ -598,15 +639,18 @@ class QPController:
         constraints: list[Any] = [self._box]
         feet = polygon = None
         if self.balance and held:
-            feet = StanceFeet(held, tuple(self._feet[f].rows for f in held), soft=relaxed,
+            feet = StanceFeet(held, tuple(self._feet[f].rows for f in held), soft=relaxed == 2,
                               penalty=self.penalty, name="stance_feet")
             constraints.append(feet)
         if self.balance:
-            polygon = CoMPolygon(len(self._contact_frames), penalty=self.penalty,
-                                 name="com_polygon")
+            # hard here (its rows already let an outside CoM come back at com_step); soft,
+            # with the feet, in the relaxed layout of a step that is infeasible
+            polygon = CoMPolygon(len(self._contact_frames), soft=relaxed > 0,
+                                 penalty=self.penalty, name="com_polygon")
             constraints.append(polygon)
         clearance = None
-        air = tuple(i for i, f in enumerate(self._contact_owner) if f not in held)
+        air = (tuple(i for i, f in enumerate(self._contact_owner) if f not in held)
+               if self._feet else ())
         if self.balance and air:
             clearance = GroundClearance(air, name="ground_clearance")
             constraints.append(clearance)
@@ -614,8 +658,10 @@ class QPController:
         for i in quiet_feet:
             quiet[self._foot_eps[i]] = True
         tasks = self._make_tasks(self.nv, quiet)
+        # slacks get a unit quadratic weight: with only the linear penalty the problem is
+        # nearly an LP and daqp's active set can cycle on it
         problem = QPProblem(self.nv, tasks, constraints, damping=self.damping,
-                            default_penalty=self.penalty)
+                            slack_damping=1.0, default_penalty=self.penalty)
         problem.update(ctx)  # the constant parts (Hessian, L1 rows, slack costs), once
         lay = _Layout(problem, tasks, self._box, feet, polygon, clearance)
         self._layouts[key] = lay
@@ -644,23 +690,29 @@ class QPController:
             q[:7] = base
 
     def _kinematics(self, state: np.ndarray, base: np.ndarray | None) -> StepKinematics:
-        model, data = self.robot.model, self._data
-        self._fill_q(state, base)
+        """Joint entries, and for a floating base Pinocchio's kinematics, CoM and its Jacobian."""
         ctx = self._ctx
-        ctx.joint_q = state if self._pin_ok else state[self._dof_of_vj]
+        if self._pin_ok:
+            ctx.joint_q = state
+        else:
+            ctx.joint_q = state[self._dof_of_vj]
         if self.floating_base:
+            model, data = self._model, self._data
+            if self._pin_ok and not self._base_from_world:
+                q = self._q  # the base is ours, already unit
+                q[7:] = state
+                q[:7] = base
+            else:
+                self._fill_q(state, base)
             pin.computeJointJacobians(model, data, self._q)
             pin.updateFramePlacements(model, data)
             ctx.com_jacobian = pin.jacobianCenterOfMass(model, data, False)
             ctx.com = data.com[0]
-            if self.balance:
-                lwa = pin.LOCAL_WORLD_ALIGNED
-                ctx.foot_jacobians = [pin.getFrameJacobian(model, data, f.hold_frame, lwa)
-                                      for f in self._feet]
         return ctx
 
-    def _reentry_step(self, com_xy: np.ndarray, margin: float) -> float:
-        """How much [m] the CoM must gain on the shrunk polygon this step when it is outside.
+    def _reentry_step(self, depth: float) -> float:
+        """How much [m] the CoM must gain on the shrunk polygon this step, ``depth`` [m] being
+        how far it is outside it (<= 0: inside, nothing asked).
 
         A trapezoidal profile: at most ``com_speed * dt``, at most ``com_accel * dt^2`` more
         than the step before, and slow enough to stop at the edge
@@ -668,47 +720,36 @@ class QPController:
         moves its centre of pressure ``a h / g`` away from the CoM, so the default
         ``com_accel = g margin / h`` keeps the pressure inside the polygon.
         """
-        poly = self._polygon
-        if poly.n_edges == 0:
-            self._reentry = 0.0
-            return np.inf
-        depth = float(np.max(poly.normals @ com_xy - poly.offsets)) + margin
         if depth <= 0.0:
             self._reentry = 0.0
-            return np.inf
+            return math.inf
         dt, a = self.dt, self._com_accel
         r = min(self.com_speed * dt, self._reentry + a * dt * dt, math.sqrt(2.0 * a * depth) * dt)
         self._reentry = r
         return r
 
-    def _held_rows(self, ctx: StepKinematics) -> None:
-        """What the feet rows need once this step's phases are known."""
-        model, data = self.robot.model, self._data
-        ctx.foot_targets = self._foot_targets(data, ctx.foot_jacobians)
-        lwa = pin.LOCAL_WORLD_ALIGNED
-        ctx.contact_jacobians = {
-            k: pin.getFrameJacobian(model, data, self._contact_frames[k], lwa)
-            for k, owner in enumerate(self._contact_owner) if self._feet[owner].phase == SWING}
-
-    def _contacts_world(self, data: Any) -> np.ndarray:
-        oMf = data.oMf
-        return np.array([oMf[f].translation for f in self._contact_frames])
+    def _contacts_world(self) -> np.ndarray:
+        """World positions (k, 3) of every contact point [m] (after the frame placements)."""
+        return np.array([M.translation for M in self._contact_M])
 
     def _foot_heights(self, points: np.ndarray) -> np.ndarray:
-        z = np.full(len(self._feet), np.inf)
-        np.minimum.at(z, self._contact_owner, points[:, 2])
-        return z
+        """Lowest contact point of each foot (n_feet,) [m] (a foot's points are contiguous)."""
+        return np.minimum.reduceat(points[:, 2], self._contact_starts)
 
     def _first_step(self, state: np.ndarray) -> None:
         """Place the base (kinematic world), find the ground and the stance feet."""
         base = self._world_base() if self.floating_base else None
         self._base_from_world = base is not None
+        if self.floating_base and self._feet:
+            self._fill_q(state, base)  # base None: the identity, placed on the ground below
+            pin.framesForwardKinematics(self._model, self._data, self._q)
+            self._select_contacts(self._data)
         if self.floating_base and base is None:
             base = np.array([0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 1.0])
-            self._fill_q(state, base)
-            pin.framesForwardKinematics(self.robot.model, self._data, self._q)
             if self._feet:
-                base[2] = -float(self._contacts_world(self._data)[:, 2].min())
+                base[2] = -float(min(self._data.oMf[f].translation[2] - r
+                                     for foot in self._feet for f, r in foot.candidates
+                                     if f in foot.contact_frames))
         self.base_pose = base
         if self._hold_state is None:
             self._hold_state = state.copy()
@@ -719,7 +760,7 @@ class QPController:
         if self.floating_base and self._feet:
             self._fill_q(state, base)
             pin.framesForwardKinematics(self.robot.model, self._data, self._q)
-            pts = self._contacts_world(self._data)
+            pts = self._contacts_world()
             z = self._foot_heights(pts)
             self._ground = float(z.min())
             self._ctx.ground = self._ground
@@ -742,11 +783,44 @@ class QPController:
                 foot.phase = STANCE if z[i] <= self._ground + self.contact_tol else SWING
                 self._anchor(foot, self._data)
             self._mark_affected()
-            self._poly_key: tuple[int, ...] | None = None
             self._polygon = SupportPolygon()
             self._contact_poly = SupportPolygon()
+            self._contact_key = b""
             self._refused: set[tuple[int, ...]] = set()
+            self._ctx.foot_jacobians = [np.zeros((6, self.nv))] * len(self._feet)
+            self._zero_targets = [_ZERO6] * len(self._feet)
+            self._drift_clock = 0
+            self._drifting = True  # look at the first step
+            self._last_sub: np.ndarray | None = None
+            self._configure(state, pts)
         self._ready = True
+
+    def _configure(self, state: np.ndarray, pts: np.ndarray) -> None:
+        """What depends on the feet's phases only: held feet, polygon vertices, layout key.
+
+        Called when a phase changes (rarely), so that the step itself only refills."""
+        feet = self._feet
+        self._held = tuple(i for i, f in enumerate(feet) if f.phase != SWING)
+        self._stance = tuple(i for i, f in enumerate(feet) if f.phase == STANCE)
+        self._quiet = tuple(i for i in self._held if self._wants_lift.get(i, False))
+        owner = self._contact_owner
+        self._stance_points = np.flatnonzero(np.isin(owner, self._stance))
+        self._stance_mask = np.isin(np.arange(len(feet)), self._stance)
+        self._air_points = tuple(int(k) for k in np.flatnonzero(~np.isin(owner, self._held)))
+        self._held_anchor_P = np.array([feet[i].anchor_p for i in self._held]).reshape(-1, 3)
+        self._held_M = [self._hold_M[i] for i in self._held]
+        self._held_flat = [(j, i) for j, i in enumerate(self._held) if feet[i].rows == 6]
+        self._held_frames = [(i, feet[i].hold_frame) for i in self._held]
+        # point feet hold their contact point: its position is a row of pts
+        pos = {f: k for k, f in enumerate(self._contact_frames)}
+        self._held_pt_rows = (np.array([pos[feet[i].hold_frame] for i in self._held],
+                                       dtype=np.intp)
+                              if all(feet[i].rows == 3 for i in self._held) else None)
+        self._polygon.set_points(pts[self._stance_points, :2])
+        self._unloading = any(f.phase == UNLOADING for f in feet)
+        self._layout_key = (self._held, self._quiet)
+        self._stance_bytes = self._stance_mask.tobytes()
+        self._phase_array = np.array([f.phase for f in feet], dtype=np.int8)
 
     def _mark_affected(self) -> None:
         """Which feet some eps != 0 DOF can move (only those can be lifted by the subgoal)."""
@@ -797,9 +871,22 @@ class QPController:
                 for j, f in enumerate(frames))
         return out
 
+    def _phases_changed(self, state: np.ndarray, subgoal: np.ndarray, com_xy: np.ndarray,
+                        pts: np.ndarray, lift: np.ndarray) -> bool:
+        """Advance the feet's phases; True if one changed."""
+        before = [f.phase for f in self._feet]
+        self._update_phases(state, subgoal, com_xy, pts, lift)
+        quiet = tuple(i for i in self._held if self._wants_lift.get(i, False))
+        return quiet != self._quiet or any(f.phase != b for f, b in zip(self._feet, before))
+
     def _update_phases(self, state: np.ndarray, subgoal: np.ndarray, com_xy: np.ndarray,
                        pts: np.ndarray, lift: np.ndarray) -> None:
-        pred = self._predicted_move(subgoal)
+        sub = subgoal[self._eps_idx]
+        if self._last_sub is not None and np.array_equal(sub, self._last_sub):
+            pred = self._last_pred  # the same subgoal moves the feet the same
+        else:
+            pred = self._predicted_move(subgoal)
+            self._last_sub, self._last_pred = sub.copy(), pred
         feet = self._feet
         self._wants_lift = {}
         for i, want in pred.items():
@@ -827,8 +914,11 @@ class QPController:
                     if poly.signed_distance(com_xy) >= self._unload_margin - self.release_tol:
                         foot.phase = SWING
             elif foot.phase == SWING and not lifting and lift[i] <= self.contact_tol:
-                k = self._foot_eps[i]  # land once its leg is where the subgoal wants it
-                if not len(k) or float(np.max(np.abs(subgoal[k] - state[k]))) <= self.land_tol:
+                # land once its leg is where the subgoal wants it, or once it is down on the
+                # ground (which then keeps the leg from getting there)
+                k = self._foot_eps[i]
+                if (not len(k) or lift[i] <= 0.25 * self.contact_tol
+                        or float(np.max(np.abs(subgoal[k] - state[k]))) <= self.land_tol):
                     foot.phase = STANCE
                     self._anchor(foot, self._data, land=True)
 
@@ -843,7 +933,7 @@ class QPController:
             R0 = self._ref_hold[i][1]  # level the sole as it was, keep the new heading
             foot.anchor_R = _with_heading(R0, foot.anchor_R)
 
-    def _foot_targets(self, data: Any, jacobians: list[np.ndarray]) -> list[np.ndarray]:
+    def _foot_targets(self, jacobians: list[np.ndarray], pts: np.ndarray) -> list[np.ndarray]:
         """Per foot, the (6,) motion of its hold frame that brings it back to its anchor,
         times ``foot_gain`` (the right-hand side of its stance rows).
 
@@ -855,34 +945,41 @@ class QPController:
         ``_DRIFT_DEADBAND``.
         """
         feet = self._feet
-        out = [_ZERO6] * len(feet)
-        if self.foot_gain == 0.0:
-            return out
+        zero = self._zero_targets
+        if self.foot_gain == 0.0 or not self._held:
+            return zero
+        # without drift, look again only every few steps (drift builds up slowly)
+        self._drift_clock += 1
+        if not self._drifting and self._drift_clock % _DRIFT_EVERY:
+            return zero
         free_xy = self._base_from_world  # in physics the ground decides where a foot is
-        worst = 0.0
-        held = []
-        for i, foot in enumerate(feet):
-            if foot.phase == SWING or foot.anchor_p is None:
-                continue
-            M = data.oMf[foot.hold_frame]
-            b = np.zeros(6)
-            b[:3] = M.translation - foot.anchor_p
+        if self._held_pt_rows is not None:
+            E = pts[self._held_pt_rows]
+        else:
+            E = np.array([M.translation for M in self._held_M])
+        E -= self._held_anchor_P
+        if free_xy:
+            E[:, :2] = 0.0
+        worst = float(np.abs(E).max())
+        W = {}
+        for j, i in self._held_flat:
+            w = pin.log3(self._held_M[j].rotation @ feet[i].anchor_R.T)
             if free_xy:
-                b[:2] = 0.0
-            if foot.rows == 6:
-                b[3:] = pin.log3(M.rotation @ foot.anchor_R.T)
-                if free_xy:
-                    b[5] = 0.0
-            worst = max(worst, float(np.max(np.abs(b))))
-            out[i] = b
-            held.append(i)
+                w[2] = 0.0
+            W[j] = w
+            worst = max(worst, float(np.abs(w).max()))
         if worst <= _DRIFT_DEADBAND:
-            return [_ZERO6] * len(feet)
-        rows = [(i, feet[i].rows) for i in held]
+            self._drifting = False
+            return zero
+        self._drifting = True
+        rows = [(i, feet[i].rows) for i in self._held]
         J = np.vstack([jacobians[i][:r] for i, r in rows])
-        b = -self.foot_gain * np.concatenate([out[i][:r] for i, r in rows])
+        b = np.concatenate([E[j] if r == 3 else np.concatenate([E[j], W[j]])
+                            for j, (i, r) in enumerate(rows)])
+        b *= -self.foot_gain
         JJ = J @ J.T
         bc = JJ @ np.linalg.solve(JJ + _PROJECTION_DAMPING * np.eye(len(JJ)), b)
+        out = list(zero)
         k = 0
         for i, r in rows:
             v = np.zeros(6)
@@ -895,15 +992,6 @@ class QPController:
         mask = np.isin(self._contact_owner, feet)
         return pts[mask, :2]
 
-    def _polygon_for(self, key: tuple[int, ...], pts: np.ndarray, poly: SupportPolygon,
-                     cached: tuple[int, ...] | None) -> None:
-        xy = self._points_of(key, pts)
-        if key != cached:
-            poly.set_points(xy)
-        else:
-            poly.move_points(xy)
-
-    # ------------------------------------------------------------------ the step
     def command(self, state: np.ndarray, subgoal: np.ndarray, target_action: np.ndarray,
                 absolute_target: np.ndarray | None = None) -> np.ndarray:
         """The next joint state (m,): one QP step from ``state`` towards ``subgoal``.
@@ -915,79 +1003,49 @@ class QPController:
             absolute_target: (m,) absolute target; default ``T subgoal + c`` (module doc).
         """
         t_start = time.perf_counter()
-        if not self._ready:
-            self._first_step(np.asarray(state, dtype=float))
         state = np.asarray(state, dtype=float)
-        base = None
+        if not self._ready:
+            self._first_step(state)
+        info: dict[str, Any] = {}
         if self.floating_base:
             base = self._world_base() if self._base_from_world else self.base_pose
-        ctx = self._kinematics(state, base)
-        info: dict[str, Any] = {}
-        held: tuple[int, ...] = ()
-        quiet: tuple[int, ...] = ()
-        if self.floating_base:
+            ctx = self._kinematics(state, base)
             com_xy = ctx.com[:2].copy()
-            pts = self._contacts_world(self._data)
-            lift = self._foot_heights(pts) - self._ground
-            ctx.contact_z = pts[:, 2]
-            if self.balance:
-                before = [f.phase for f in self._feet]
-                self._update_phases(state, subgoal, com_xy, pts, lift)
-                if any(f.phase != b for f, b in zip(self._feet, before)):
-                    # the DOFs nobody imitates hold the posture they have now: pulled back to
-                    # the start after a weight shift they would shift it back, at full speed
-                    r = self._rest_idx
-                    self._hold_state[r] = state[r]
-                held = tuple(i for i, f in enumerate(self._feet) if f.phase != SWING)
-                quiet = tuple(i for i in held if self._wants_lift.get(i, False))
-                stance = tuple(i for i, f in enumerate(self._feet) if f.phase == STANCE)
-                self._polygon_for(stance, pts, self._polygon, self._poly_key)
-                self._poly_key = stance
-                ctx.polygon = self._polygon
-                unloading = any(f.phase == UNLOADING for f in self._feet)
-                ctx.margin = self._unload_margin if unloading else self.margin
-                self._held_rows(ctx)
-                info["support_margin"] = self._polygon.signed_distance(com_xy)
-                ctx.com_step = self._reentry_step(com_xy, ctx.margin)
-            # the margin recorded: to the polygon of the feet on the ground (within
-            # contact_tol), whatever the controller holds; a hull is reused only while its
-            # feet are held (held feet do not move, a foot leaving the ground does)
-            touching = tuple(np.flatnonzero(lift <= self.contact_tol).tolist())
-            if self.balance and touching == self._poly_key:
-                contact = self._polygon
+            if self._feet:
+                self._balance_step(ctx, info, state, subgoal, com_xy)
             else:
-                contact = self._contact_poly
-                contact.set_points(self._points_of(touching, pts))
+                info["com_margin"] = math.nan
             info["com_xy"] = com_xy
-            info["com_margin"] = contact.signed_distance(com_xy)
-            info["foot_lift"] = lift
-            info["foot_phase"] = np.array([f.phase for f in self._feet], dtype=np.int8)
         else:
-            info["com_xy"] = np.full(2, np.nan)
+            ctx = self._kinematics(state, None)
+            info["com_xy"] = _NAN2
             info["com_margin"] = math.nan
-        lay = self._layout(held, quiet, ctx)
+        if self.balance:
+            held, quiet = self._layout_key
+            level = 0 if ctx.com_step == math.inf else 1
+        else:
+            held, quiet, level = (), (), 0
+        lay = self._layouts.get((held, quiet, level)) or self._layout(held, quiet, ctx, level)
         self._write_targets(lay, state, subgoal, target_action, absolute_target)
         result = self._solve(lay, ctx)
         self._last_layout = lay
-        if result.status in ("infeasible", "failed", "rejected") and lay.feet is not None:
-            soft = self._layout(held, quiet, ctx, relaxed=True)
+        if result.status in _FAILED and (lay.feet is not None or lay.polygon is not None):
+            soft = self._layout(held, quiet, ctx, 2)
             self._write_targets(soft, state, subgoal, target_action, absolute_target)
             relaxed = self._solve(soft, ctx)
             if relaxed.status in ("solved", "solved_inaccurate"):
                 relaxed.status = "relaxed"
                 result = relaxed
         x = result.x
-        dq = self._dq
-        np.take(x, self._v_of_dof, out=dq)
-        nxt = state + dq
+        nxt = state + (x[self._first:] if self._pin_ok else np.take(x, self._v_of_dof))
         if self.floating_base and not self._base_from_world:
-            self._q = pin.integrate(self.robot.model, self._q, x)
+            self._q = pin.integrate(self._model, self._q, x)
             self.base_pose = self._q[:7].copy()
             info["base_position"] = self.base_pose[:3]
             info["base_orientation"] = self.base_pose[3:]
         info["qp_status"] = STATUS_CODES[result.status]
         info["qp_slack"] = result.slack
-        info["qp_limit_excess"] = self._box.excess(nxt[self._dof_of_vj])
+        info["qp_limit_excess"] = self._box.excess(nxt if self._pin_ok else nxt[self._dof_of_vj])
         info["qp_active"] = result.active
         info["qp_solve_time"] = result.solve_time
         info["qp_step_time"] = time.perf_counter() - t_start
@@ -995,30 +1053,106 @@ class QPController:
         self.last = result
         return nxt
 
+    def _balance_step(self, ctx: StepKinematics, info: dict[str, Any], state: np.ndarray,
+                      subgoal: np.ndarray, com_xy: np.ndarray) -> None:
+        """Feet, phases, polygon and the recorded margins of one step (a rig with feet)."""
+        pts = np.array([M.translation for M in self._contact_M])
+        lift = np.minimum.reduceat(pts[:, 2], self._contact_starts)
+        lift -= self._ground
+        ctx.contact_z = pts[:, 2]
+        touching = lift <= self.contact_tol
+        if self.balance:
+            if self.lift_feet and self._affected and self._phases_changed(
+                    state, subgoal, com_xy, pts, lift):
+                # the DOFs nobody imitates hold the posture they have now: pulled back to the
+                # start after a weight shift they would shift it back, at full speed
+                r = self._rest_idx
+                self._hold_state[r] = state[r]
+                self._configure(state, pts)
+            poly = self._polygon
+            if self._base_from_world:  # feet slide a little in physics
+                poly.move_points(pts[self._stance_points, :2])
+            margin = self._unload_margin if self._unloading else self.margin
+            ctx.margin = margin
+            if poly.n_edges:
+                d = poly.offsets - poly.normals @ com_xy
+                ctx.polygon_depth = d
+                dmin = float(d.min())
+                support = dmin if dmin >= 0.0 else poly.signed_distance(com_xy)
+                ctx.com_step = self._reentry_step(margin - dmin)
+            else:
+                ctx.polygon_depth = None
+                support = poly.signed_distance(com_xy)
+                ctx.com_step = np.inf
+            ctx.polygon = poly
+            model, data, lwa = self._model, self._data, pin.LOCAL_WORLD_ALIGNED
+            J = ctx.foot_jacobians
+            for i, f in self._held_frames:
+                J[i] = pin.getFrameJacobian(model, data, f, lwa)
+            ctx.foot_targets = self._foot_targets(J, pts)
+            if self._air_points:
+                ctx.contact_jacobians = {
+                    k: pin.getFrameJacobian(model, data, self._contact_frames[k], lwa)
+                    for k in self._air_points}
+            info["support_margin"] = support
+            # the margin recorded is to the polygon of the feet on the ground (within
+            # contact_tol), whatever the controller holds
+            if touching.tobytes() == self._stance_bytes:
+                info["com_margin"] = support
+            else:
+                info["com_margin"] = self._contact_margin(touching, pts, com_xy)
+            info["foot_phase"] = self._phase_array
+        else:
+            info["com_margin"] = self._contact_margin(touching, pts, com_xy)
+            info["foot_phase"] = self._phase_array
+        info["foot_lift"] = lift
+
+    def _contact_margin(self, touching: np.ndarray, pts: np.ndarray,
+                        com_xy: np.ndarray) -> float:
+        """Signed distance of the CoM to the hull of the feet on the ground (positive inside)."""
+        poly = self._contact_poly
+        key = touching.tobytes()
+        xy = pts[touching[self._contact_owner], :2]
+        if key != self._contact_key or self._base_from_world:
+            poly.set_points(xy)  # physics: feet on the ground may roll and slide
+            self._contact_key = key
+        else:
+            poly.move_points(xy)
+        return poly.signed_distance(com_xy)
+
     def _write_targets(self, lay: _Layout, state: np.ndarray, subgoal: np.ndarray,
                        target_action: np.ndarray, absolute_target: np.ndarray | None) -> None:
         """This step's targets ``t`` of the layout's cost terms."""
         k = self._eps_idx
-        d = np.subtract(subgoal, state, out=self._diff)
-        d *= self.gain
+        gain = self.gain
+        all_mapped = self._all_mapped
         for task in lay.tasks:
-            if task.name == "relative_state":
-                task.t[...] = d[k]
-            elif task.name == "level":
-                R = self._data.oMi[1].rotation
-                zb = R[:, 2]
-                task.t[...] = self.gain * (R.T @ np.array([zb[1], -zb[0], 0.0]))
-            elif task.name == "posture":
-                task.t[...] = self._hold_state[self._rest_idx] - state[self._rest_idx]
-            elif task.name == "absolute_state":
+            name = task.name
+            if name == "relative_state":
+                if all_mapped and self._pin_ok:
+                    np.subtract(subgoal, state, out=task.t)
+                    task.t *= gain
+                else:
+                    d = np.subtract(subgoal, state, out=self._diff)
+                    d *= gain
+                    np.take(d, k, out=task.t)
+            elif name == "level":
+                R = self._data.oMi[1].rotation  # base frame: turn its z back onto the world's
+                np.subtract(R[0] * R[1, 2], R[1] * R[0, 2], out=task.t)
+                task.t *= gain
+            elif name == "posture":
+                r = self._rest_idx
+                np.subtract(self._hold_state[r], state[r], out=task.t)
+            elif name == "absolute_state":
+                d = np.subtract(subgoal, state, out=self._diff)
                 if absolute_target is None:
-                    task.t[...] = (self.absolute_matrix[k] @ d)
+                    d *= gain
+                    np.matmul(self.absolute_matrix[k], d, out=task.t)
                 else:
                     cur = self.absolute_matrix[k] @ state + self.absolute_offset[k]
-                    task.t[...] = self.gain * (np.asarray(absolute_target)[k] - cur)
+                    task.t[...] = gain * (np.asarray(absolute_target)[k] - cur)
             else:
-                task.t[...] = np.asarray(target_action)[k]
-
+                np.take(np.asarray(target_action, dtype=float), k, out=task.t)
 
     def _solve(self, lay: _Layout, ctx: StepKinematics) -> StepResult:
         if self.solver_name == "daqp":
@@ -1074,22 +1208,30 @@ class QPController:
             return StepResult(np.zeros(p.n), status, math.nan, 0, solve_time)
         z = np.asarray(z)
         if self.check == "primal":
-            Az = p.A @ z
-            viol = max(float(np.max(p.lb - z)), float(np.max(z - p.ub)),
-                       float(np.max(p.l - Az)) if p.m else 0.0,
-                       float(np.max(Az - p.u)) if p.m else 0.0)
-            scale = 1.0 + float(np.max(np.abs(z)))
+            zz, w1, w2 = lay.zz, lay.w1, lay.w2
+            zz[:N] = z
+            np.matmul(p.A, z, out=zz[N:])
+            np.subtract(p.lo, zz, out=w1)
+            np.subtract(zz, p.hi, out=w2)
+            np.maximum(w1, w2, out=w1)
+            viol = float(w1.max())
+            scale = 1.0 + float(np.abs(z).max())
             if not viol <= 1e-6 * scale:  # nan fails too
                 lay.model = None
-                status = "rejected" if not viol <= 1e-3 * scale else "solved_inaccurate"
-                if status == "rejected":
-                    return StepResult(np.zeros(p.n), status, math.nan, 0, solve_time)
-        lam = info["lam"]
+                if not viol <= 1e-3 * scale:
+                    return StepResult(np.zeros(p.n), "rejected", math.nan, 0, solve_time)
+                status = "solved_inaccurate"
         n = p.n
-        active = int(np.count_nonzero(lam[:n])) + int(np.count_nonzero(lam[N:]))
-        slack = float(np.max(z[n:])) if N > n else 0.0
+        lam = info["lam"]
+        # active: bounds and rows in the optimal working set (the slacks' own bounds left out)
+        active = int(np.count_nonzero(lam))
+        if N > n:
+            active -= int(np.count_nonzero(lam[n:N]))
+            slack = float(z[n:].max())
+        else:
+            slack = 0.0
         return StepResult(z[:n], status, slack, active, solve_time,
-                          int(info.get("iterations", 0)), z)
+                          int(info["iterations"]), z)
 
     # ------------------------------------------------------------------ reporting
     @property
@@ -1125,6 +1267,11 @@ class QPController:
             "foot_phase_codes": {SWING: "swing", UNLOADING: "unloading", STANCE: "stance"},
             "absolute_target": "T @ subgoal + c (the imitator's absolute state at the subgoal)",
         }
+
+
+_NAN2 = np.full(2, np.nan)
+_NAN2.setflags(write=False)
+_FAILED = ("infeasible", "failed", "rejected", "max_iter", "unbounded")
 
 
 def _with_heading(level: np.ndarray, current: np.ndarray) -> np.ndarray:
