@@ -306,10 +306,11 @@ class QPController:
         contact_tol: A foot within this height of the ground touches it [m].
         release_tol: A foot is released once the CoM is within this of the full margin [m].
         posture: Weight of a term holding the DOFs with eps = 0 at the run's start (as the
-            paper controller does; in a physics world they would otherwise sag), >= 0. With
-            balance on it also picks, among the ways to shift the weight, the one that moves
-            the stance legs least (a straight leg tilting rather than a knee folding), and
-            the posture held is the one at the last change of a foot's phase.
+            paper controller does; in a physics world they would otherwise sag), >= 0;
+            default 1 (1e-4 with balance). With balance on it also picks, among the ways to
+            shift the weight, the one that moves the stance legs least (a straight leg
+            tilting rather than a knee folding), small enough not to hold back the imitated
+            DOFs, and the posture held is the one at the last change of a foot's phase.
         foot_gain: Fraction of a held foot's drift from its anchor corrected per step, in
             [0, 1]. In the kinematic world the anchor is where the foot was put down; in
             PyBullet only the height and the sole's tilt are corrected (a lifted stance foot
@@ -361,7 +362,7 @@ class QPController:
         move_threshold: float = 0.01,
         contact_tol: float = 0.01,
         release_tol: float = 0.002,
-        posture: float = 1e-4,
+        posture: float | None = None,
         foot_gain: float = 0.5,
         level: float = 1.0,
         land_tol: float = 0.002,
@@ -414,6 +415,8 @@ class QPController:
         self.move_threshold = float(move_threshold)
         self.contact_tol = float(contact_tol)
         self.release_tol = float(release_tol)
+        if posture is None:
+            posture = 1e-4 if balance else 1.0
         if not (math.isfinite(posture) and posture >= 0):
             raise ConfigError(f"posture={posture!r}; expected a finite weight >= 0")
         self.posture = float(posture)
