@@ -60,8 +60,11 @@ def convex_hull(points: np.ndarray, tol: float = 1e-9) -> np.ndarray:
     k = len(pts)
     if k == 0:
         return np.zeros(0, dtype=int)
-    order = sorted(range(k), key=lambda i: (pts[i, 0], pts[i, 1]))
-    P = [tuple(pts[i]) for i in range(k)]
+    # on a grid of 1 nm: points a rounding error apart in x (the corners of a sole along one
+    # edge) then tie and are ordered by y, as the monotone chain needs; otherwise an order
+    # decided by those errors can drop a true corner as "collinear"
+    P = [(round(float(x), 9), round(float(y), 9)) for x, y in pts]
+    order = sorted(range(k), key=lambda i: P[i])
 
     def cross(o: int, a: int, b: int) -> float:
         return ((P[a][0] - P[o][0]) * (P[b][1] - P[o][1])

@@ -741,6 +741,7 @@ class QPController:
 
     def _first_step(self, state: np.ndarray) -> None:
         """Place the base (kinematic world), find the ground and the stance feet."""
+        self._q = pin.neutral(self._model)  # nothing of a previous run
         base = self._world_base() if self.floating_base else None
         self._base_from_world = base is not None
         if self.floating_base and self._feet:

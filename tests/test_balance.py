@@ -1,0 +1,148 @@
+"""Balance: support-polygon geometry by hand, contact points from URDF shapes, and free-standing
+rigs in PyBullet that lift a foot while imitating (bodymap.balance_scenarios).
+
+The PyBullet runs (quadruped, a1, flat-soled humanoid; ~2-5 s each) check what the balance
+constraint is for: with balance on the rig shifts its weight first, lifts the foot, puts it
+down and never tips (base tilt under 10 degrees, the CoM never outside the polygon of the
+feet on the ground); the same run with balance off tips over or leaves the polygon.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from bodymap.balance_scenarios import (
+    BALANCE_SCENARIOS,
+    flat_soled_humanoid_urdf,
+    run_balance,
+)
+from bodymap.control.balance import (
+    SupportPolygon,
+    convex_hull,
+    foot_contact_candidates,
+    signed_distance,
+)
+from bodymap.control.qp_controller import STANCE, SWING, UNLOADING, QPController
+
+SQUARE = np.array([[0.0, 0.0], [1.0, 0.0], [1.0, 1.0], [0.0, 1.0]])
+
+
+# ---------------------------------------------------------------------------- geometry
+def test_hull_is_counter_clockwise_and_drops_inner_and_collinear_points():
+    pts = np.array([[1, 1], [0, 0], [0.5, 0.5], [1, 0], [0.5, 0], [0, 1]], dtype=float)
+    h = convex_hull(pts)
+    V = pts[h]
+    assert len(h) == 4 and set(map(tuple, V)) == set(map(tuple, SQUARE))
+    area = 0.5 * np.sum(V[:, 0] * np.roll(V[:, 1], -1) - V[:, 1] * np.roll(V[:, 0], -1))
+    assert area == pytest.approx(1.0)  # positive: counter-clockwise
+    assert len(convex_hull(np.array([[0, 0], [1, 1], [2, 2.0]]))) == 2  # a segment
+    assert len(convex_hull(np.array([[3, 3], [3, 3.0]]))) == 1
+
+
+def test_signed_distance_by_hand():
+    poly = SupportPolygon(SQUARE)
+    assert poly.signed_distance([0.5, 0.5]) == pytest.approx(0.5)
+    assert poly.signed_distance([0.9, 0.5]) == pytest.approx(0.1)
+    assert poly.signed_distance([1.5, 0.5]) == pytest.approx(-0.5)
+    assert poly.signed_distance([2.0, 2.0]) == pytest.approx(-math.sqrt(2))  # to the corner
+    assert signed_distance([0.5, 1.0], np.array([[0, 0], [1, 0.0]])) == pytest.approx(-1.0)
+    assert poly.area() == pytest.approx(1.0)
+    assert poly.inradius() == pytest.approx(0.5)
+    tri = SupportPolygon(np.array([[0, 0], [3, 0], [0, 4.0]]))
+    assert tri.inradius() == pytest.approx(1.0)  # 3-4-5 triangle: area / semi-perimeter
+    N, b = tri.normals, tri.offsets
+    assert np.all(N @ np.array([0.5, 0.5]) <= b)
+    np.testing.assert_allclose(np.hypot(N[:, 0], N[:, 1]), 1.0)
+
+
+def test_moved_points_keep_the_hull_order():
+    poly = SupportPolygon(SQUARE)
+    poly.move_points(SQUARE + [0.1, -0.2])
+    assert poly.signed_distance([0.6, 0.3]) == pytest.approx(0.5)
+
+
+def test_contact_candidates_from_urdf_shapes():
+    # the flat-soled humanoid's toe segment: a box, eight corners, none reaching below
+    pts, reach = foot_contact_candidates(flat_soled_humanoid_urdf(), "LFt")
+    assert pts.shape == (8, 3) and np.all(reach == 0)
+    assert pts[:, 0].min() == pytest.approx(0.0) and pts[:, 0].max() == pytest.approx(0.2)
+    from bodymap.robot import pybullet_data_path
+
+    # the a1's toe: a sphere (its centre, reaching one radius below)
+    pts, reach = foot_contact_candidates(pybullet_data_path("a1/a1.urdf"), "FR_toe")
+    assert pts.shape == (1, 3) and reach[0] > 0
+
+
+def test_feet_are_rigid_bodies_and_chosen_in_the_standing_pose():
+    from bodymap.bodies import get_body
+
+    h = get_body("humanoid")
+    ctl = QPController(flat_soled_humanoid_urdf(), h.dof_names, floating_base=True,
+                       absolute_model=h)
+    ctl.reset(h.dof_names, np.zeros(h.n_dofs), dt=0.05, start=h.rest_state())
+    ctl.command(h.rest_state(), h.rest_state(), np.zeros(h.n_dofs))
+    assert ctl.feet == (("LFt", "LHl"), ("RFt", "RHl"))  # toe and heel: one foot
+    assert all(f.rows == 6 for f in ctl._feet)  # flat feet: position and orientation held
+    assert ctl.info["com_margin"] > 0.02
+    assert ctl._polygon.area() == pytest.approx(0.26 * (0.18 + 0.09), rel=1e-6)
+
+
+# ---------------------------------------------------------------------------- PyBullet runs
+@pytest.fixture(scope="module")
+def runs():
+    return {}
+
+
+def _run(runs, name, balance):
+    key = (name, balance)
+    if key not in runs:
+        runs[key] = run_balance(name, balance=balance)
+    return runs[key]
+
+
+@pytest.mark.parametrize("name", list(BALANCE_SCENARIOS))
+def test_with_balance_the_rig_shifts_its_weight_lifts_the_foot_and_stands(runs, name):
+    res = _run(runs, name, True)
+    m = res.summary["balance"]
+    assert res.summary["converged"]
+    assert m["max_tilt_deg"] < 10.0
+    assert m["min_com_margin_m"] >= 0.0
+    assert m["max_foot_lift_m"] > 0.03
+    a = res.arrays
+    phases = a["foot_phase"][1:]
+    lifted = BALANCE_SCENARIOS[name].lifted_foot
+    from bodymap.control.qp_controller import QPController as _  # noqa: F401
+
+    i = [k for k, links in enumerate(_feet_of(res)) if lifted in links][0]
+    seen = [int(p) for p in phases[:, i]]
+    # stance, then unloading (weight shifted, foot still down), then swing, then stance
+    first = {ph: seen.index(ph) for ph in (UNLOADING, SWING)}
+    assert seen[0] == STANCE and first[UNLOADING] < first[SWING]
+    assert seen[-1] == STANCE
+    # the foot leaves the ground only once the CoM is inside the smaller polygon
+    k = first[SWING]
+    assert a["support_margin"][k] >= 0.0
+    assert np.all(a["foot_lift"][1:first[UNLOADING], i] < 0.01)
+    assert np.all(a["qp_status"][1:] >= 0)
+
+
+def _feet_of(res):
+    return [tuple(f.split("+")) for f in res.summary["controller"]["feet"]]
+
+
+@pytest.mark.parametrize("name", list(BALANCE_SCENARIOS))
+def test_without_balance_the_same_run_tips_or_leaves_the_polygon(runs, name):
+    m = _run(runs, name, False).summary["balance"]
+    assert m["max_tilt_deg"] >= 10.0 or m["min_com_margin_m"] < 0.0
+
+
+def test_balance_logic_in_the_kinematic_world():
+    res = run_balance("quadruped-arm-leg", world="kinematic")
+    m = res.summary["balance"]
+    assert res.summary["converged"]
+    assert m["min_com_margin_m"] >= 0.02 - 1e-6  # the margin, exactly (no physics)
+    assert m["max_foot_lift_m"] > 0.05
+    assert "base_position" in res.arrays  # the controller's own base is the record
