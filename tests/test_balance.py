@@ -114,9 +114,7 @@ def test_with_balance_the_rig_shifts_its_weight_lifts_the_foot_and_stands(runs, 
     a = res.arrays
     phases = a["foot_phase"][1:]
     lifted = BALANCE_SCENARIOS[name].lifted_foot
-    from bodymap.control.qp_controller import QPController as _  # noqa: F401
-
-    i = [k for k, links in enumerate(_feet_of(res)) if lifted in links][0]
+    i = next(k for k, links in enumerate(_feet_of(res)) if lifted in links)
     seen = [int(p) for p in phases[:, i]]
     # stance, then unloading (weight shifted, foot still down), then swing, then stance
     first = {ph: seen.index(ph) for ph in (UNLOADING, SWING)}

@@ -229,7 +229,7 @@ def test_a_start_outside_the_limits_does_not_crash():
 
 def test_an_unreachable_polygon_uses_slack_and_recovers():
     # re-entry asked at up to 5 cm per step at once: more than the legs can move in a step
-    body, ctl, eps = _free_quadruped(com_speed=1.0, com_accel=1e3)
+    body, ctl, _ = _free_quadruped(com_speed=1.0, com_accel=1e3)
     s = body.rest_state()
     ctl.command(s, s, np.zeros(body.n_dofs))
     # put the CoM far outside: a margin wider than the polygon allows cannot be met in a step
@@ -269,11 +269,11 @@ def test_cli_runs_the_qp_controller(tmp_path):
     out = tmp_path / "run"
     r = subprocess.run([sys.executable, "-m", "bodymap", "run", "fig7-v-arm", "--controller", "qp",
                         "--weights", "1,0.5,0", "--norm", "l1", "--solver", "osqp",
-                        "--out", str(out)], capture_output=True, text=True)
+                        "--out", str(out)], capture_output=True, text=True, check=False)
     assert r.returncode == 0, r.stderr
     trace = load_trace(out / "trace.npz")
     assert "qp_status" in trace
     bad = subprocess.run([sys.executable, "-m", "bodymap", "run", "fig7-v-arm", "--controller",
                           "qp", "--balance", "--out", str(tmp_path / "bad")],
-                         capture_output=True, text=True)
+                         capture_output=True, text=True, check=False)
     assert bad.returncode == 2 and "free-standing" in bad.stderr
