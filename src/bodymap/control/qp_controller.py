@@ -64,6 +64,7 @@ import pinocchio as pin
 
 from bodymap.control.balance import (
     SupportPolygon,
+    convex_hull,
     foot_contact_candidates,
 )
 from bodymap.control.constraints import (
@@ -461,6 +462,7 @@ class QPController:
         self._q_of_dof = np.array([model.joints[int(j)].idx_q for j in pin_ids], dtype=np.intp)
         nq_of_dof = np.array([model.joints[int(j)].nq for j in pin_ids])
         self._continuous = nq_of_dof == 2
+        self._any_continuous = bool(self._continuous.any())
         # joint entries of x in velocity order -> our DOF index
         self._dof_of_vj = np.argsort(self._v_of_dof)
         self.lower = robot.lower[file_index]
@@ -531,6 +533,9 @@ class QPController:
         for foot in self._feet:
             bottom = np.array([data.oMf[f].translation[2] - r for f, r in foot.candidates])
             keep = np.flatnonzero(bottom <= bottom.min() + self.contact_tol)
+            if len(keep) > 2:  # only the corners of the foot's own hull matter
+                xy = np.array([data.oMf[foot.candidates[k][0]].translation[:2] for k in keep])
+                keep = keep[np.sort(convex_hull(xy, tol=1e-6))]
             foot.contact_frames = [foot.candidates[k][0] for k in keep]
             foot.rows = 3 if len(keep) == 1 else 6
             foot.hold_frame = foot.contact_frames[0] if foot.rows == 3 else foot.body_frame
@@ -575,6 +580,7 @@ class QPController:
         else:
             rate = np.full(self.n_dofs, float(self.rate_limit))
         self.cap = np.minimum(rate, self.velocity_limit * dt)  # [rad/step], our DOF order
+        self._check_scale = 1.0 + float(np.max(self.cap))
         n = self.nv
         self._rest_idx = np.flatnonzero(self._eps == 0)
         self._all_mapped = len(self._eps_idx) == self.n_dofs
@@ -684,6 +690,8 @@ class QPController:
             q = self._q
         if self._pin_ok:
             q[self._q_of_dof[0]:self._q_of_dof[0] + self.n_dofs] = state
+        elif not self._any_continuous:
+            q[self._q_of_dof] = state
         else:
             c = self._continuous
             q[self._q_of_dof[~c]] = state[~c]
@@ -701,9 +709,12 @@ class QPController:
             ctx.joint_q = state[self._dof_of_vj]
         if self.floating_base:
             model, data = self._model, self._data
-            if self._pin_ok and not self._base_from_world:
+            if not self._base_from_world and not self._any_continuous:
                 q = self._q  # the base is ours, already unit
-                q[7:] = state
+                if self._pin_ok:
+                    q[7:] = state
+                else:
+                    q[self._q_of_dof] = state
                 q[:7] = base
             else:
                 self._fill_q(state, base)
@@ -1141,9 +1152,10 @@ class QPController:
                     d *= gain
                     np.take(d, k, out=task.t)
             elif name == "level":
-                R = self._data.oMi[1].rotation  # base frame: turn its z back onto the world's
-                np.subtract(R[0] * R[1, 2], R[1] * R[0, 2], out=task.t)
-                task.t *= gain
+                # the base's z axis back onto the world's: rotation (z_b x e_z) in the base
+                # frame, R^T (R[1, 2], -R[0, 2], 0)
+                R = self._data.oMi[1].rotation
+                np.matmul(R[:2].T, (gain * R[1, 2], -gain * R[0, 2]), out=task.t)
             elif name == "posture":
                 r = self._rest_idx
                 np.subtract(self._hold_state[r], state[r], out=task.t)
@@ -1219,7 +1231,7 @@ class QPController:
             np.subtract(zz, p.hi, out=w2)
             np.maximum(w1, w2, out=w1)
             viol = float(w1.max())
-            scale = 1.0 + float(np.abs(z).max())
+            scale = self._check_scale  # steps are at most a few caps large
             if not viol <= 1e-6 * scale:  # nan fails too
                 lay.model = None
                 if not viol <= 1e-3 * scale:
