@@ -27,7 +27,9 @@ balance bookkeeping, building the QP, daqp's update + solve, the rest), and the 
 each solver: the largest deviation of its step from quadprog's (or a cold daqp's) on
 snapshots of the problem along the run.
 
-Run: ``python tools/bench_control_step.py [--steps 3000] [--robots a1 humanoid talos]``.
+Each row is the quietest of ``--rounds`` runs (lowest median; the machine is shared), the
+first 100 steps left out. Run: ``python tools/bench_control_step.py [--steps 3000]
+[--robots a1 humanoid talos] [--rounds 3]``.
 """
 
 from __future__ import annotations
@@ -37,8 +39,11 @@ import gc
 import glob
 import os
 import sys
+import tempfile
 import time
 import warnings
+from functools import partial
+from pathlib import Path
 from typing import Any
 
 import numpy as np
@@ -111,6 +116,23 @@ def make_ours(case: dict[str, Any], balance: bool, solver: str) -> QPController:
                        absolute_model=case["model"])
     ctl.reset(case["dofs"], np.ones(len(case["dofs"])), dt=DT, start=case["start"])
     return ctl
+
+
+def best_of(fn: Any, rounds: int) -> Any:
+    """Run ``fn()`` (-> (times, ...)) ``rounds`` times; keep the run with the lowest median.
+
+    The machine is shared: a round disturbed by another process shows up as a higher
+    median, and the quietest round is the closest to what the code itself costs."""
+    best = None
+    for _ in range(rounds):
+        out = fn()
+        if out is None:
+            return None
+        t = out[0] if isinstance(out, tuple) else out
+        if best is None or np.median(t[100:]) < np.median((best[0] if isinstance(best, tuple)
+                                                          else best)[100:]):
+            best = out
+    return best
 
 
 def run_ours(case: dict[str, Any], balance: bool, solver: str, goals: np.ndarray
@@ -228,8 +250,18 @@ def _feet_polygon(case: dict[str, Any]) -> tuple[list[str], list[np.ndarray]]:
     """Our controller's feet (frame names) and stance polygon at the start (world xy)."""
     ctl = make_ours(case, True, "daqp")
     ctl.command(case["start"], case["start"], np.zeros(len(case["start"])))
+    # PlaCo gets the same contacts: a point foot's contact point (its link frame, or the
+    # parent link of the contact frame), a flat foot's link frame
     model = ctl._model
-    feet = [model.frames[f.hold_frame].name if f.rows == 3 else f.links[0] for f in ctl._feet]
+    feet = []
+    for f in ctl._feet:
+        frame = model.frames[f.hold_frame]
+        if f.rows == 3:
+            link = model.frames[frame.parentFrame]
+            offset = (link.placement.inverse() * frame.placement).translation
+            feet.append((link.name, "position", np.array(offset)))
+        else:
+            feet.append((f.links[0], "frame", None))
     return feet, [v.copy() for v in ctl._polygon.vertices], ctl
 
 
@@ -269,7 +301,16 @@ def run_placo(case: dict[str, Any], balance: bool, goals: np.ndarray) -> np.ndar
     except ImportError:
         return None
     r = case["robot"]
-    robot = placo.RobotWrapper(case["path"], placo.Flags.ignore_collisions)
+    path = case["path"]
+    text = Path(path).read_text()
+    if "package://" in text:  # example-robot-data's meshes: PlaCo wants them found
+        share = path.split("example-robot-data")[0]
+        text = text.replace("package:///example-robot-data/", f"{share}example-robot-data/")
+        text = text.replace("package://example-robot-data/", f"{share}example-robot-data/")
+        tmp = Path(tempfile.mkdtemp(prefix="bench-placo-")) / Path(path).name
+        tmp.write_text(text)
+        path = str(tmp)
+    robot = placo.RobotWrapper(path, placo.Flags.ignore_collisions)
     names = list(robot.joint_names())
     q0 = dict(zip(r.joint_names, case["start"]))
     for n in names:
@@ -289,9 +330,16 @@ def run_placo(case: dict[str, Any], balance: bool, goals: np.ndarray) -> np.ndar
     joints = solver.add_joints_task()
     joints.configure("posture", "soft", 1.0)
     if balance:
-        for f in feet:
-            t = solver.add_frame_task(f, robot.get_T_world_frame(f))
-            t.configure(f, "hard", 1.0, 1.0)
+        for f, kind, offset in feet:
+            T = robot.get_T_world_frame(f)
+            if kind == "position":
+                if np.linalg.norm(offset) > 1e-9:
+                    raise SystemExit(f"PlaCo: contact point of {f} is not its frame origin")
+                task = solver.add_position_task(f, T[:3, 3])
+                task.configure(f, "hard", 1.0)
+            else:
+                task = solver.add_frame_task(f, T)
+                task.configure(f, "hard", 1.0, 1.0)
         solver.add_com_polygon_constraint(poly, 0.02)
     times = np.empty(len(goals))
     last = None
@@ -325,6 +373,8 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--robots", nargs="+", default=["a1", "humanoid", "talos"])
     ap.add_argument("--solvers", nargs="+", default=None,
                     help="ours: daqp, daqp-kkt, osqp, qpsolvers:NAME (default all installed)")
+    ap.add_argument("--rounds", type=int, default=3,
+                    help="runs per row; the one with the lowest median is shown (default 3)")
     ap.add_argument("--no-peers", action="store_true")
     ap.add_argument("--no-accuracy", action="store_true")
     args = ap.parse_args(argv)
@@ -345,17 +395,17 @@ def main(argv: list[str] | None = None) -> int:
                   f"{'on' if balance else 'off'}:   median [us]  p95 [us]   ratio")
             ref = None
             for sname in solvers:
-                t, st = run_ours(case, balance, sname, goals)
+                t, st = best_of(partial(run_ours, case, balance, sname, goals), args.rounds)
                 if ref is None:
                     ref = float(np.median(t[100:])) * 1e6
                 bad = {k: v for k, v in st.items() if k != "solved"}
                 print(_row(f"bodymap {sname}", t, ref) + (f"   not solved: {bad}" if bad else ""))
             if not args.no_peers:
                 if not balance:
-                    t = run_pink(case, goals)
+                    t = best_of(partial(run_pink, case, goals), args.rounds)
                     if t is not None:
                         print(_row("Pink (solve_ik, daqp)", t, ref))
-                t = run_placo(case, balance, goals)
+                t = best_of(partial(run_placo, case, balance, goals), args.rounds)
                 if t is not None:
                     print(_row("PlaCo", t, ref))
             parts = breakdown(case, balance, goals)

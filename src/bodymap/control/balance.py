@@ -119,7 +119,16 @@ def signed_distance(point: np.ndarray, vertices: np.ndarray) -> float:
     s = float(np.min(np.sum(N * V, axis=1) - N @ p))
     if s >= 0.0:
         return s
-    return -min(_segment_distance(p, V[i], V[(i + 1) % h]) for i in range(h))
+    return -_segments_distance(p, V, E)
+
+
+def _segments_distance(p: np.ndarray, V: np.ndarray, E: np.ndarray) -> float:
+    """Distance [m] from p (2,) to the closed polyline with vertices V (h, 2), E = edges."""
+    L2 = np.einsum("ij,ij->i", E, E)
+    L2[L2 == 0.0] = 1.0
+    t = np.clip(np.einsum("ij,ij->i", p - V, E) / L2, 0.0, 1.0)
+    D = p - (V + t[:, None] * E)
+    return float(np.sqrt(np.einsum("ij,ij->i", D, D).min()))
 
 
 class SupportPolygon:

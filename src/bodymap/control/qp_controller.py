@@ -584,6 +584,7 @@ class QPController:
         n = self.nv
         self._rest_idx = np.flatnonzero(self._eps == 0)
         self._all_mapped = len(self._eps_idx) == self.n_dofs
+        self._level_v = np.zeros(2)
         start = context.get("start")
         self._hold_state = None if start is None else np.array(start, dtype=float)
         self._layouts = {}
@@ -1155,7 +1156,10 @@ class QPController:
                 # the base's z axis back onto the world's: rotation (z_b x e_z) in the base
                 # frame, R^T (R[1, 2], -R[0, 2], 0)
                 R = self._data.oMi[1].rotation
-                np.matmul(R[:2].T, (gain * R[1, 2], -gain * R[0, 2]), out=task.t)
+                v = self._level_v
+                v[0] = gain * R[1, 2]
+                v[1] = -gain * R[0, 2]
+                np.matmul(v, R[:2], out=task.t)
             elif name == "posture":
                 r = self._rest_idx
                 np.subtract(self._hold_state[r], state[r], out=task.t)
