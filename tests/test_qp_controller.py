@@ -25,6 +25,7 @@ from bodymap.control.solvers import available_solvers, make_solver
 from bodymap.errors import ConfigError, SolverError, UnknownNameError
 from bodymap.integration import urdf_for
 from bodymap.report import RunOptions, run_scenario
+from bodymap.scenarios import SCENARIOS
 from bodymap.session import load_trace
 
 SECOND = "qpsolvers:quadprog" if "qpsolvers:quadprog" in available_solvers() else "osqp"
@@ -188,8 +189,7 @@ def test_constraints_speak_one_interface():
 
 
 # ---------------------------------------------------------------------------- whole runs
-@pytest.mark.parametrize("name", ["fig4-identity", "fig5-quadruped-legs", "fig6-impersistence",
-                                  "fig7-v-arm-leg"])
+@pytest.mark.parametrize("name", list(SCENARIOS))
 def test_qp_reproduces_the_paper_controller(name):
     a = run_scenario(name, RunOptions(max_steps=1500))
     b = run_scenario(name, RunOptions(controller="qp", max_steps=1500))
@@ -263,6 +263,28 @@ def test_pybullet_runs_respect_limits_and_speeds(name):
     assert np.all(step <= np.minimum(0.05, vmax * 0.05) + 1e-9)
     for key in RECORDED:
         assert key in a
+
+
+@pytest.mark.parametrize("name", list(SCENARIOS))
+def test_every_scenario_runs_with_the_qp_in_pybullet(name):
+    from bodymap.sim.rig import PHYSICS_TOL
+
+    res = run_scenario(name, RunOptions(controller="qp", world="pybullet", tol=PHYSICS_TOL,
+                                        max_steps=4))
+    assert res.summary["steps"] == 4
+    assert np.all(res.arrays["qp_status"][1:] == STATUS_CODES["solved"])
+
+
+@pytest.mark.parametrize("name", ["fig4-identity", "fig5-quadruped-legs"])
+def test_free_standing_paper_scenarios_run_with_balance(name):
+    from bodymap.sim.rig import PHYSICS_TOL
+
+    res = run_scenario(name, RunOptions(controller="qp", world="pybullet", tol=PHYSICS_TOL,
+                                        max_steps=60, extra={"free_base": True}))
+    a = res.arrays
+    assert res.summary["controller"]["balance"] is True
+    assert np.all(a["qp_status"][1:] >= 0)  # never a failed step
+    assert np.isfinite(a["com_margin"][1:]).all() and a["foot_phase"].shape[1] > 0
 
 
 def test_cli_runs_the_qp_controller(tmp_path):

@@ -207,13 +207,17 @@ def breakdown(case: dict[str, Any], balance: bool, goals: np.ndarray) -> dict[st
 
 def accuracy(case: dict[str, Any], balance: bool, goals: np.ndarray, solvers: list[str],
              every: int = 25) -> dict[str, float]:
-    """Largest |x - x_ref| over snapshots of our problem along a daqp run, per solver."""
-    ref_name = ("qpsolvers:quadprog" if "qpsolvers:quadprog" in available_solvers()
-                else "daqp-cold")
+    """Largest |x - x_ref| over snapshots of our problem along a daqp run, per solver.
+
+    The reference is daqp from a cold start (a fresh set-up, no warm active set): quadprog,
+    which factors the equality rows, fails or stops short on the nearly dependent stance
+    rows of straight legs (see tests/test_qp_controller.py), so it is one of the compared."""
+    ref_name = "daqp-cold"
     ctl = make_ours(case, balance, "daqp")
     s = case["start"].copy()
     zero = np.zeros(len(s))
     worst = {name: 0.0 for name in solvers}
+    failed: dict[str, int] = {}
     for k, g in enumerate(goals):
         s_next = ctl.command(s, g, zero)
         if k % every == 0:
@@ -230,8 +234,11 @@ def accuracy(case: dict[str, Any], balance: bool, goals: np.ndarray, solvers: li
                     x = sol.x if sol.ok else np.full_like(x_ref, np.nan)
                 d = float(np.max(np.abs(x - x_ref)))
                 worst[name] = max(worst[name], d) if np.isfinite(d) else np.inf
+                if not np.isfinite(d):
+                    failed[name] = failed.get(name, 0) + 1
         s = s_next
     worst["(reference)"] = ref_name  # type: ignore[assignment]
+    worst["(failed)"] = failed  # type: ignore[assignment]
     return worst
 
 
@@ -414,8 +421,10 @@ def main(argv: list[str] | None = None) -> int:
             if not args.no_accuracy:
                 acc = accuracy(case, balance, goals[: min(len(goals), 1000)], solvers)
                 ref_name = acc.pop("(reference)")
+                failed = acc.pop("(failed)")
                 print(f"  largest |step - {ref_name}'s| [rad or m]: " + ", ".join(
-                    f"{k} {v:.1e}" for k, v in acc.items()))
+                    f"{k} {v:.1e}" + (f" ({failed[k]} failed)" if k in failed else "")
+                    for k, v in acc.items()))
     return 0
 
 

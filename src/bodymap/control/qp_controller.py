@@ -1118,8 +1118,16 @@ class QPController:
             else:
                 info["com_margin"] = self._contact_margin(touching, pts, com_xy)
             info["foot_phase"] = self._phase_array
-        else:
+        elif self._base_from_world:
             info["com_margin"] = self._contact_margin(touching, pts, com_xy)
+            info["foot_phase"] = self._phase_array
+        else:
+            # without balance in the kinematic world nothing holds the feet on the ground
+            # (the base stays where it is): the margin is to the polygon of the feet that
+            # stood at the start, wherever they are now
+            poly = self._polygon
+            poly.move_points(pts[self._stance_points, :2])
+            info["com_margin"] = poly.signed_distance(com_xy)
             info["foot_phase"] = self._phase_array
         info["foot_lift"] = lift
 
