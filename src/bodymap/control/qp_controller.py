@@ -14,31 +14,51 @@ paper's corrective term (eq. 6) and ``g`` the gain towards the subgoal:
 in squared L2 (``norm="l2"``, a smooth QP; each term then carries a factor 1/2) or in L1
 (``norm="l1"``, the paper's own metric exactly, through one slack per row). ``S`` is the
 imitator's relative state, ``T`` its absolute matrix (``S^abs = T S + c``), ``S_sub`` the
-subgoal, ``A_target`` the induced target action (paper eqs. 3-7).
+subgoal, ``A_target`` the induced target action (paper eqs. 3-7). Two small terms keep what
+the metric leaves free in place: the DOFs with ``eps = 0`` hold their start (``posture``, as
+the paper's controller holds them) and, with balance, the base turns back upright
+(``level``).
 
 Constraints (:mod:`bodymap.control.constraints`, one interface): joint limits intersected
 with the velocity bound ``min(rate_limit, v_max dt)`` as a box; for a free-standing rig with
-balance on, the stance feet stay where they are (``J_foot x = 0``) and the CoM's horizontal
-projection stays in the support polygon of the stance feet shrunk by ``margin`` (soft rows
-with a large penalty). A foot the subgoal would move by more than ``move_threshold`` is
-first taken out of the polygon while still held on the ground (the robot shifts its weight),
-and released once the CoM is inside the smaller polygon with the margin; it lands again
-(and is held) when the subgoal brings it back to the ground.
+balance on, the held feet stay where they are (``J_foot x = b``, ``b`` a small correction of
+drift), the CoM's horizontal projection stays in the support polygon of the stance feet
+shrunk by ``margin`` (an outside CoM is brought back along a speed- and acceleration-limited
+profile), and feet in the air stay above the ground.
+
+Feet. A foot is a rigid body carrying contact links; its contact points are the lowest
+corners of its collision shapes in the pose the robot stands in at the first step (one
+point: it may pivot, 3 rows; several: flat, 6 rows). Each foot has a phase: *stance* (held,
+in the polygon), *unloading* (still held, out of the polygon) and *swing* (free). A foot the
+subgoal would move by more than ``move_threshold`` (measured on the pose the robot stood in)
+is unloaded: the CoM is brought well inside the remaining polygon (``unload_depth`` of the
+way to its deepest point), meanwhile the legs it carries do not imitate (``held_weight``),
+then it is released; it lands, and is held again, once the subgoal no longer moves it and
+it is back on the ground. A foot whose removal would leave no polygon that holds the margin
+(a humanoid's line foot) is never lifted.
 
 Infeasibility never ends a run: the box is never empty (a joint outside its limits is moved
-back at full speed), the polygon rows are soft, and if the stance feet still make the
-problem infeasible the same step is solved with soft feet (status ``relaxed``); only if that
-fails too the robot stays still (status < 0). Every step's status, slack, number of active
-constraints, CoM position and margin and solve time go into :attr:`QPController.info`.
+back at full speed), the polygon rows are soft while the CoM is being brought back, and if
+the step is still infeasible it is solved again with soft feet and a soft polygon (status
+``relaxed``); only if that fails too the robot stays still (status < 0). Every step's
+status, slack, number of active constraints, CoM position and margins, foot phases and
+heights and solve time go into :attr:`QPController.info` (hence ``trace.npz``).
 
-Solvers. ``"daqp"`` (the default) is a fast path: the problem's layout is built once
-(:class:`bodymap.control.qp.QPProblem`), its Hessian is constant, each step only writes the
-linear term, the bounds and the constraint rows into the preallocated arrays and calls one
-``daqp.Model`` kept alive (warm active set); the answer is checked for primal feasibility.
-Every other name of :func:`bodymap.control.solvers.make_solver` (``"osqp"`` kept alive,
-``"daqp-kkt"`` for the layer's daqp with its full KKT check, ``"qpsolvers:<backend>"``)
-goes through the generic layer: :meth:`QPProblem.update` and a KKT-checked solve.
-``tools/bench_control_step.py`` times them all.
+Solvers. ``"daqp"`` (the default) is a fast path: each layout (a set of held feet; rebuilt
+only when a phase changes) is a :class:`bodymap.control.qp.QPProblem` built once with a
+constant Hessian; each step writes only the linear term, the bounds and the constraint rows
+into its arrays (through the same ``fill`` of every constraint the generic layer calls) and
+calls one ``daqp.Model`` kept alive (warm active set, a cold retry if the warm one fails);
+the answer is checked for primal feasibility. Every other name of
+:func:`bodymap.control.solvers.make_solver` (``"osqp"`` kept alive, ``"daqp-kkt"`` for the
+layer's daqp with its full KKT check, ``"qpsolvers:<backend>"``) goes through the generic
+layer: :meth:`QPProblem.update` and a KKT-checked solve. Why daqp is the default
+(``tools/bench_control_step.py``, whole control steps, medians on this machine): it is the
+fastest by 1.4-5x (a1 with balance 60-85 us; OSQP kept alive 210 us, quadprog 310 us) and
+exact (its steps equal a cold daqp's and quadprog's to 1e-13 where those are reliable);
+OSQP, first order, ends "solved_inaccurate" on the humanoid and Talos balance problems
+(errors ~3e-4) and quadprog stops short of the optimum on the nearly dependent stance rows
+of straight legs.
 
 Absolute target. The controller is given the subgoal (a relative target ``S^a C``) only, so
 its absolute target is the imitator's absolute state at the subgoal, ``T S_sub + c``. The
