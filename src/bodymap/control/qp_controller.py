@@ -310,7 +310,9 @@ class QPController:
             ``absolute_matrix`` (m, m) and optionally ``absolute_offset`` (m,) in the run's
             DOF order (a :class:`~bodymap.body.Body` or :class:`~bodymap.robot.Robot`);
             default the URDF robot's own.
-        feet: Foot links (default: :class:`~bodymap.robot.Robot`'s choice for a floating base).
+        feet: Foot links (default: the ``feet`` of ``absolute_model`` if it declares them,
+            else :class:`~bodymap.robot.Robot`'s choice for a floating base). Links fixed to
+            the same body make one foot.
         damping: Weight of ``0.5 * damping * ||x||^2`` (> 0).
         penalty: Cost per unit of slack of the soft constraints (> 0).
         com_speed: Fastest the CoM is asked to re-enter the polygon [m/s] (> 0).
@@ -349,8 +351,8 @@ class QPController:
             planted leg cannot follow a lifting target, and meeting it by moving the body over
             the planted foot is not the imitation wanted (the leg catches up once released).
         default_rate: Cap for DOFs a rate mapping does not name [rad/step].
-        check: ``"primal"`` (fast path: reject answers violating a bound by > 1e-6 relative)
-            or ``"none"``.
+        check: ``"primal"`` (fast path: an answer violating a bound or row by more than
+            ``1e-6 (1 + max cap)`` is downgraded, by more than 1e-3 rejected) or ``"none"``.
         solver_settings: Passed to the solver (daqp settings, OSQP settings, ...).
 
     Raises:
@@ -1309,8 +1311,12 @@ class QPController:
                         "action": self.weights[2]},
             "norm": self.norm, "solver": self.solver_name, "balance": self.balance,
             "margin_m": self.margin, "floating_base": self.floating_base,
-            "feet": ["+".join(f) for f in self.feet], "damping": self.damping, "penalty": self.penalty,
-            "com_speed_m_per_s": self.com_speed, "com_accel_m_per_s2": self._com_accel, "move_threshold_m": self.move_threshold,
+            "feet": ["+".join(f) for f in self.feet], "damping": self.damping,
+            "penalty": self.penalty, "posture": self.posture, "level": self.level,
+            "com_speed_m_per_s": self.com_speed, "com_accel_m_per_s2": self._com_accel,
+            "move_threshold_m": self.move_threshold, "contact_tol_m": self.contact_tol,
+            "unload_depth": self.unload_depth, "held_weight": self.held_weight,
+            "lift_feet": self.lift_feet, "check": self.check,
             "qp_status_codes": {v: k for k, v in STATUS_CODES.items()},
             "foot_phase_codes": {SWING: "swing", UNLOADING: "unloading", STANCE: "stance"},
             "absolute_target": "T @ subgoal + c (the imitator's absolute state at the subgoal)",
