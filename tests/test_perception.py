@@ -13,6 +13,8 @@ from bodymap.errors import ConfigError, ShapeError, UnknownNameError
 from bodymap.motion import read_deepmimic
 from bodymap.motion.perception import (
     MarkerMap,
+    _directions_array,
+    _perceive_frames,
     body_directions,
     clip_to_demonstration,
     deepmimic_humanoid_map,
@@ -359,3 +361,41 @@ def test_a_zero_length_direction_holds_the_previous_angles():
     np.testing.assert_allclose(st[1], st[0])
     assert info.held[1, [body.dof_index("LA.theta"), body.dof_index("LA.phi")]].all()
     assert info.residual[1, 0] == 0.0
+
+
+# --------------------------------------------------------------------------- vectorised rigid
+
+
+def _per_frame(body, dirs, initial=None):
+    """The frame-by-frame rigid inversion, without :func:`perceive`'s vectorised path."""
+    perceived, unit = _directions_array(body, dirs)
+    prev = body.rest_state() if initial is None else np.asarray(initial, dtype=float).copy()
+    return _perceive_frames(body, perceived, unit, "rigid", prev)
+
+
+def _assert_same(got, ref):
+    assert np.allclose(got.states, ref.states, rtol=0, atol=1e-12)
+    assert got.info.segments == ref.info.segments
+    assert np.array_equal(got.info.clipped, ref.info.clipped)
+    assert np.array_equal(got.info.held, ref.info.held)
+    assert np.allclose(got.info.residual, ref.info.residual, rtol=0, atol=1e-12)
+
+
+@pytest.mark.parametrize("clip_name", sorted(p.name for p in MOTIONS.glob("humanoid3d_*.txt")))
+def test_vectorised_rigid_perception_equals_the_per_frame_one(clip_name):
+    clip = read_deepmimic(MOTIONS / clip_name)
+    for body, mm in ((humanoid(), deepmimic_humanoid_map()), (v_body(), deepmimic_v_map())):
+        dirs = marker_directions(clip, mm)
+        _assert_same(perceive(body, dirs, "rigid"), _per_frame(body, dirs))
+
+
+def test_vectorised_perception_falls_back_at_poles_and_zero_directions():
+    h = humanoid()
+    rng = np.random.default_rng(3)
+    dirs = {s: rng.normal(size=(12, 3)) + [0.0, 0.0, -2.0] for s in ("LH", "LK", "LS", "LE")}
+    dirs["LK"][4] = 0.0  # nothing seen
+    dirs["LH"][7] = [0.0, 0.0, -1.0]  # straight down: a pole of the thigh's parent frame?
+    dirs["LS"][2:5] = [0.0, 0.0, 1.0]  # arm straight up, out of reach
+    _assert_same(perceive(h, dirs, "rigid"), _per_frame(h, dirs))
+    initial = h.rest_state() + 0.1
+    _assert_same(perceive(h, dirs, "rigid", initial), _per_frame(h, dirs, initial))

@@ -510,41 +510,14 @@ def test_maps_files_are_documented():
         assert Correspondence.load(path).name == name
 
 
-# --------------------------------------------------------------------------- fast perception
-@pytest.mark.parametrize("clip_name", sorted(p.name for p in _motions().glob("humanoid3d_*.txt")))
-def test_vectorised_rigid_perception_equals_perceive(clip_name):
-    from bodymap.bodies import v_body
-    from bodymap.motion import deepmimic_v_map
+def test_see_clip_is_the_rigid_clip_perception():
     from bodymap.retarget import see_clip
 
-    clip = read_deepmimic(_motions() / clip_name)
-    for body, mm in ((humanoid(), deepmimic_humanoid_map()), (v_body(), deepmimic_v_map())):
-        ref = clip_to_demonstration(clip, body, mm, fk="rigid")
-        got = see_clip(clip, body, mm)
-        assert np.allclose(got.demonstration.states, ref.demonstration.states, rtol=0, atol=1e-12)
-        assert got.info.segments == ref.info.segments
-        assert np.array_equal(got.info.clipped, ref.info.clipped)
-        assert np.array_equal(got.info.held, ref.info.held)
-        assert np.allclose(got.info.residual, ref.info.residual, rtol=0, atol=1e-12)
-        assert got.demonstration.dt == ref.demonstration.dt
-
-
-def test_vectorised_perception_falls_back_at_poles_and_zero_directions():
-    from bodymap.motion.perception import perceive
-    from bodymap.retarget import _perceive_rigid
-
-    h = humanoid()
-    rng = np.random.default_rng(3)
-    dirs = {s: rng.normal(size=(12, 3)) + [0.0, 0.0, -2.0] for s in ("LH", "LK", "LS", "LE")}
-    dirs["LK"][4] = 0.0  # nothing seen
-    dirs["LH"][7] = [0.0, 0.0, -1.0]  # straight down: a pole of the thigh's parent frame?
-    dirs["LS"][2:5] = [0.0, 0.0, 1.0]  # arm straight up, out of reach
-    ref = perceive(h, dirs, "rigid")
-    got = _perceive_rigid(h, dirs)
-    assert np.allclose(got.states, ref.states, rtol=0, atol=1e-12)
-    assert np.array_equal(got.info.clipped, ref.info.clipped)
-    assert np.array_equal(got.info.held, ref.info.held)
-    assert np.allclose(got.info.residual, ref.info.residual, rtol=0, atol=1e-12)
+    clip = read_deepmimic(WALK)
+    ref = clip_to_demonstration(clip, humanoid(), deepmimic_humanoid_map(), fk="rigid")
+    got = see_clip(clip, humanoid(), deepmimic_humanoid_map())
+    assert np.array_equal(got.demonstration.states, ref.demonstration.states)
+    assert got.info.fk == "rigid"
 
 
 @pytest.mark.parametrize("controller", ["paper", "qp"])

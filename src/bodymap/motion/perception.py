@@ -427,6 +427,10 @@ def perceive(
         :class:`Perception` ``(states (T, n) [rad], info)``. The states are always inside
         the body's ranges; ``info`` reports clipped DOFs, held angles and residuals.
 
+    With ``fk="rigid"`` the frames and segments whose angles are forced (one in-range pair,
+    no pole, no clipping) are computed for all frames at once and only the rest frame by
+    frame (:func:`_perceive_rigid`); the result is the same.
+
     Raises:
         UnknownNameError: a segment or FK name that does not exist.
         ConfigError: a fixed segment given, non-finite values, no directions.
@@ -434,11 +438,23 @@ def perceive(
     """
     _check_fk(fk)
     perceived, unit = _directions_array(body, directions)
-    table = _segment_table(body, perceived, fk)
-    n_frames, k = unit.shape[0], unit.shape[1]
     prev = body.rest_state() if initial is None else body.check_state(initial, "initial").copy()
     if prev.shape != (body.n_dofs,):
         raise ShapeError(f"initial has shape {prev.shape}; expected ({body.n_dofs},)")
+    if fk == "rigid":
+        fast = _perceive_rigid(body, perceived, unit, prev)
+        if fast is not None:
+            return fast
+    return _perceive_frames(body, perceived, unit, fk, prev)
+
+
+def _perceive_frames(
+    body: Body, perceived: tuple[int, ...], unit: np.ndarray, fk: str, prev: np.ndarray
+) -> Perception:
+    """:func:`perceive`, one frame at a time: ``perceived`` (k,) segment indices in body
+    order, ``unit`` (T, k, 3) their unit directions, ``prev`` (n,) the state before frame 0."""
+    table = _segment_table(body, perceived, fk)
+    n_frames, k = unit.shape[0], unit.shape[1]
     states = np.empty((n_frames, body.n_dofs))
     clipped = np.zeros((n_frames, body.n_dofs), dtype=bool)
     held = np.zeros((n_frames, body.n_dofs), dtype=bool)
@@ -547,6 +563,229 @@ def perceive(
         clipped=clipped,
         held=held,
         residual=residual,
+    )
+    return Perception(states, info)
+
+
+# --------------------------------------------------------------------------- rigid, vectorised
+
+
+def _pick(x: np.ndarray, lo: float, hi: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """The 2π-equivalent of ``x`` (T,) in ``[lo, hi]`` (clamped), whether there is one, and
+    whether it is the only one (as :func:`_in_range` finds them)."""
+    y = x + TWO_PI * np.ceil((lo - RANGE_TOL - x) / TWO_PI)
+    valid = y <= hi + RANGE_TOL
+    unique = y + TWO_PI > hi + RANGE_TOL
+    return np.clip(y, lo, hi), valid, unique
+
+
+def _segment_rotations(t: np.ndarray, p: np.ndarray) -> np.ndarray:
+    """(T, 3, 3) ``Rz(t) @ Ry(-p)`` (:func:`bodymap.body.segment_rotation`) for (T,) angles."""
+    ct, st, cp, sp = np.cos(t), np.sin(t), np.cos(p), np.sin(p)
+    rot = np.zeros((len(t), 3, 3))
+    rot[:, 0, 0], rot[:, 0, 1], rot[:, 0, 2] = ct * cp, -st, -ct * sp
+    rot[:, 1, 0], rot[:, 1, 1], rot[:, 1, 2] = st * cp, ct, -st * sp
+    rot[:, 2, 0], rot[:, 2, 2] = sp, cp
+    return rot
+
+
+def _is_below(body: Body, j: int, i: int) -> bool:
+    k = body.parent_index[j]
+    while k >= 0:
+        if k == i:
+            return True
+        k = body.parent_index[k]
+    return False
+
+
+def _perceived_children(body: Body, i: int, perceived: set[int]) -> list[tuple[int, np.ndarray]]:
+    """The perceived segments whose nearest perceived ancestor is ``i``, each with the
+    constant rotation (3, 3) of the unperceived segments between (fixed, or movable at rest)."""
+    rest = body.rest_state()
+    out = []
+    for c in perceived:
+        path, k = [], body.parent_index[c]
+        while k >= 0 and k != i and k not in perceived:
+            path.append(k)
+            k = body.parent_index[k]
+        if k != i:
+            continue
+        M = np.eye(3)
+        for k in reversed(path):
+            seg = body.segments[k]
+            fixed = body.fixed_rotation(seg.name)
+            if fixed is None:
+                fixed = segment_rotation(
+                    *[
+                        rest[body.dof_index(f"{seg.name}.{a}")]
+                        if seg.is_movable(a)
+                        else seg.range_of(a)[0]
+                        for a in ("theta", "phi")
+                    ]
+                )
+            M = M @ fixed
+        out.append((c, M))
+    return out
+
+
+def _miss_bound(body: Body, c: int, R_parent: np.ndarray, d: np.ndarray) -> np.ndarray:
+    """(T,) a lower bound [rad] on the angle between direction ``d`` (T, 3) of segment ``c``
+    and any direction ``c`` can take within its ranges from parent frames ``R_parent``.
+
+    Only for a segment whose phi range lies inside (-90, 90) deg (then its azimuth is its
+    theta): with ``delta`` the azimuth's angular distance to the theta range and ``e`` the
+    direction's elevation, no reachable direction is nearer than
+    ``atan2(cos e sin delta', sqrt(sin^2 e + cos^2 e cos^2 delta'))``, ``delta' = min(delta,
+    90 deg)``. Other segments get 0 (no bound).
+    """
+    seg = body.segments[c]
+    (tlo, thi), (plo, phi_hi) = seg.range_of("theta"), seg.range_of("phi")
+    if not (
+        seg.is_movable("theta")
+        and seg.is_movable("phi")
+        and -math.pi / 2 < plo
+        and phi_hi < math.pi / 2
+    ):
+        return np.zeros(len(d))
+    u = np.einsum("tji,tj->ti", R_parent, d)
+    az = np.arctan2(u[:, 1], u[:, 0])
+    el = np.arcsin(np.clip(u[:, 2], -1.0, 1.0))
+    mid, half = 0.5 * (tlo + thi), 0.5 * (thi - tlo)
+    gap = np.abs((az - mid + math.pi) % TWO_PI - math.pi) - half
+    delta = np.clip(gap, 0.0, math.pi / 2)
+    ce, se = np.cos(el), np.sin(el)
+    return np.arctan2(np.abs(ce) * np.sin(delta), np.sqrt(se * se + (ce * np.cos(delta)) ** 2))
+
+
+def _perceive_rigid(
+    body: Body, perceived: tuple[int, ...], unit: np.ndarray, initial: np.ndarray
+) -> Perception | None:
+    """:func:`_perceive_frames` with the rigid FK, vectorised over frames where it can be.
+
+    Frame by frame, :func:`_perceive_frames` picks among the in-range angle pairs of each
+    segment (two per direction) by the residual of the subtree below it, then by the
+    distance to the previous frame. Where a segment has exactly one in-range pair, with no
+    pole, no zero direction and no clipping, that pair is the only choice and does not
+    depend on the previous frame: such segment-frames are computed here for all frames at
+    once (numpy). The others are handed to :func:`_perceive_frames`, a run of frames at a
+    time (continuing from the frame before, or ``initial``) and only for the subtree below
+    the topmost such segment, with the (forced) ancestors that give its parent frame. The
+    result equals :func:`_perceive_frames`' (tests/test_perception.py checks it on every
+    shipped clip). Returns None for bodies with one-angle perceived segments, or a perceived
+    root (left to :func:`_perceive_frames`).
+
+    Args:
+        perceived: (k,) perceived segment indices in body order.
+        unit: (T, k, 3) their unit directions (0 where zero), as :func:`_directions_array`.
+        initial: (n,) the "previous" state of frame 0.
+    """
+    names = body.segment_names
+    order = list(perceived)
+    column = {i: c for c, i in enumerate(order)}
+    if body.root in column:
+        return None
+    T = unit.shape[0]
+    rest = body.rest_state()
+    states = np.tile(initial, (T, 1))
+    parent = body.parent_index
+    live: set[int] = set()
+    for i in order:  # segments with a perceived descendant (or perceived themselves)
+        while i >= 0 and i not in live:
+            live.add(i)
+            i = parent[i]
+    R: dict[int, np.ndarray] = {body.root: np.broadcast_to(np.eye(3), (T, 3, 3))}
+    ok: dict[int, np.ndarray] = {}  # perceived segment -> (T,) its choice is forced
+    alt: dict[int, tuple[np.ndarray, np.ndarray]] = {}  # segment -> other pair's frames
+    for i in body.order:
+        p = parent[i]
+        if p < 0 or i not in live:
+            continue
+        seg = body.segments[i]
+        name = seg.name
+        if i not in column:
+            fixed = body.fixed_rotation(name)
+            if fixed is None:  # movable, not perceived: stays at rest
+                const = [
+                    rest[body.dof_index(f"{name}.{a}")] if seg.is_movable(a) else seg.range_of(a)[0]
+                    for a in ("theta", "phi")
+                ]
+                fixed = segment_rotation(*const)
+            R[i] = R[p] @ fixed
+            continue
+        if not (seg.is_movable("theta") and seg.is_movable("phi")):
+            return None
+        d = unit[:, column[i]]
+        v = np.einsum("tji,tj->ti", R[p], d)  # R_p^T d
+        h = np.hypot(v[:, 0], v[:, 1])
+        a0 = np.arctan2(v[:, 1], v[:, 0])
+        b0 = np.arctan2(v[:, 2], h)
+        (tlo, thi), (plo, phi_hi) = seg.range_of("theta"), seg.range_of("phi")
+        t, tv, tu = _pick(a0, tlo, thi)
+        ph, pv, pu = _pick(b0, plo, phi_hi)
+        t2, t2v, t2u = _pick(a0 + math.pi, tlo, thi)
+        p2, p2v, p2u = _pick(math.pi - b0, plo, phi_hi)
+        ok[i] = d.any(axis=1) & (h >= POLE_EPS) & tv & pv & tu & pu
+        if np.any(ok[i] & t2v & p2v):  # the other pair reaches it too: decided below
+            alt[i] = (R[p] @ _segment_rotations(t2, p2), ok[i] & t2v & p2v & t2u & p2u)
+        ok[i] &= ~(t2v & p2v)
+        states[:, body.dof_index(f"{name}.theta")] = t
+        states[:, body.dof_index(f"{name}.phi")] = ph
+        R[i] = R[p] @ _segment_rotations(t, ph)
+    ach = np.stack([R[i][:, :, 0] for i in order], axis=1)  # (T, k, 3)
+    residual = np.arctan2(
+        np.linalg.norm(np.cross(ach, unit), axis=-1), np.einsum("tki,tki->tk", ach, unit)
+    )
+    residual[np.linalg.norm(unit, axis=-1) == 0.0] = 0.0
+    # Both pairs of a segment reach its direction: the pair whose subtree has the smaller
+    # residual is taken (ties: the one nearer the previous frame). Where the other pair's
+    # subtree provably misses by more than the chosen one's (plus a margin), the choice is
+    # forced after all: a child's residual under that pair is at least the angle from its
+    # direction to the nearest direction its ranges allow (:func:`_miss_bound`).
+    for i, (R_alt, unique) in alt.items():
+        kids = _perceived_children(body, i, set(order))
+        sub = [j for j in order if j == i or _is_below(body, j, i)]
+        res_here = residual[:, [column[j] for j in sub]].sum(axis=1)
+        sub_ok = np.logical_and.reduce([ok[j] for j in sub if j != i] or [np.ones(T, bool)])
+        bound = np.zeros(T)
+        for c, M in kids:
+            bound = np.maximum(bound, _miss_bound(body, c, R_alt @ M, unit[:, column[c]]))
+        ok[i] |= unique & sub_ok & (bound > res_here + 1e-8)
+    clipped = np.zeros((T, body.n_dofs), dtype=bool)
+    held = np.zeros((T, body.n_dofs), dtype=bool)
+
+    def ancestors(i: int) -> list[int]:
+        out, j = [], parent[i]
+        while j >= 0:
+            if j in ok:
+                out.append(j)
+            j = parent[j]
+        return out[::-1]
+
+    below = {i: [j for j in order if j == i or i in ancestors(j)] for i in order}
+    always = {i: bool(ok[i].all()) for i in order}
+    tops = [i for i in order if not always[i] and all(always[a] for a in ancestors(i))]
+    if tops:  # disjoint subtrees whose ancestors' choices are forced in every frame
+        segs = sorted(
+            {j for top in tops for j in ancestors(top) + below[top]}, key=body.order.index
+        )
+        mine_segs = [j for top in tops for j in below[top]]
+        dofs = [body.dof_index(f"{names[j]}.{a}") for j in mine_segs for a in ("theta", "phi")]
+        cols = [column[j] for j in mine_segs]
+        seg_cols = [column[j] for j in segs]
+        bad = ~np.logical_and.reduce([ok[j] for j in mine_segs])
+        edges = np.flatnonzero(np.diff(np.concatenate(([0], bad.view(np.int8), [0]))))
+        for a, b in zip(edges[::2], edges[1::2]):
+            start = initial if a == 0 else states[a - 1]
+            part = _perceive_frames(
+                body, tuple(segs), unit[a:b][:, seg_cols], "rigid", start.copy()
+            )
+            states[a:b, dofs] = part.states[:, dofs]
+            clipped[a:b, dofs] = part.info.clipped[:, dofs]
+            held[a:b, dofs] = part.info.held[:, dofs]
+            mine = [part.info.segments.index(names[j]) for j in mine_segs]
+            residual[a:b, cols] = part.info.residual[:, mine]
+    info = PerceptionInfo(
+        body.name, "rigid", body.dof_names, tuple(names[i] for i in order), clipped, held, residual
     )
     return Perception(states, info)
 
