@@ -113,13 +113,24 @@ def signed_distance(point: np.ndarray, vertices: np.ndarray) -> float:
         return -float(np.hypot(*(p - V[0])))
     if h == 2:
         return -_segment_distance(p, V[0], V[1])
-    E = np.roll(V, -1, axis=0) - V
+    E = V[_next(h)] - V  # edge i runs from vertex i to vertex i + 1
     L = np.hypot(E[:, 0], E[:, 1])
     N = np.column_stack([E[:, 1], -E[:, 0]]) / L[:, None]
     s = float(np.min(np.sum(N * V, axis=1) - N @ p))
     if s >= 0.0:
         return s
     return -_segments_distance(p, V, E)
+
+
+_NEXT: dict[int, np.ndarray] = {}
+
+
+def _next(h: int) -> np.ndarray:
+    """Index of the next vertex of each of h (cached; np.roll costs ~10 us a call)."""
+    a = _NEXT.get(h)
+    if a is None:
+        a = _NEXT[h] = (np.arange(h) + 1) % h
+    return a
 
 
 def _segments_distance(p: np.ndarray, V: np.ndarray, E: np.ndarray) -> float:
@@ -168,7 +179,7 @@ class SupportPolygon:
             self.normals = np.zeros((0, 2))
             self.offsets = np.zeros(0)
             return
-        E = np.roll(V, -1, axis=0) - V
+        E = V[_next(len(V))] - V
         L = np.hypot(E[:, 0], E[:, 1])
         N = np.empty_like(E)
         N[:, 0] = E[:, 1] / L
@@ -187,7 +198,8 @@ class SupportPolygon:
         if len(V) < 3:
             return 0.0
         x, y = V[:, 0], V[:, 1]
-        return 0.5 * float(np.dot(x, np.roll(y, -1)) - np.dot(y, np.roll(x, -1)))
+        nxt = _next(len(V))
+        return 0.5 * float(np.dot(x, y[nxt]) - np.dot(y, x[nxt]))
 
     def inradius(self) -> float:
         """Largest margin [m] any point can keep from every edge (0 without area)."""
