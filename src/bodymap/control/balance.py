@@ -180,6 +180,7 @@ class SupportPolygon:
             self.offsets = np.zeros(0)
             return
         E = V[_next(len(V))] - V
+        self._edges = E
         L = np.hypot(E[:, 0], E[:, 1])
         N = np.empty_like(E)
         N[:, 0] = E[:, 1] / L
@@ -223,10 +224,11 @@ class SupportPolygon:
     def signed_distance(self, point: np.ndarray) -> float:
         """Signed distance [m] of ``point`` (2,) to the polygon's edge, positive inside."""
         if self.n_edges:
-            p = np.asarray(point, dtype=float)
-            s = float(np.min(self.offsets - self.normals @ p[:2]))
+            p = np.asarray(point, dtype=float)[:2]
+            s = float((self.offsets - self.normals @ p).min())
             if s >= 0.0:
                 return s
+            return -_segments_distance(p, self.vertices, self._edges)
         return signed_distance(point, self.vertices)
 
     def __repr__(self) -> str:
