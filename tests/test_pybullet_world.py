@@ -220,7 +220,7 @@ def test_mp4_needs_imageio_or_is_written(tmp_path):
                 for _ in range(3):
                     world.step()
                     video.step()
-        except Exception as exc:  # imageio without its ffmpeg plugin
+        except Exception as exc:  # noqa: BLE001 (imageio without its ffmpeg plugin)
             pytest.skip(f"imageio cannot write MP4 here: {exc}")
     assert path.stat().st_size > 0
 

@@ -489,7 +489,7 @@ class PyBulletWorld:
     def closed(self) -> bool:
         return self._closed
 
-    def __enter__(self) -> PyBulletWorld:
+    def __enter__(self) -> PyBulletWorld:  # noqa: PYI034 (typing.Self needs 3.11)
         return self
 
     def __exit__(self, *exc: object) -> None:

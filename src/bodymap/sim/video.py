@@ -165,7 +165,7 @@ class VideoRecorder:
                 pass
             raise
 
-    def __enter__(self) -> VideoRecorder:
+    def __enter__(self) -> VideoRecorder:  # noqa: PYI034 (typing.Self needs 3.11)
         return self
 
     def __exit__(self, exc_type: type[BaseException] | None, *rest: object) -> None:
