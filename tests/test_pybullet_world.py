@@ -223,18 +223,3 @@ def test_mp4_needs_imageio_or_is_written(tmp_path):
         except Exception as exc:  # noqa: BLE001 (imageio without its ffmpeg plugin)
             pytest.skip(f"imageio cannot write MP4 here: {exc}")
     assert path.stat().st_size > 0
-
-
-def test_reset_also_moves_the_motor_targets():
-    # After a reset the motors hold the new pose, not the last command: raw physics steps
-    # (as a rig's set-down takes) leave the panda where it was put.
-    with PyBulletWorld(PANDA, fixed_base=True, control_hz=60) as world:
-        a = np.clip(np.zeros(world.n_dofs), world.lower, world.upper)
-        b = a.copy()
-        b[1], b[3] = 0.5, -1.5
-        for _ in range(30):
-            world.apply(a)
-        world.reset(b)
-        for _ in range(120):
-            p.stepSimulation(physicsClientId=world.client_id)
-        np.testing.assert_allclose(world.read().positions[[1, 3]], b[[1, 3]], atol=2e-2)

@@ -418,10 +418,6 @@ class PyBulletWorld:
                                base_orientation if base_orientation is not None else orn)
         p.resetBaseVelocity(self.robot_id, [0.0, 0.0, 0.0], [0.0, 0.0, 0.0], physicsClientId=cid)
         self._targets[:] = np.clip(s, self.lower, self.upper)
-        # the motors hold the new pose (not the previous command) until the next apply()
-        p.setJointMotorControlArray(self.robot_id, self.joint_indices, p.POSITION_CONTROL,
-                                    targetPositions=self._targets.tolist(), forces=self._forces,
-                                    physicsClientId=cid, **self._gains)
 
     def base_pose(self) -> tuple[np.ndarray, np.ndarray]:
         """The rig's root link pose now: position (3,) [m], quaternion xyzw (4,)."""
