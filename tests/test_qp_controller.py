@@ -289,7 +289,7 @@ def test_free_standing_paper_scenarios_run_with_balance(name):
 
 def test_cli_runs_the_qp_controller(tmp_path):
     out = tmp_path / "run"
-    r = subprocess.run([sys.executable, "-m", "bodymap", "run", "fig7-v-arm", "--controller", "qp",
+    r = subprocess.run([sys.executable, "-m", "bodymap", "run", "fig4-identity", "--controller", "qp",
                         "--weights", "1,0.5,0", "--norm", "l1", "--solver", "osqp",
                         "--out", str(out)], capture_output=True, text=True, check=False)
     assert r.returncode == 0, r.stderr
@@ -299,3 +299,18 @@ def test_cli_runs_the_qp_controller(tmp_path):
                           "qp", "--balance", "--out", str(tmp_path / "bad")],
                          capture_output=True, text=True, check=False)
     assert bad.returncode == 2 and "free-standing" in bad.stderr
+
+
+def test_absolute_weight_minimises_the_papers_absolute_metric():
+    # fig7-v-arm maps one V segment onto the whole left arm: the relative targets (1, 0.5, 0.25
+    # times the V's angles) and the absolute ones (C applied to the V's absolute angles) cannot
+    # both be met. Minimising only the absolute-state metric (weights 0, 1, 0) drives it to 0
+    # and leaves the relative one where the two disagree; the run ends settled, not converged.
+    from bodymap.report import RunOptions, run_scenario
+
+    s = run_scenario("fig7-v-arm", RunOptions(controller="qp",
+                                              extra={"weights": (0.0, 1.0, 0.0)})).summary
+    m = s["metrics"]
+    assert m["absolute_state"]["final"] < 1e-6
+    assert m["relative_state"]["final"] > 0.5
+    assert not s["converged"] and s["settled"] and "came to rest" in s["note"]

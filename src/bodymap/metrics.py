@@ -119,12 +119,20 @@ class InducedMetrics:
         ``T_b b`` is added instead of ``b``, so the metric at (demonstrator state, imitator
         state + b) equals the linear map's at (demonstrator state, imitator state).
         """
+        target, b = _same_shape(self.absolute_target(s_a), self.imitator.absolute(s_b),
+                                "induced absolute state metric (target vs imitator)")
+        return lp_norm(target - b, self.p, self.C.eps)
+
+    def absolute_target(self, s_a: np.ndarray) -> np.ndarray:
+        """The absolute-state target: C applied to the demonstrator's absolute state, (.., m).
+
+        An affine map's offset ``b`` contributes its absolute image ``T_b b``.
+        """
         C = self.C
         if C.has_offset:
             zero = np.zeros(len(C.columns))
             C = C.with_offset(self.imitator.absolute(C.offset) - self.imitator.absolute(zero))
-        return induced_state_metric(C, self.demonstrator.absolute(s_a),
-                                    self.imitator.absolute(s_b), self.p)
+        return C.target_state(self.demonstrator.absolute(s_a))
 
     def action(self, a_a: np.ndarray, a_b: np.ndarray) -> np.ndarray:
         return induced_action_metric(self.C, a_a, a_b, self.p)

@@ -457,10 +457,10 @@ class _TimedController:
     def reset(self, dof_names: tuple[str, ...], eps: np.ndarray, **context: Any) -> None:
         self.controller.reset(dof_names, eps, **context)
 
-    def command(self, state: np.ndarray, subgoal: np.ndarray, target_action: np.ndarray
-                ) -> np.ndarray:
+    def command(self, state: np.ndarray, subgoal: np.ndarray, target_action: np.ndarray,
+                absolute_target: np.ndarray | None = None) -> np.ndarray:
         t0 = time.perf_counter()
-        out = self.controller.command(state, subgoal, target_action)
+        out = self.controller.command(state, subgoal, target_action, absolute_target)
         self.command_time += time.perf_counter() - t0
         return out
 

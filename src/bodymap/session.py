@@ -39,8 +39,8 @@ class Controller(Protocol):
 
     def reset(self, dof_names: tuple[str, ...], eps: np.ndarray, **context: Any) -> None: ...
 
-    def command(self, state: np.ndarray, subgoal: np.ndarray, target_action: np.ndarray
-                ) -> np.ndarray: ...
+    def command(self, state: np.ndarray, subgoal: np.ndarray, target_action: np.ndarray,
+                absolute_target: np.ndarray | None = None) -> np.ndarray: ...
 
     def params(self) -> dict: ...
 
@@ -122,6 +122,7 @@ def run_imitation(
     name: str = "",
     fk: str = "paper",
     reach_tol: float = 0.1,
+    settle_steps: int = 50,
     progress: Callable[[int, int], None] | None = None,
     on_step: Callable[[int, np.ndarray, np.ndarray], None] | None = None,
 ) -> RunResult:
@@ -140,6 +141,9 @@ def run_imitation(
         p: L^p exponent of the recorded metrics.
         reach_tol: Tolerance [rad] used to count steps at which the pursued subgoal was
             reached (the impersistence count).
+        settle_steps: After the demonstration, a run whose imitator has not moved (every DOF
+            by at most ``1e-3 tol`` per step) for this many steps ends as settled, not
+            converged, instead of running on to ``max_steps``.
         progress: Called as ``progress(step, max_steps)`` every 200 steps.
         on_step: Called as ``on_step(step, demonstrator_state, imitator_state)`` (video, ghost).
     """
@@ -155,6 +159,8 @@ def run_imitation(
     S_a = demonstration.states
     T = len(S_a)
     targets = C.target_state(S_a)  # (T, m): the stream the subgoal source will see
+    metrics = InducedMetrics(C, demonstrator, imitator, p)
+    absolute_targets = metrics.absolute_target(S_a)  # (T, m): the paper's absolute targets
     A_a = np.zeros_like(S_a)
     A_a[1:] = S_a[1:] - S_a[:-1]
     target_actions = C.target_action(A_a)
@@ -177,7 +183,10 @@ def run_imitation(
     rec_cmd[0] = s
     if on_step:
         on_step(0, S_a[0], s)
-    converged = False
+    converged = settled = False
+    still = 0
+    settle_tol = 1e-3 * tol
+    zero_action = np.zeros(m)
     k = 0
     t0 = time.perf_counter()
     for k in range(1, K):
@@ -187,7 +196,8 @@ def run_imitation(
             if k == T - 1:
                 subgoals.end_demonstration()
         goal = subgoals.current(s)
-        cmd = controller.command(s, goal, target_actions[i] if k < T else target_actions[0] * 0)
+        cmd = controller.command(s, goal, target_actions[i] if k < T else zero_action,
+                                 absolute_target=absolute_targets[subgoals.subgoal_step])
         s = world.apply(cmd)
         rec_b[k] = s
         rec_goal[k] = goal
@@ -203,9 +213,16 @@ def run_imitation(
             on_step(k, S_a[i], s)
         if progress and k % 200 == 0:
             progress(k, K - 1)
-        if k >= T - 1 and subgoals.finished(s):
-            converged = True
-            break
+        if k >= T - 1:
+            if subgoals.finished(s):
+                converged = True
+                break
+            # settled elsewhere: the controller's own objective (e.g. a weighted relative and
+            # absolute metric, or a limit) holds the imitator still short of the final subgoal
+            still = still + 1 if float(np.abs(s - rec_b[k - 1]).max()) <= settle_tol else 0
+            if still >= settle_steps:
+                settled = True
+                break
     wall = time.perf_counter() - t0
     n = k + 1
     idx = np.minimum(np.arange(n), T - 1)
@@ -217,8 +234,7 @@ def run_imitation(
         "subgoal_state": rec_goal[:n].copy(),
         "command": rec_cmd[:n].copy(),
     }
-    metrics = InducedMetrics(C, demonstrator, imitator, p).series(arrays["demonstrator_state"],
-                                                                   arrays["imitator_state"])
+    metrics = metrics.series(arrays["demonstrator_state"], arrays["imitator_state"])
     for key in METRICS:
         arrays[f"metric_{key}"] = metrics[key]
     for key, vals in extras.items():
@@ -256,7 +272,13 @@ def run_imitation(
         },
         "wall_time_s": wall,
     }
-    if not converged:
+    summary["settled"] = settled
+    if settled:
+        summary["note"] = (f"not converged: the imitator came to rest {settle_steps} steps "
+                           "short of the final subgoal (the controller's objective or a "
+                           "constraint holds it) with the relative-state metric at "
+                           f"{float(metrics['relative_state'][-1]):.4g}")
+    elif not converged:
         summary["note"] = (f"not converged: hit the step cap of {max_steps} steps with the "
                            f"relative-state metric at {float(metrics['relative_state'][-1]):.4g}")
     return RunResult(arrays, summary, C, demonstrator, imitator, fk)

@@ -66,6 +66,8 @@ class SubgoalSource(ABC):
         self.tol = 1e-3
         self.demonstration_over = False
         self.latest: np.ndarray | None = None
+        self.latest_step = 0
+        self.subgoal_step = 0
 
     def reset(self, eps: np.ndarray, tol: float) -> None:
         """Start a run: ``eps`` (m,) masks the imitator DOFs, ``tol`` is the final tolerance."""
@@ -73,10 +75,13 @@ class SubgoalSource(ABC):
         self.tol = float(tol)
         self.demonstration_over = False
         self.latest = None
+        self.latest_step = 0
+        self.subgoal_step = 0
 
     def observe(self, step: int, target: np.ndarray) -> None:
         """The induced target (m,) of the demonstrator's state at demonstration step ``step``."""
         self.latest = target
+        self.latest_step = step
 
     def end_demonstration(self) -> None:
         """The demonstration has ended; its last observed target is the final subgoal."""
@@ -84,7 +89,11 @@ class SubgoalSource(ABC):
 
     @abstractmethod
     def current(self, state: np.ndarray) -> np.ndarray:
-        """The subgoal (m,) to pursue from imitator state ``state`` (m,)."""
+        """The subgoal (m,) to pursue from imitator state ``state`` (m,).
+
+        Sets :attr:`subgoal_step`, the demonstration step the subgoal comes from (so that a
+        controller can be given that step's other targets, e.g. the absolute-state one).
+        """
 
     def finished(self, state: np.ndarray) -> bool:
         """True when the demonstration is over and the final subgoal is reached within tol."""
@@ -101,6 +110,7 @@ class ReactiveSubgoals(SubgoalSource):
     name = "reactive"
 
     def current(self, state: np.ndarray) -> np.ndarray:
+        self.subgoal_step = self.latest_step
         return state if self.latest is None else self.latest
 
 
@@ -301,15 +311,18 @@ class SubgoalMemory(SubgoalSource):
 
     # -- pursuing
     def current(self, state: np.ndarray) -> np.ndarray:
+        self.subgoal_step = self.latest_step
         if self.deferred and not self.demonstration_over:
             return state
         g = self._goals
         while self._n > 1:
             goal = g[self._head]
             if _distance(self.eps, goal, state) > self.reach_tol:
+                self.subgoal_step = int(self._steps[self._head])
                 return goal.copy()
             self._popleft()
         if self._n == 1:  # the newest, held while the demonstration goes on, or the final
+            self.subgoal_step = int(self._steps[self._head])
             return g[self._head].copy()
         if self.demonstration_over and self.latest is not None:
             return self.latest  # the final subgoal, already reached

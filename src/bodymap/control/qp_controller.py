@@ -60,14 +60,14 @@ OSQP, first order, ends "solved_inaccurate" on the humanoid and Talos balance pr
 (errors ~3e-4) and quadprog stops short of the optimum on the nearly dependent stance rows
 of straight legs.
 
-Absolute target. The controller is given the subgoal (a relative target ``S^a C``) only, so
-its absolute target is the imitator's absolute state at the subgoal, ``T S_sub + c``. The
-paper's absolute metric compares with ``C`` applied to the demonstrator's *absolute* state,
-``(T_a S^a + c_a) C``, which is a different vector unless ``C`` commutes with the two
-bodies' absolute matrices and offsets (e.g. identity between equal bodies). With the default
-target the absolute term has the same minimiser as the relative one when nothing binds and
-only changes how a constrained step distributes its error (errors near the root count once
-per descendant). Pass ``absolute_target=`` to :meth:`QPController.command` for the paper's.
+Absolute target. The paper's absolute metric compares the imitator's absolute state with
+``C`` applied to the demonstrator's *absolute* state, ``(T_a S^a + c_a) C``, which differs
+from the imitator's absolute state at the relative subgoal, ``T S_sub + c``, unless ``C``
+commutes with the two bodies' absolute matrices and offsets. The session passes the paper's
+target (:meth:`bodymap.metrics.InducedMetrics.absolute_target` of the demonstration step
+the subgoal comes from) as ``absolute_target=``; without it (a caller that has only the
+subgoal) ``T S_sub + c`` is used, whose absolute term has the same minimiser as the
+relative one when nothing binds.
 """
 
 from __future__ import annotations
@@ -1319,7 +1319,8 @@ class QPController:
             "lift_feet": self.lift_feet, "check": self.check,
             "qp_status_codes": {v: k for k, v in STATUS_CODES.items()},
             "foot_phase_codes": {SWING: "swing", UNLOADING: "unloading", STANCE: "stance"},
-            "absolute_target": "T @ subgoal + c (the imitator's absolute state at the subgoal)",
+            "absolute_target": "C applied to the demonstrator's absolute state (from the session); "
+                               "T @ subgoal + c when none is given",
         }
 
 
