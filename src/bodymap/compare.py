@@ -41,7 +41,7 @@ from typing import Any
 import numpy as np
 
 from bodymap.errors import ConfigError
-from bodymap.fileio import write_json, write_with
+from bodymap.fileio import make_folder, write_json, write_with
 from bodymap.session import RunResult
 from bodymap.subgoals import ReactiveSubgoals, SubgoalMemory
 
@@ -283,11 +283,7 @@ class Comparison:
 
     def write(self, out: str | Path, figures: bool = True) -> Path:
         """Write ``out/summary.json``, ``out/compare.png`` and ``out/reactive/``, ``out/memory/``."""
-        out = Path(out)
-        try:
-            out.mkdir(parents=True, exist_ok=True)
-        except OSError as e:
-            raise ConfigError(f"cannot create output folder {str(out)!r}: {e.strerror}") from None
+        out = make_folder(out)
         self.reactive.write(out / "reactive", figures=figures)
         self.memory.write(out / "memory", figures=figures)
         if figures:

@@ -18,10 +18,23 @@ class BodyError(BodymapError):
     """A body (segment tree) is malformed: unknown parent, cycle, bad length, duplicate name."""
 
 
-class UnknownNameError(BodymapError, KeyError):
+class CorrespondenceError(BodymapError):
+    """A correspondence matrix or file is invalid (shape, weights, names, body mismatch)."""
+
+
+class ShapeError(BodymapError, ValueError):
+    """An array has the wrong shape; the message gives the expected one."""
+
+
+class ConfigError(BodymapError, ValueError):
+    """An option or parameter has a bad value; the message gives the valid range."""
+
+
+class UnknownNameError(ConfigError, KeyError):
     """A DOF, segment, joint, body or scenario name that does not exist.
 
-    The message lists the names that do exist.
+    The message lists the names that do exist. It is a :class:`ConfigError` (a bad input
+    value) and a ``KeyError`` (a failed lookup).
     """
 
     def __init__(self, kind: str, name: str, valid: Iterable[str]) -> None:
@@ -33,18 +46,6 @@ class UnknownNameError(BodymapError, KeyError):
 
     def __str__(self) -> str:  # KeyError would otherwise quote the message
         return str(self.args[0])
-
-
-class CorrespondenceError(BodymapError):
-    """A correspondence matrix or file is invalid (shape, weights, names, body mismatch)."""
-
-
-class ShapeError(BodymapError, ValueError):
-    """An array has the wrong shape; the message gives the expected one."""
-
-
-class ConfigError(BodymapError, ValueError):
-    """An option or parameter has a bad value; the message gives the valid range."""
 
 
 class RobotLoadError(BodymapError):

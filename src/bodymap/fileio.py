@@ -34,6 +34,18 @@ def atomic_open(path: str | os.PathLike[str], mode: str = "w") -> Iterator[IO[An
         raise
 
 
+def make_folder(path: str | os.PathLike[str]) -> Path:
+    """Create an output folder (and its parents) or raise a one-line :class:`ConfigError`."""
+    from bodymap.errors import ConfigError
+
+    path = Path(path)
+    try:
+        path.mkdir(parents=True, exist_ok=True)
+    except OSError as e:
+        raise ConfigError(f"cannot create output folder {str(path)!r}: {e.strerror}") from None
+    return path
+
+
 def write_text(path: str | os.PathLike[str], text: str) -> None:
     """Write ``text`` to ``path`` atomically."""
     with atomic_open(path, "w") as fh:

@@ -67,6 +67,32 @@ _URDF_TYPES = ("revolute", "continuous", "prismatic", "fixed", "floating", "plan
 _PARALLEL_TOL = 1e-6  # 1 - |cos| below which two joint axes count as parallel
 
 
+def match_dofs(joint_names: Sequence[str], dof_names: Sequence[str], what: str) -> np.ndarray:
+    """Index into ``joint_names`` of each DOF, one-to-one (intp array, DOF order).
+
+    A DOF matches the joint of the same name or, for a paper DOF ``SEG.angle``, the joint
+    ``SEG_angle`` (the URDF export's name).
+
+    Raises:
+        UnknownNameError: a DOF with no joint (lists the file's joints).
+        ConfigError: the DOFs do not cover the joints one-to-one.
+    """
+    index = {n: i for i, n in enumerate(joint_names)}
+    out = []
+    for d in dof_names:
+        k = index.get(d)
+        if k is None and "." in d:
+            seg, _, angle = d.rpartition(".")
+            k = index.get(f"{seg}_{angle}")
+        if k is None:
+            raise UnknownNameError(f"joint of {what}", d, joint_names)
+        out.append(k)
+    if len(out) != len(joint_names) or len(set(out)) != len(out):
+        raise ConfigError(f"{what}: the DOFs ({', '.join(dof_names)}) do not match the file's "
+                          f"movable joints one-to-one ({', '.join(joint_names)})")
+    return np.array(out, dtype=np.intp)
+
+
 def pybullet_data_path(rel: str | os.PathLike[str]) -> Path:
     """Absolute path of a file shipped with ``pybullet_data`` (e.g. ``"a1/a1.urdf"``).
 

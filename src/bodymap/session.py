@@ -27,7 +27,7 @@ import numpy as np
 
 from bodymap.correspondence import Correspondence
 from bodymap.errors import ConfigError
-from bodymap.fileio import write_json, write_with
+from bodymap.fileio import make_folder, write_json, write_with
 from bodymap.metrics import METRICS, InducedMetrics
 from bodymap.motion.scripted import Demonstration
 from bodymap.subgoals import ReactiveSubgoals, SubgoalSource
@@ -77,11 +77,7 @@ class RunResult:
 
     def write(self, out: str | Path, figures: bool = True) -> Path:
         """Write the run folder (every file atomically); return its path."""
-        out = Path(out)
-        try:
-            out.mkdir(parents=True, exist_ok=True)
-        except OSError as e:
-            raise ConfigError(f"cannot create output folder {str(out)!r}: {e.strerror}") from None
+        out = make_folder(out)
         arrays = dict(self.arrays)
         arrays["demonstrator_dofs"] = np.array(self.correspondence.rows)
         arrays["imitator_dofs"] = np.array(self.correspondence.columns)

@@ -97,6 +97,7 @@ from bodymap.control.constraints import (
 )
 from bodymap.control.qp import Objective, QPProblem, QPTask, Residual
 from bodymap.errors import ConfigError, UnknownNameError
+from bodymap.robot import match_dofs
 
 __all__ = [
     "DEFAULT_SOLVER",
@@ -473,7 +474,7 @@ class QPController:
         self.urdf_path = Path(urdf_path)
         robot = Robot.from_urdf(self.urdf_path, floating_base=floating_base)
         self.robot = robot
-        file_index = _match_dofs(robot.joint_names, self.dof_names, self.urdf_path.name)
+        file_index = match_dofs(robot.joint_names, self.dof_names, self.urdf_path.name)
         m = len(self.dof_names)
         self.n_dofs = m
         model = robot.model
@@ -1337,21 +1338,3 @@ def _with_heading(level: np.ndarray, current: np.ndarray) -> np.ndarray:
     a = yaw(current) - yaw(level)
     c, s = math.cos(a), math.sin(a)
     return np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]]) @ level
-
-
-def _match_dofs(joint_names: Sequence[str], dof_names: Sequence[str], what: str) -> np.ndarray:
-    """Index into the file's joints of each DOF (a DOF ``SEG.angle`` may be joint ``SEG_angle``)."""
-    index = {n: i for i, n in enumerate(joint_names)}
-    out = []
-    for d in dof_names:
-        k = index.get(d)
-        if k is None and "." in d:
-            seg, _, angle = d.rpartition(".")
-            k = index.get(f"{seg}_{angle}")
-        if k is None:
-            raise UnknownNameError(f"joint of {what}", d, joint_names)
-        out.append(k)
-    if len(out) != len(joint_names) or len(set(out)) != len(out):
-        raise ConfigError(f"{what}: the DOFs ({', '.join(dof_names)}) do not match the file's "
-                          f"movable joints one-to-one ({', '.join(joint_names)})")
-    return np.array(out, dtype=np.intp)

@@ -86,6 +86,7 @@ import numpy as np
 import pybullet as p
 
 from bodymap.errors import ConfigError, ShapeError
+from bodymap.robot import match_dofs
 from bodymap.sim.pybullet_world import GRAVITY, PyBulletWorld
 
 if TYPE_CHECKING:
@@ -116,24 +117,11 @@ def _dof_permutation(joint_names: Sequence[str], dof_names: Sequence[str],
     ``SEG_angle``.
 
     Raises:
-        ConfigError: the names do not match one-to-one (lists both sides).
+        ConfigError: the names do not match one-to-one (lists both sides; see
+            :func:`bodymap.robot.match_dofs`).
     """
-    index = {n: i for i, n in enumerate(joint_names)}
-    perm = []
-    for d in dof_names:
-        k = index.get(d)
-        if k is None and "." in d:
-            seg, _, angle = d.rpartition(".")
-            k = index.get(f"{seg}_{angle}")
-        if k is None:
-            raise ConfigError(f"{what}: DOF {d!r} has no joint of that name in the file; "
-                              f"the file's movable joints are: {', '.join(joint_names)}")
-        perm.append(k)
-    if len(perm) != len(joint_names) or len(set(perm)) != len(perm):
-        raise ConfigError(f"{what}: the DOFs ({', '.join(dof_names)}) do not match the file's "
-                          f"movable joints one-to-one ({', '.join(joint_names)})")
-    a = np.array(perm, dtype=np.intp)
-    return None if np.array_equal(a, np.arange(len(a))) else a
+    perm = match_dofs(joint_names, dof_names, what)
+    return None if np.array_equal(perm, np.arange(len(perm))) else perm
 
 
 def _aabb(cid: int, body: int) -> tuple[np.ndarray, np.ndarray]:
