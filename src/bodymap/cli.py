@@ -189,7 +189,11 @@ def _add_memory_options(p: argparse.ArgumentParser, source: bool = True) -> None
 
 
 def build_parser() -> argparse.ArgumentParser:
-    p = argparse.ArgumentParser(prog="bodymap", description=__doc__)
+    p = argparse.ArgumentParser(
+        prog="bodymap",
+        description="Robot imitation across dissimilar bodies: correspondence matrices, induced "
+                    "metrics, the paper's examples, PyBullet rigs, QP control, subgoal memory, "
+                    "retargeting. Start with `bodymap demo`.")
     sub = p.add_subparsers(dest="command")
     b = sub.add_parser("bodies", help="list the built-in bodies")
     b.add_argument("-v", "--verbose", action="store_true", help="print segments and ranges")
