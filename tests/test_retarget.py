@@ -541,7 +541,9 @@ def test_retargeter_reuses_its_controller_with_the_same_results(controller):
 @pytest.mark.xfail(strict=False, reason="the QP's balance currently gives up tracking on the "
                    "a1 walk: in PyBullet it lifts FR once and stands on the other three legs "
                    "for the whole clip (RMS 0.63 rad; kinematic 0.24) against 0.22 rad for not "
-                   "moving at all and 0.04 for the QP without balance")
+                   "moving at all and 0.04 for the QP without balance. The mapped walk is a "
+                   "trot (diagonal feet want to be up together), which the static, "
+                   "one-foot-at-a-time support-polygon balance cannot follow")
 def test_a1_qp_with_balance_tracks_better_than_standing_still():
     opt = RunOptions(world="pybullet", controller="qp", extra={"free_base": True, "balance": True})
     r = retarget(WALK, "a1", options=opt)
