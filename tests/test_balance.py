@@ -16,7 +16,6 @@ import pytest
 
 from bodymap.balance_scenarios import (
     BALANCE_SCENARIOS,
-    flat_soled_humanoid_urdf,
     run_balance,
 )
 from bodymap.control.balance import (
@@ -64,9 +63,16 @@ def test_moved_points_keep_the_hull_order():
     assert poly.signed_distance([0.6, 0.3]) == pytest.approx(0.5)
 
 
+def _humanoid_urdf():
+    from bodymap.bodies import get_body
+    from bodymap.integration import urdf_for
+
+    return urdf_for(get_body("humanoid"))
+
+
 def test_contact_candidates_from_urdf_shapes():
-    # the flat-soled humanoid's toe segment: a box, eight corners, none reaching below
-    pts, reach = foot_contact_candidates(flat_soled_humanoid_urdf(), "LFt")
+    # the humanoid's toe segment (a sole): a box, eight corners, none reaching below
+    pts, reach = foot_contact_candidates(_humanoid_urdf(), "LFt")
     assert pts.shape == (8, 3) and np.all(reach == 0)
     assert pts[:, 0].min() == pytest.approx(0.0) and pts[:, 0].max() == pytest.approx(0.2)
     from bodymap.robot import pybullet_data_path
@@ -80,7 +86,7 @@ def test_feet_are_rigid_bodies_and_chosen_in_the_standing_pose():
     from bodymap.bodies import get_body
 
     h = get_body("humanoid")
-    ctl = QPController(flat_soled_humanoid_urdf(), h.dof_names, floating_base=True,
+    ctl = QPController(_humanoid_urdf(), h.dof_names, floating_base=True,
                        absolute_model=h)
     ctl.reset(h.dof_names, np.zeros(h.n_dofs), dt=0.05, start=h.rest_state())
     ctl.command(h.rest_state(), h.rest_state(), np.zeros(h.n_dofs))

@@ -367,3 +367,23 @@ def test_radius_required_for_geometry() -> None:
     b = Body("thin", [Segment("r", 0.0, None), Segment("a", 1.0, "r", FULL, HALF, 0.0)])
     with pytest.raises(BodyError, match="radius"):
         export_urdf(b)
+
+
+def test_soles_collide_as_boxes_other_segments_as_cylinders(tmp_path):
+    # The humanoid's toe and heel lie flat at rest: boxes 0.45 x the longest sole (0.2 m) wide
+    # and one diameter (0.08 m) high, so one foot spans an area; the dog's feet (vertical
+    # lower legs) and every other segment stay cylinders.
+    for name, soles in (("humanoid", {"LFt": 0.2, "LHl": 0.06, "RFt": 0.2, "RHl": 0.06}),
+                        ("quadruped", {})):
+        body = get_body(name)
+        path = tmp_path / f"{name}.urdf"
+        export_urdf(body, path)
+        robot = yourdfpy.URDF.load(str(path), build_scene_graph=False, load_meshes=False)
+        for seg in body.segments:
+            if seg.length == 0:
+                continue
+            geom = robot.link_map[seg.name].collisions[0].geometry
+            if seg.name in soles:
+                np.testing.assert_allclose(geom.box.size, [soles[seg.name], 0.45 * 0.2, 0.08])
+            else:
+                assert geom.cylinder is not None and geom.box is None, seg.name

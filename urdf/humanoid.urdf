@@ -471,7 +471,7 @@
     <visual><origin xyz="0.1 0 0" rpy="0 1.57079633 0"/><geometry><cylinder radius="0.04" length="0.2"/></geometry><material name="bodymap_segment"/></visual>
     <visual><origin xyz="0 0 0" rpy="0 0 0"/><geometry><sphere radius="0.04"/></geometry><material name="bodymap_segment"/></visual>
     <visual><origin xyz="0.2 0 0" rpy="0 0 0"/><geometry><sphere radius="0.04"/></geometry><material name="bodymap_segment"/></visual>
-    <collision><origin xyz="0.1 0 0" rpy="0 1.57079633 0"/><geometry><cylinder radius="0.04" length="0.2"/></geometry></collision>
+    <collision><origin xyz="0.1 0 0" rpy="0 0 0"/><geometry><box size="0.2 0.09 0.08"/></geometry></collision>
   </link>
   <joint name="LAn_to_LHl" type="fixed">
     <parent link="LAn"/>
@@ -487,7 +487,7 @@
     <visual><origin xyz="0.03 0 0" rpy="0 1.57079633 0"/><geometry><cylinder radius="0.04" length="0.06"/></geometry><material name="bodymap_segment"/></visual>
     <visual><origin xyz="0 0 0" rpy="0 0 0"/><geometry><sphere radius="0.04"/></geometry><material name="bodymap_segment"/></visual>
     <visual><origin xyz="0.06 0 0" rpy="0 0 0"/><geometry><sphere radius="0.04"/></geometry><material name="bodymap_segment"/></visual>
-    <collision><origin xyz="0.03 0 0" rpy="0 1.57079633 0"/><geometry><cylinder radius="0.04" length="0.06"/></geometry></collision>
+    <collision><origin xyz="0.03 0 0" rpy="0 0 0"/><geometry><box size="0.06 0.09 0.08"/></geometry></collision>
   </link>
   <joint name="waist_to_TRm~waist_to_LPv~waist_to_RPv" type="fixed">
     <parent link="waist"/>
@@ -627,7 +627,7 @@
     <visual><origin xyz="0.1 0 0" rpy="0 1.57079633 0"/><geometry><cylinder radius="0.04" length="0.2"/></geometry><material name="bodymap_segment"/></visual>
     <visual><origin xyz="0 0 0" rpy="0 0 0"/><geometry><sphere radius="0.04"/></geometry><material name="bodymap_segment"/></visual>
     <visual><origin xyz="0.2 0 0" rpy="0 0 0"/><geometry><sphere radius="0.04"/></geometry><material name="bodymap_segment"/></visual>
-    <collision><origin xyz="0.1 0 0" rpy="0 1.57079633 0"/><geometry><cylinder radius="0.04" length="0.2"/></geometry></collision>
+    <collision><origin xyz="0.1 0 0" rpy="0 0 0"/><geometry><box size="0.2 0.09 0.08"/></geometry></collision>
   </link>
   <joint name="RAn_to_RHl" type="fixed">
     <parent link="RAn"/>
@@ -643,6 +643,6 @@
     <visual><origin xyz="0.03 0 0" rpy="0 1.57079633 0"/><geometry><cylinder radius="0.04" length="0.06"/></geometry><material name="bodymap_segment"/></visual>
     <visual><origin xyz="0 0 0" rpy="0 0 0"/><geometry><sphere radius="0.04"/></geometry><material name="bodymap_segment"/></visual>
     <visual><origin xyz="0.06 0 0" rpy="0 0 0"/><geometry><sphere radius="0.04"/></geometry><material name="bodymap_segment"/></visual>
-    <collision><origin xyz="0.03 0 0" rpy="0 1.57079633 0"/><geometry><cylinder radius="0.04" length="0.06"/></geometry></collision>
+    <collision><origin xyz="0.03 0 0" rpy="0 0 0"/><geometry><box size="0.06 0.09 0.08"/></geometry></collision>
   </link>
 </robot>

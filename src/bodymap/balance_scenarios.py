@@ -25,12 +25,9 @@ once and the rig tips over (or its CoM leaves the polygon of the feet on the gro
 Two facts about the exported bodies these scenarios work around, stated here so that nobody
 mistakes them for the controller's:
 
-* **Line feet.** :mod:`bodymap.urdf` gives every segment a cylinder, so the humanoid's feet
-  are rods lying on the ground: one foot spans a support "polygon" of zero width and nothing
-  can balance on it (the controller then keeps both feet down; :class:`QPController` says
-  so by never releasing the foot). ``humanoid-leg-lift`` therefore uses the exported
-  humanoid with each foot's collision cylinder replaced by a box of the same length and
-  height and ``SOLE_WIDTH`` wide (:func:`flat_soled_humanoid_urdf`); nothing else changes.
+* **Soles.** The exported humanoid's toe and heel collide as flat boxes
+  (:func:`bodymap.urdf.sole_widths`), so one foot spans a real support polygon and the
+  humanoid can stand on it; ``humanoid-leg-lift`` uses the built-in rig as exported.
 * **Speed.** The controller is quasi-static (the CoM's projection, no dynamics). The AIBO-size
   quadruped (1.6 kg, 15 cm legs) swung at the paper's 0.05 rad/step rocks on its feet; the
   scenarios use ``RATE`` = 0.02 rad/step (0.4 rad/s), slow enough to be quasi-static.
@@ -38,8 +35,6 @@ mistakes them for the controller's:
 
 from __future__ import annotations
 
-import re
-import tempfile
 from collections.abc import Callable
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -57,16 +52,13 @@ __all__ = [
     "A1_STAND",
     "BALANCE_SCENARIOS",
     "RATE",
-    "SOLE_WIDTH",
     "BalanceScenario",
-    "flat_soled_humanoid_urdf",
     "get_balance_scenario",
     "run_balance",
 ]
 
 DT = 0.05  # [s] control step
 RATE = 0.02  # [rad/step] rate cap of the balance scenarios (see the module doc)
-SOLE_WIDTH = 0.09  # [m] width of the humanoid's flat soles (a human foot is 9-10 cm wide)
 A1_STAND = np.array([0.0, 0.8, -1.5] * 4)  # a1: hip, thigh, calf per leg, feet under the hips
 
 
@@ -128,45 +120,6 @@ def _a1() -> tuple[Any, Path]:
     return Robot.from_urdf(path, floating_base=True), path
 
 
-_FLAT_CACHE: dict[float, Path] = {}
-
-
-def flat_soled_humanoid_urdf(width: float = SOLE_WIDTH) -> Path:
-    """The exported humanoid's URDF with box soles: the collision cylinder (radius r, length
-    l along the segment) of each foot segment (toe and heel, ``body.feet``) becomes a box
-    ``l x width x 2r`` at the same place, so the sole's bottom stays where the cylinder's
-    was. Written once per process (a temp file)."""
-    if not (width > 0):
-        raise ConfigError(f"width={width!r}; expected a positive sole width [m]")
-    if width in _FLAT_CACHE:
-        return _FLAT_CACHE[width]
-    from bodymap.urdf import export_urdf
-
-    body = get_body("humanoid")
-    text = export_urdf(body)
-    for foot in body.feet:
-        start = text.index(f'<link name="{foot}">')
-        end = text.index("</link>", start)
-        link = text[start:end]
-        m = re.search(r'<collision><origin xyz="([^"]+)" rpy="[^"]+"/><geometry><cylinder '
-                      r'radius="([^"]+)" length="([^"]+)"/></geometry></collision>', link)
-        if m is None:
-            raise ConfigError(f"the exported humanoid's {foot} has no collision cylinder")
-        xyz, r, length = m.group(1), float(m.group(2)), float(m.group(3))
-        box = (f'<collision><origin xyz="{xyz}" rpy="0 0 0"/><geometry><box size="{length:.9g} '
-               f'{width:.9g} {2 * r:.9g}"/></geometry></collision>')
-        text = text[:start] + link.replace(m.group(0), box) + text[end:]
-    d = Path(tempfile.mkdtemp(prefix="bodymap-flatfoot-"))
-    path = d / "humanoid-flat-soles.urdf"
-    path.write_text(text)
-    _FLAT_CACHE[width] = path
-    return path
-
-
-def _flat_humanoid() -> tuple[Any, Path]:
-    return get_body("humanoid"), flat_soled_humanoid_urdf()
-
-
 def _quadruped_map(h: Any, q: Any) -> Correspondence:
     return Correspondence.from_weights(h, q, {("RS.theta", "FR1.theta"): 0.7},
                                        name="right arm -> front-right leg")
@@ -190,8 +143,8 @@ BALANCE_SCENARIOS: dict[str, BalanceScenario] = {s.name: s for s in [
                     _arm_raise, "FR2"),
     BalanceScenario("a1-arm-leg", "human raises the right arm -> a1 lifts its front-right leg",
                     _a1, _a1_map, _arm_raise, "FR_toe", start=lambda r: A1_STAND.copy()),
-    BalanceScenario("humanoid-leg-lift", "human lifts the right leg -> humanoid (flat soles) "
-                    "stands on its left foot", _flat_humanoid, _humanoid_map, _leg_lift, "RFt",
+    BalanceScenario("humanoid-leg-lift", "human lifts the right leg -> humanoid "
+                    "stands on its left foot", lambda: _exported("humanoid"), _humanoid_map, _leg_lift, "RFt",
                     rate_limit=0.01, controller_options={"com_speed": 0.03, "level": 0.0}),
 ]}
 

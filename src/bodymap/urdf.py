@@ -20,7 +20,12 @@ Geometry. Each segment of length ``l > 0`` carries a solid cylinder of the segme
 radius ``r`` along its x axis (``<cylinder>`` is along z, hence ``rpy = 0 pi/2 0``) as
 collision shape, and the same cylinder plus a sphere at each end (a capsule) as visual.
 ``<capsule>`` is not used: PyBullet reads it but yourdfpy and Pinocchio's URDF reader do
-not, and all three must load the file. Zero-length segments have no geometry.
+not, and all three must load the file. Zero-length segments have no geometry. A *sole* (a
+segment of ``body.feet`` lying flat at rest: horizontal, its frame's z vertical, as the
+humanoid's toe and heel) collides as a box ``l x w x 2r`` instead, ``w`` being
+:data:`SOLE_WIDTH_RATIO` times the body's longest sole (a human foot is about 0.45 times as
+wide as long): a cylinder would touch the ground along a line, and nothing can balance on a
+line. Masses and inertias stay the cylinder's.
 
 Mass. One uniform density for every cylinder, chosen so that the link masses sum to
 ``body.mass``. Links without geometry (the root, zero-length mounts, the intermediate
@@ -80,6 +85,8 @@ VELOCITY_RANGE = (3.0, 6.0)
 """Joint velocity limits are ``sqrt(g / reach)`` clipped into this range [rad/s]."""
 EFFORT_FLOOR = 1e-3
 """Smallest effort limit written [N m] (a zero-length leaf would otherwise get 0)."""
+SOLE_WIDTH_RATIO = 0.45
+"""Width of a sole's collision box as a fraction of the body's longest sole."""
 SUPPORT_FACTOR = 1.5
 """Safety factor on the body weight a supporting leg joint must hold."""
 SUPPORT_LEVER_MIN = 0.05
@@ -359,7 +366,21 @@ def _origin(xyz: tuple[float, ...], rpy: tuple[float, ...] = (0.0, 0.0, 0.0)) ->
     return f'<origin xyz="{_v(xyz)}" rpy="{_v(rpy)}"/>'
 
 
-def _link_xml(lk: _Link) -> list[str]:
+def sole_widths(body: Body) -> dict[str, float]:
+    """The soles of ``body`` (feet lying flat at rest) and their box widths [m] (module doc)."""
+    if not body.feet:
+        return {}
+    R, _ = body.frames_rigid(body.rest_state())
+    flat = [f for f in body.feet if body.segment(f).length > 0
+            and abs(R[body.segment_index(f)][2, 0]) < 1e-9
+            and R[body.segment_index(f)][2, 2] > 1 - 1e-9]
+    if not flat:
+        return {}
+    width = SOLE_WIDTH_RATIO * max(body.segment(f).length for f in flat)
+    return {f: width for f in flat}
+
+
+def _link_xml(lk: _Link, soles: dict[str, float]) -> list[str]:
     s = lk.segment
     out = [f'  <link name="{lk.name}">', "    <inertial>"]
     if lk.has_geometry:
@@ -386,7 +407,11 @@ def _link_xml(lk: _Link) -> list[str]:
         for x in (0.0, l):
             out.append(f"    <visual>{_origin((x, 0.0, 0.0))}"
                        f'<geometry><sphere radius="{_f(r)}"/></geometry>{mat}</visual>')
-        out.append(f"    <collision>{along_x}{cyl}</collision>")
+        if s.name in soles:
+            box = f'<geometry><box size="{_f(l)} {_f(soles[s.name])} {_f(2 * r)}"/></geometry>'
+            out.append(f"    <collision>{_origin((l / 2.0, 0.0, 0.0))}{box}</collision>")
+        else:
+            out.append(f"    <collision>{along_x}{cyl}</collision>")
     out.append("  </link>")
     return out
 
@@ -433,10 +458,11 @@ def export_urdf(body: Body, path: str | os.PathLike[str] | None = None) -> str:
         f'  <material name="{MATERIAL[0]}"><color rgba="{rgba}"/></material>',
     ]
     # Links and joints interleaved depth first: root, then each joint followed by its child.
-    lines += _link_xml(plan.links[plan.root])
+    soles = sole_widths(body)
+    lines += _link_xml(plan.links[plan.root], soles)
     for j in plan.joints:
         lines += _joint_xml(j, limits)
-        lines += _link_xml(plan.links[j.child])
+        lines += _link_xml(plan.links[j.child], soles)
     lines.append("</robot>")
     text = "\n".join(lines) + "\n"
     if path is not None:
