@@ -96,6 +96,7 @@ from bodymap.control.constraints import (
     StepKinematics,
 )
 from bodymap.control.qp import Objective, QPProblem, QPTask, Residual
+from bodymap.control.solvers import daqp_model
 from bodymap.errors import ConfigError, UnknownNameError
 from bodymap.robot import match_dofs
 
@@ -1221,16 +1222,7 @@ class QPController:
                           sol.iterations, z)
 
     def _daqp_setup(self, lay: _Layout) -> bool:
-        p = lay.problem
-        N = p.n_var
-        model = self._daqp.Model()
-        if self.solver_settings:
-            s = model.settings
-            s.update(self.solver_settings)
-            model.settings = s
-        sense = np.zeros(N + p.m, dtype=np.intc)
-        sense[N:][p.equality] = 5
-        flag, _ = model.setup(p.P, p.q, p.A, p.hi, p.lo, sense)
+        model, flag = daqp_model(self._daqp, lay.problem, self.solver_settings)
         lay.model = model if flag >= 0 else None
         return flag >= 0
 

@@ -254,6 +254,23 @@ _DAQP_STATUS = {
 }
 
 
+def daqp_model(daqp: Any, problem: QPProblem, settings: dict[str, Any] | None) -> tuple[Any, int]:
+    """A daqp ``Model`` set up on ``problem``'s layout (rows flagged equality get sense 5).
+
+    Returns ``(model, exitflag)``; a negative flag means the set-up failed.
+    """
+    N = problem.n_var
+    model = daqp.Model()
+    if settings:
+        s = model.settings
+        s.update(settings)
+        model.settings = s
+    sense = np.zeros(N + problem.m, dtype=np.intc)
+    sense[N:][problem.equality] = 5
+    flag, _ = model.setup(problem.P, problem.q, problem.A, problem.hi, problem.lo, sense)
+    return model, int(flag)
+
+
 class DAQPSolver(QPSolver):
     """daqp's dual active-set solver through ``daqp.Model``, kept across steps.
 
@@ -285,14 +302,7 @@ class DAQPSolver(QPSolver):
     def _solve(self, problem: QPProblem) -> _Raw:
         N = problem.n_var
         if self._model is None or self._key != problem.key:
-            model = self._daqp.Model()
-            if self.settings:
-                s = model.settings
-                s.update(self.settings)
-                model.settings = s
-            sense = np.zeros(N + problem.m, dtype=np.intc)
-            sense[N:][problem.equality] = 5
-            flag, _ = model.setup(problem.P, problem.q, problem.A, problem.hi, problem.lo, sense)
+            model, flag = daqp_model(self._daqp, problem, self.settings)
             if flag < 0:
                 self.reset()
                 return _Raw(FAILED, message=f"daqp setup exitflag {flag}")

@@ -41,6 +41,15 @@ _ONE_DOF = (p.JOINT_REVOLUTE, p.JOINT_PRISMATIC)
 _GHOST_FORCE = 1e4  # [N m] of the motors that hold a ghost's pose between resets
 
 
+def check_dof_vector(values: Sequence[float], dof_names: Sequence[str], what: str) -> np.ndarray:
+    """``values`` as a float array of one value per DOF, or a :class:`ShapeError` naming them."""
+    a = np.asarray(values, dtype=float)
+    if a.shape != (len(dof_names),):
+        raise ShapeError(f"{what} has shape {a.shape}; expected ({len(dof_names)},) "
+                         f"for DOFs {', '.join(dof_names)}")
+    return a
+
+
 @dataclass(frozen=True)
 class WorldState:
     """What PyBullet reads back after a control step.
@@ -342,11 +351,7 @@ class PyBulletWorld:
 
     # ------------------------------------------------------------------ helpers
     def _check(self, values: Sequence[float], what: str) -> np.ndarray:
-        a = np.asarray(values, dtype=float)
-        if a.shape != (len(self.dof_names),):
-            raise ShapeError(f"{what} has shape {a.shape}; expected ({len(self.dof_names)},) "
-                             f"for DOFs {', '.join(self.dof_names)}")
-        return a
+        return check_dof_vector(values, self.dof_names, what)
 
     @property
     def n_dofs(self) -> int:

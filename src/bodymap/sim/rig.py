@@ -85,9 +85,9 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 import pybullet as p
 
-from bodymap.errors import ConfigError, ShapeError
+from bodymap.errors import ConfigError
 from bodymap.robot import match_dofs
-from bodymap.sim.pybullet_world import GRAVITY, PyBulletWorld
+from bodymap.sim.pybullet_world import GRAVITY, PyBulletWorld, check_dof_vector
 
 if TYPE_CHECKING:
     from typing_extensions import Self
@@ -396,11 +396,7 @@ class PyBulletRig:
         self.video = video
 
     def _check(self, values: Sequence[float], what: str) -> np.ndarray:
-        a = np.asarray(values, dtype=float)
-        if a.shape != (len(self.dof_names),):
-            raise ShapeError(f"{what} has shape {a.shape}; expected ({len(self.dof_names)},) "
-                             f"for DOFs {', '.join(self.dof_names)}")
-        return a
+        return check_dof_vector(values, self.dof_names, what)
 
     # ------------------------------------------------------------------ the World protocol
     def reset(self, state: np.ndarray) -> np.ndarray:

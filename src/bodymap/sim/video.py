@@ -10,7 +10,6 @@ failed run leaves no file that looks complete.
 from __future__ import annotations
 
 import os
-import tempfile
 from collections.abc import Sequence
 from pathlib import Path
 from typing import TYPE_CHECKING
@@ -19,7 +18,7 @@ import numpy as np
 import pybullet as p
 
 from bodymap.errors import ConfigError
-from bodymap.fileio import atomic_open
+from bodymap.fileio import atomic_open, atomic_path
 
 if TYPE_CHECKING:
     from bodymap.sim.pybullet_world import PyBulletWorld
@@ -151,19 +150,10 @@ class VideoRecorder:
     def _write_mp4(self) -> None:
         import imageio.v2 as imageio
 
-        fd, tmp = tempfile.mkstemp(prefix=f".{self.path.stem}.", suffix=".mp4", dir=self.path.parent)
-        os.close(fd)
-        try:
-            with imageio.get_writer(tmp, fps=self.fps, macro_block_size=1) as writer:
-                for f in self.frames:
-                    writer.append_data(f)
-            os.replace(tmp, self.path)
-        except BaseException:
-            try:
-                os.unlink(tmp)
-            except FileNotFoundError:
-                pass
-            raise
+        with atomic_path(self.path, suffix=".mp4") as tmp, \
+                imageio.get_writer(tmp, fps=self.fps, macro_block_size=1) as writer:
+            for f in self.frames:
+                writer.append_data(f)
 
     def __enter__(self) -> VideoRecorder:  # noqa: PYI034 (typing.Self needs 3.11)
         return self
