@@ -109,6 +109,12 @@ def test_mounted_rigs_hang_clear_of_the_plane(name):
         np.testing.assert_allclose(s, body.rest_state(), atol=2e-3)
         rig.reset((body.lower + body.upper) / 2)  # another start: the mount stays put
         np.testing.assert_allclose(rig.base_pose()[0], base0, atol=1e-9)
+        # so the rig reports the mount's pose without asking PyBullet every step: exactly
+        # what PyBullet would say
+        rig.apply(body.rest_state())
+        pos, orn = rig.world.base_pose()
+        assert tuple(rig.last_extras["base_position"]) == tuple(pos)
+        assert tuple(rig.last_extras["base_orientation"]) == tuple(orn)
     if name == "humanoid":
         # hip joint 0.93 m above the sole, foot radius 0.04 m; AABBs carry a few mm of margin
         assert rig.base_height == pytest.approx(0.93 + 0.04 + DEFAULT_CLEARANCE, abs=5e-3)

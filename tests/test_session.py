@@ -150,6 +150,52 @@ def test_run_checks_its_inputs():
     assert m.relative_state(h.rest_state(), h.rest_state()) == 0
 
 
+class _ReportingWorld(KinematicWorld):
+    """A kinematic world that reports extras as the PyBullet rig does: one dict for the
+    run, its values replaced every step."""
+
+    def __init__(self, *args) -> None:
+        super().__init__(*args)
+        self.last_extras: dict = {}
+        self.steps = 0
+
+    def apply(self, command: np.ndarray) -> np.ndarray:
+        s = super().apply(command)
+        self.steps += 1
+        self.last_extras["speed"] = self.velocity.copy()
+        self.last_extras["step"] = self.steps
+        return s
+
+
+class _ReportingController(PaperController):
+    """The paper's controller, with a new info dict every step and one key only now and then."""
+
+    def command(self, state, subgoal, target_action, absolute_target=None):
+        out = super().command(state, subgoal, target_action, absolute_target)
+        self.calls = getattr(self, "calls", 0) + 1
+        self.info = {"error": float(np.abs(subgoal - state).sum())}
+        if self.calls % 3 == 0:
+            self.info["every_third"] = self.calls
+        return out
+
+
+def test_world_and_controller_extras_are_recorded_per_step():
+    h = get_body("humanoid")
+    demo = keyframe_demonstration(h, [(0, {}), (0.5, {"LS.phi": 10})])
+    C = Correspondence.identity(h)
+    world = _ReportingWorld(h.lower, h.upper, demo.dt)
+    res = run_imitation(demo, C, h, _ReportingController(), world)
+    a, n = res.arrays, len(res.arrays["t"])
+    # reported every step: one row per step, row 0 (the start) padded
+    assert a["step"].tolist() == list(range(n))  # int: padded with 0
+    assert a["speed"].shape == (n, h.n_dofs) and np.isnan(a["speed"][0]).all()
+    speed = np.diff(a["imitator_state"], axis=0) / demo.dt
+    np.testing.assert_array_equal(a["speed"][1:], speed)  # each step's own values, not the last
+    assert np.isnan(a["error"][0]) and len(a["error"]) == n
+    # reported now and then: the values as reported, unpadded
+    assert a["every_third"].tolist() == list(range(3, n, 3))
+
+
 def _cli(*args):
     return subprocess.run([sys.executable, "-m", "bodymap", *args], capture_output=True,
                           text=True, timeout=120, check=False)

@@ -103,6 +103,19 @@ def _finite_max(x: np.ndarray) -> float:
     return float(np.max(x)) if len(x) else 0.0
 
 
+def _extra_series(steps: list[tuple[dict[str, Any] | None, dict[str, Any] | None]]
+                  ) -> dict[str, list[Any]]:
+    """Per key, the values of the steps that reported it, in step order (the controller's
+    before the world's within a step), from the per-step copies the loop kept."""
+    series: dict[str, list[Any]] = {}
+    for info, world_extra in steps:
+        for d in (info, world_extra):
+            if d:
+                for key, v in d.items():
+                    series.setdefault(key, []).append(v)
+    return series
+
+
 def run_imitation(
     demonstration: Demonstration,
     correspondence: Correspondence,
@@ -165,7 +178,9 @@ def run_imitation(
     rec_b = np.empty((K, m))
     rec_goal = np.empty((K, m))
     rec_cmd = np.empty((K, m))
-    extras: dict[str, list[Any]] = {}
+    # per step, a copy of the controller's info and of the world's extras (or None): two
+    # dict copies in the loop; the per-key series are sorted out after it (_extra_series)
+    step_extras: list[tuple[dict[str, Any] | None, dict[str, Any] | None]] = []
 
     s = world.reset(imitator.rest_state() if start is None else np.asarray(start, dtype=float))
     controller.reset(tuple(C.columns), eps, imitator=imitator, world=world, dt=demonstration.dt,
@@ -184,33 +199,36 @@ def run_imitation(
     settle_tol = 1e-3 * tol
     zero_action = np.zeros(m)
     k = 0
+    # bound once: the loop below is the framework's own per-step cost beside the world's
+    observe, current, finished = subgoals.observe, subgoals.current, subgoals.finished
+    command, apply, keep = controller.command, world.apply, step_extras.append
     t0 = time.perf_counter()
     for k in range(1, K):
-        i = k if k < T else T - 1
         if k < T:
-            subgoals.observe(k, targets[k])
+            i = k
+            observe(k, targets[k])
             if k == T - 1:
                 subgoals.end_demonstration()
-        goal = subgoals.current(s)
-        cmd = controller.command(s, goal, target_actions[i] if k < T else zero_action,
-                                 absolute_target=absolute_targets[subgoals.subgoal_step])
-        s = world.apply(cmd)
+            action = target_actions[k]
+        else:
+            i = T - 1
+            action = zero_action
+        goal = current(s)
+        cmd = command(s, goal, action, absolute_target=absolute_targets[subgoals.subgoal_step])
+        s = apply(cmd)
         rec_b[k] = s
         rec_goal[k] = goal
         rec_cmd[k] = cmd
-        if controller.info:
-            for key, v in controller.info.items():
-                extras.setdefault(key, []).append(v)
+        info = controller.info
         world_extra = getattr(world, "last_extras", None)
-        if world_extra:
-            for key, v in world_extra.items():
-                extras.setdefault(key, []).append(v)
+        if info or world_extra:
+            keep((dict(info) if info else None, dict(world_extra) if world_extra else None))
         if on_step:
             on_step(k, S_a[i], s)
         if progress and k % 200 == 0:
             progress(k, K - 1)
         if k >= T - 1:
-            if subgoals.finished(s):
+            if finished(s):
                 converged = True
                 break
             # settled elsewhere: the controller's own objective (e.g. a weighted relative and
@@ -233,7 +251,7 @@ def run_imitation(
     metrics = metrics.series(arrays["demonstrator_state"], arrays["imitator_state"])
     for key in METRICS:
         arrays[f"metric_{key}"] = metrics[key]
-    for key, vals in extras.items():
+    for key, vals in _extra_series(step_extras).items():
         a = np.asarray(vals)
         pad = np.full((1, *a.shape[1:]), np.nan) if a.dtype.kind == "f" else np.zeros(
             (1, *a.shape[1:]), dtype=a.dtype)

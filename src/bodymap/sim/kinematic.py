@@ -20,17 +20,24 @@ class KinematicWorld:
         self.upper = np.asarray(upper, dtype=float)
         self.dt = float(dt)
         self.state = np.zeros(len(self.lower))
-        self.velocity = np.zeros(len(self.lower))
+        self._previous: np.ndarray | None = None  # the state before the last apply; None: at rest
+
+    @property
+    def velocity(self) -> np.ndarray:
+        """Joint velocities (m,) [rad/s] over the last step (0 after a reset), computed when asked."""
+        if self._previous is None:
+            return np.zeros_like(self.state)
+        return (self.state - self._previous) / self.dt
 
     def reset(self, state: np.ndarray) -> np.ndarray:
         self.state = np.clip(np.asarray(state, dtype=float), self.lower, self.upper)
-        self.velocity = np.zeros_like(self.state)
+        self._previous = None
         return self.state
 
     def apply(self, command: np.ndarray) -> np.ndarray:
         """Move to ``command`` (clipped to the ranges); return the new state."""
         new = np.clip(command, self.lower, self.upper)
-        self.velocity = (new - self.state) / self.dt
+        self._previous = self.state
         self.state = new
         return new
 

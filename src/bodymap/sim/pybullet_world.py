@@ -175,6 +175,8 @@ class Ghost:
                              f"({', '.join(self.joint_names)}); got {len(positions)} values")
         if self._idx:
             if self._simple:
+                if isinstance(positions, np.ndarray):
+                    positions = positions.tolist()  # Python floats, one conversion
                 values = [[float(v)] for v in positions]
             else:
                 values = [list(v) if s == 4 else [float(v)]  # type: ignore[arg-type]
@@ -316,12 +318,14 @@ class PyBulletWorld:
         vel = np.array([j[11] for j in moving], dtype=float)
         self.effort_limit = np.where((eff > 0) & np.isfinite(eff), eff, DEFAULT_EFFORT_LIMIT)
         self.velocity_limit = np.where((vel > 0) & np.isfinite(vel), vel, DEFAULT_VELOCITY_LIMIT)
-        self._forces = self.effort_limit.tolist()
-        self._gains: dict[str, list[float]] = {}
+        # what every step's motor call sends besides the targets, built once (tuples)
+        self._joint_ids = tuple(self.joint_indices)
+        self._forces = tuple(self.effort_limit.tolist())
+        self._gains: dict[str, tuple[float, ...]] = {}
         if position_gain is not None:
-            self._gains["positionGains"] = [float(position_gain)] * m
+            self._gains["positionGains"] = (float(position_gain),) * m
         if velocity_gain is not None:
-            self._gains["velocityGains"] = [float(velocity_gain)] * m
+            self._gains["velocityGains"] = (float(velocity_gain),) * m
 
         state = (np.clip(np.zeros(m), lo, hi) if initial_state is None
                  else self._check(initial_state, "initial_state"))
@@ -380,15 +384,16 @@ class PyBulletWorld:
         is velocity-clamped at its velocity limit. Physics steps ``substeps`` times.
         """
         t = np.asarray(targets, dtype=float)
-        if t.shape != self._targets.shape:
-            raise ShapeError(f"targets have shape {t.shape}; expected {self._targets.shape}")
-        np.clip(t, self.lower, self.upper, out=self._targets)
+        out = self._targets
+        if t.shape != out.shape:
+            raise ShapeError(f"targets have shape {t.shape}; expected {out.shape}")
+        t.clip(self.lower, self.upper, out=out)  # what np.clip calls, minus two wrappers
         cid = self.client_id
-        p.setJointMotorControlArray(self.robot_id, self.joint_indices, p.POSITION_CONTROL,
-                                    targetPositions=self._targets.tolist(), forces=self._forces,
+        p.setJointMotorControlArray(self.robot_id, self._joint_ids, p.POSITION_CONTROL,
+                                    targetPositions=out.tolist(), forces=self._forces,
                                     physicsClientId=cid, **self._gains)
         for _ in range(self.substeps):
-            p.stepSimulation(physicsClientId=cid)
+            p.stepSimulation(cid)
         self.step_count += 1
 
     def step(self, n: int = 1) -> None:

@@ -69,10 +69,15 @@ limits by at most 2.6e-4 rad (a knee hanging at its 0 limit; PyBullet's limits a
 soft): :data:`LIMIT_TOL` = 2e-3.
 
 Cost. Per control step the rig adds to the ``substeps`` calls of ``stepSimulation``: one
-motor call, one ``getJointStates``, one base-pose read and the arrays of the returned state,
-~12-17 us against 660 us (upper torso) to 3.3 ms (humanoid) of physics; posing the ghost
-costs ~12 us. The ghost is put to sleep (it moves only when posed): awake, its hold motors
-would make each physics step 2-6 times dearer.
+motor call for every joint (index, force and gain tuples built once), one ``getJointStates``
+for every joint, one base-pose read (a free rig only: a mounted rig's base pose is read once,
+when it is mounted) and the array of the returned state, ~12-14 us against 660 us (upper
+torso) to 3.3 ms (humanoid) of physics; posing the ghost costs ~11 us. Inside a run, with the
+caches cold after the physics and the controller, the same calls cost 2-3 times as much: ~30
+us a step for the free a1 of ``tools/bench_retarget.py``, ~18 us of which are the four
+PyBullet calls themselves (motor, joint states, base pose and its frame change). The ghost
+is put to sleep (it moves only when posed): awake, its hold motors would make each physics
+step 2-6 times dearer.
 """
 
 from __future__ import annotations
@@ -264,7 +269,7 @@ class PyBulletRig:
         rest = (np.clip(np.zeros(len(self.dof_names)), self.lower, self.upper)
                 if rest_state is None else self._check(rest_state, "rest_state"))
         self.rest_state = rest
-        self._joints = w.joint_indices
+        self._joints = w._joint_ids
         self._weight = -GRAVITY * sum(p.getDynamicsInfo(rid, k, physicsClientId=cid)[0]
                                       for k in range(-1, p.getNumJoints(rid, physicsClientId=cid)))
         # base pose in and out: PyBullet reports the base's inertial frame, we the link frame
@@ -277,6 +282,7 @@ class PyBulletRig:
         xy = tuple(w.base_pose()[0][:2])
         self._xy = (float(xy[0]), float(xy[1]))
         self._mount_z: float | None = None
+        self._mount_pose: tuple[tuple[float, ...], tuple[float, ...]] | None = None
         self._place(rest)
         self.base_height = float(w.base_pose()[0][2])
         lo, hi = _aabb(cid, rid)
@@ -314,6 +320,8 @@ class PyBulletRig:
         w.reset(file_state, base_position=(*self._xy, z), base_orientation=self._orientation)
         if self.fixed_base:
             self._mount_z = z
+            # a fixed base does not move: read its pose once, not at every step
+            self._mount_pose = self._read_base()
         else:
             self._set_down()
 
@@ -411,17 +419,27 @@ class PyBulletRig:
         return self._read()
 
     def _read(self) -> np.ndarray:
+        """The joint positions (m,) now; velocities and base pose into :attr:`last_extras`.
+
+        Two PyBullet queries a step: every joint at once, then the base pose (none for a
+        mounted rig, whose base stays where :meth:`_place` put it).
+        """
         cid, rid = self._cid, self._rid
-        pos, vel, _, _ = zip(*p.getJointStates(rid, self._joints, physicsClientId=cid))
-        bp, bo = p.getBasePositionAndOrientation(rid, physicsClientId=cid)
-        if self._local_inv is not None:
-            bp, bo = p.multiplyTransforms(bp, bo, *self._local_inv)
+        pos, vel, _, _ = zip(*p.getJointStates(rid, self._joints, cid))
+        bp, bo = self._read_base() if self._mount_pose is None else self._mount_pose
         q = np.array(pos)
         if self._perm is not None:
             q, vel = q[self._perm], np.array(vel)[self._perm]
         ex = self.last_extras  # one dict for the run; the session copies out its values
         ex["joint_velocity"], ex["base_position"], ex["base_orientation"] = vel, bp, bo
         return q
+
+    def _read_base(self) -> tuple[tuple[float, ...], tuple[float, ...]]:
+        """The root link's pose as PyBullet has it now: position (3,) [m], quaternion xyzw."""
+        bp, bo = p.getBasePositionAndOrientation(self._rid, self._cid)
+        if self._local_inv is not None:
+            bp, bo = p.multiplyTransforms(bp, bo, *self._local_inv)
+        return bp, bo
 
     def on_step(self, k: int, demonstrator_state: np.ndarray, imitator_state: np.ndarray) -> None:
         """Pose the ghost as the demonstrator at step ``k``; capture a video frame if due."""
