@@ -150,3 +150,82 @@ def test_balance_logic_in_the_kinematic_world():
     assert m["min_com_margin_m"] >= 0.02 - 1e-6  # the margin, exactly (no physics)
     assert m["max_foot_lift_m"] > 0.05
     assert "base_position" in res.arrays  # the controller's own base is the record
+
+
+# ---------------------------------------------------------------------------- line supports
+def test_a_line_support_stands_for_a_band_of_its_width():
+    a, b = np.array([0.0, 0.0]), np.array([3.0, 4.0])  # length 5, along u = (0.6, 0.8)
+    u, n = np.array([0.6, 0.8]), np.array([-0.8, 0.6])
+    bare = SupportPolygon(np.array([a, b]))
+    assert bare.n_edges == 0 and bare.inradius() == 0.0  # statics: a line holds nothing
+    band = SupportPolygon(np.array([a, b]), line_width=0.1)
+    assert band.n_edges == 4 and band.area() == pytest.approx(0.2 * 5.2)
+    assert band.inradius() == pytest.approx(0.1)
+    mid = 0.5 * (a + b)
+    assert band.signed_distance(mid) == pytest.approx(0.1)
+    assert band.signed_distance(mid + 0.04 * n) == pytest.approx(0.06)
+    assert band.signed_distance(mid - 0.15 * n) == pytest.approx(-0.05)
+    assert band.signed_distance(b + 0.05 * u) == pytest.approx(0.05)  # the ends reach w on
+    assert band.signed_distance(b + 0.3 * u) == pytest.approx(-0.2)
+
+
+def _diagonal_lift(**options):
+    """The a1 in the kinematic world: the human's right arm raised forward flexes the
+    front-right and rear-left calves together (a trot's diagonal pair)."""
+    from bodymap.balance_scenarios import A1_STAND, DT
+    from bodymap.bodies import get_body
+    from bodymap.correspondence import Correspondence
+    from bodymap.motion.scripted import keyframe_demonstration
+    from bodymap.robot import Robot, pybullet_data_path
+    from bodymap.session import run_imitation
+    from bodymap.sim.kinematic import KinematicWorld
+
+    h = get_body("humanoid")
+    path = pybullet_data_path("a1/a1.urdf")
+    a1 = Robot.from_urdf(path, floating_base=True)
+    c = Correspondence.from_weights(h, a1, {("RS.theta", "FR_lower_joint"): -0.45,
+                                            ("RS.theta", "RL_lower_joint"): -0.45})
+    C = Correspondence(c.matrix, c.rows, c.columns, c.demonstrator, c.imitator, "diagonal",
+                       offset=A1_STAND)
+    demo = keyframe_demonstration(h, [(0.0, {}), (0.5, {}), (2.5, {"RS.theta": 90}),
+                                      (4.0, {"RS.theta": 90}), (6.0, {"RS.theta": 0}),
+                                      (7.0, {})], dt=DT)
+    ctl = QPController(path, a1.dof_names, rate_limit=0.02, floating_base=True,
+                       absolute_model=a1, **options)
+    res = run_imitation(demo, C, a1, ctl, KinematicWorld(a1.lower, a1.upper, DT),
+                        start=A1_STAND, fk="rigid", max_steps=400)
+    feet = [f.split("+")[0] for f in res.summary["controller"]["feet"]]
+    return res, a1, {name[:2]: k for k, name in enumerate(feet)}
+
+
+def test_diagonal_feet_swing_together_over_the_line_between_the_other_two():
+    import pinocchio as pin
+
+    from bodymap.balance_scenarios import A1_STAND
+
+    res, a1, foot = _diagonal_lift()
+    a = res.arrays
+    fr, rl = a["foot_phase"][1:, foot["FR"]], a["foot_phase"][1:, foot["RL"]]  # row 0: no step
+    both = (fr == SWING) & (rl == SWING)
+    assert both.sum() > 20  # up together, for a second or more
+    assert np.flatnonzero(fr == SWING)[0] == np.flatnonzero(rl == SWING)[0]
+    assert a["foot_lift"][1:][both][:, [foot["FR"], foot["RL"]]].min() > 0.0
+    assert np.nanmax(a["foot_lift"][:, foot["FR"]]) > 0.03
+    # the stance feet (FL, RR) where they stood (the kinematic world holds them): the CoM
+    # stays within line_margin (0.03 m) of the line between them while the others swing
+    data = a1.model.createData()
+    pin.framesForwardKinematics(a1.model, data, a1.to_q(A1_STAND, np.r_[0, 0, 0, 0, 0, 0, 1.0]))
+    p = [data.oMf[a1.frame_id(f"{leg}_toe")].translation[:2] for leg in ("FL", "RR")]
+    d = p[1] - p[0]
+    n = np.array([-d[1], d[0]]) / np.hypot(*d)
+    off = np.abs((a["com_xy"][1:][both] - p[0]) @ n)
+    assert off.max() <= 0.03 + 1e-6
+    assert res.summary["converged"] and np.all(a["qp_status"][1:] >= 0)
+
+
+def test_without_line_support_only_one_of_the_diagonal_feet_lifts():
+    res, _, foot = _diagonal_lift(line_margin=0.0)
+    a = res.arrays
+    fr, rl = a["foot_phase"][1:, foot["FR"]], a["foot_phase"][1:, foot["RL"]]  # row 0: no step
+    assert not np.any((fr == SWING) & (rl == SWING))
+    assert np.any(fr == SWING) or np.any(rl == SWING)

@@ -145,7 +145,9 @@ BALANCE_SCENARIOS: dict[str, BalanceScenario] = {s.name: s for s in [
                     _a1, _a1_map, _arm_raise, "FR_toe", start=lambda r: A1_STAND.copy()),
     BalanceScenario("humanoid-leg-lift", "human lifts the right leg -> humanoid "
                     "stands on its left foot", lambda: _exported("humanoid"), _humanoid_map, _leg_lift, "RFt",
-                    rate_limit=0.01, controller_options={"com_speed": 0.03, "level": 0.0}),
+                    rate_limit=0.01,
+                    # the free leg's knee and ankle are left to the one-foot balance
+                    controller_options={"com_speed": 0.03, "level": 0.0, "swing_posture": 1e-4}),
 ]}
 
 

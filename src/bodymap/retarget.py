@@ -807,7 +807,10 @@ def _controller(job: _Prepared, dt: float) -> Any:
                         solver=extra.get("solver"),
                         balance=extra.get("balance", im.floating_base),
                         margin=extra.get("margin", 0.02), floating_base=im.floating_base,
-                        absolute_model=im.model)
+                        absolute_model=im.model,
+                        # a clip's targets never pass through the standing pose: feet go up
+                        # when the subgoal lifts them, not when it moves them from the start
+                        move_threshold=math.inf)
 
 
 def run_prepared(job: _Prepared, subgoals: SubgoalSource | None = None, *,

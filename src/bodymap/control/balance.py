@@ -134,16 +134,39 @@ def _next(h: int) -> np.ndarray:
 
 
 def _segments_distance(p: np.ndarray, V: np.ndarray, E: np.ndarray) -> float:
-    """Distance [m] from p (2,) to the closed polyline with vertices V (h, 2), E = edges."""
-    L2 = np.einsum("ij,ij->i", E, E)
-    L2[L2 == 0.0] = 1.0
-    t = np.clip(np.einsum("ij,ij->i", p - V, E) / L2, 0.0, 1.0)
-    D = p - (V + t[:, None] * E)
-    return float(np.sqrt(np.einsum("ij,ij->i", D, D).min()))
+    """Distance [m] from p (2,) to the closed polyline with vertices V (h, 2), E = edges.
+
+    Plain floats: for the few vertices of a support polygon a loop is several times
+    faster than numpy's per-call overhead."""
+    px, py = float(p[0]), float(p[1])
+    best = math.inf
+    for (vx, vy), (ex, ey) in zip(V.tolist(), E.tolist()):
+        L2 = ex * ex + ey * ey
+        t = 0.0 if L2 == 0.0 else min(1.0, max(0.0, ((px - vx) * ex + (py - vy) * ey) / L2))
+        dx, dy = px - vx - t * ex, py - vy - t * ey
+        best = min(best, dx * dx + dy * dy)
+    return math.sqrt(best)
+
+
+def _band(a: np.ndarray, b: np.ndarray, w: float) -> np.ndarray:
+    """The rectangle (4, 2), counter-clockwise, of half-width ``w`` around the segment a-b
+    (its ends extended by ``w``) [m]."""
+    d = b - a
+    L = math.hypot(d[0], d[1])
+    u = d / L if L > 0.0 else np.array([1.0, 0.0])
+    n = np.array([-u[1], u[0]]) * w  # left of a -> b
+    u = u * w
+    return np.array([a - u - n, b + u - n, b + u + n, a - u + n])
 
 
 class SupportPolygon:
     """The convex hull of stance contact points, with its half-planes and distances.
+
+    With ``line_width`` > 0, a hull that is a segment (points on one line: two point feet,
+    a trot's diagonal) stands for the band of that half-width around it (a rectangle; the
+    segment's ends extended by the same amount): the region within which a CoM counts as
+    supported by the line (see ``line_margin`` of
+    :class:`~bodymap.control.qp_controller.QPController`). Default 0: a segment has no area.
 
     The vertex order is decided once (:meth:`set_points`, a convex hull), and the vertices'
     positions can then be refreshed every step (:meth:`move_points`) without re-sorting:
@@ -157,11 +180,12 @@ class SupportPolygon:
         index: (h,) which of the given points each vertex is.
     """
 
-    def __init__(self, points: np.ndarray | None = None) -> None:
+    def __init__(self, points: np.ndarray | None = None, line_width: float = 0.0) -> None:
         self.vertices = np.zeros((0, 2))
         self.normals = np.zeros((0, 2))
         self.offsets = np.zeros(0)
         self.index = np.zeros(0, dtype=int)
+        self.line_width = float(line_width)
         if points is not None:
             self.set_points(points)
 
@@ -174,6 +198,8 @@ class SupportPolygon:
     def move_points(self, points: np.ndarray) -> None:
         """Same points as the last :meth:`set_points`, moved (k, 2) [m]; the order is kept."""
         V = np.asarray(points, dtype=float).reshape(-1, 2)[self.index]
+        if len(V) == 2 and self.line_width > 0.0:
+            V = _band(V[0], V[1], self.line_width)
         self.vertices = V
         if len(V) < 3:
             self.normals = np.zeros((0, 2))
@@ -206,19 +232,22 @@ class SupportPolygon:
         """Largest margin [m] any point can keep from every edge (0 without area)."""
         if self.n_edges == 0:
             return 0.0
-        # the Chebyshev centre: max t s.t. N c + t <= b; for small polygons enumerate triples
+        # the Chebyshev centre: max t s.t. N c + t <= b; its optimum touches three edges, and
+        # a support polygon has few, so every triple is tried (Cramer's rule, plain floats)
         from itertools import combinations
 
-        N, b = self.normals, self.offsets
+        rows = [(nx, ny, b) for (nx, ny), b in zip(self.normals.tolist(), self.offsets.tolist())]
         best = 0.0
-        for i, j, k in combinations(range(len(N)), 3):
-            M = np.array([[N[i, 0], N[i, 1], 1.0], [N[j, 0], N[j, 1], 1.0],
-                          [N[k, 0], N[k, 1], 1.0]])
-            if abs(np.linalg.det(M)) < 1e-12:
+        for r1, r2, r3 in combinations(rows, 3):
+            (a1, b1, c1), (a2, b2, c2), (a3, b3, c3) = r1, r2, r3
+            det = a1 * (b2 - b3) - b1 * (a2 - a3) + (a2 * b3 - a3 * b2)
+            if abs(det) < 1e-12:
                 continue
-            c = np.linalg.solve(M, b[[i, j, k]])
-            if np.all(N @ c[:2] + c[2] <= b + 1e-12):
-                best = max(best, float(c[2]))
+            x = (c1 * (b2 - b3) - b1 * (c2 - c3) + (c2 * b3 - c3 * b2)) / det
+            y = (a1 * (c2 - c3) - c1 * (a2 - a3) + (a2 * c3 - a3 * c2)) / det
+            t = (a1 * (b2 * c3 - b3 * c2) - b1 * (a2 * c3 - a3 * c2) + c1 * (a2 * b3 - a3 * b2)) / det
+            if t > best and all(nx * x + ny * y + t <= b + 1e-12 for nx, ny, b in rows):
+                best = t
         return best
 
     def signed_distance(self, point: np.ndarray) -> float:

@@ -326,8 +326,26 @@ class QPController:
         com_accel: Largest change of that re-entry speed [m/s^2]; default ``g * margin / h``
             with h the CoM's height at the start (the centre of pressure of an inverted
             pendulum so accelerated stays within the margin).
-        move_threshold: A foot the subgoal would move (lift, slide or turn) by more than
-            this is lifted [m].
+        lift_height: A foot is wanted in the air while the subgoal (set on the pose the robot
+            stood in at the start) puts it more than this above the lowest foot [m]; wanted
+            down again below half of it.
+        move_threshold: A foot is also wanted in the air while the subgoal (judged the same
+            way) moves any of its contact points more than this from where it stood [m]: a
+            scripted motion from a standing pose slides or swings a foot forward before it
+            rises, and a planted leg cannot follow it. ``inf``: off, for targets that never
+            pass through the start pose (a motion-capture clip: every foot would count as
+            moved; :mod:`bodymap.retarget` turns it off).
+        swing_posture: Weight of the posture term on the DOFs nobody imitates of the legs
+            in the air (>= 0; those of the legs on the ground have ``posture``): 0 leaves a
+            free leg to the balance (a humanoid on one foot swings it to keep its CoM over
+            the sole), larger keeps it from flailing (a quadruped's hip abduction).
+        line_margin: Two or more feet whose contact points lie on one line (a trot's
+            diagonal pair of point feet) support a CoM within this distance of the line [m]
+            (the band is ``margin + line_margin`` wide on each side, shrunk by ``margin`` as
+            every polygon): balance on a line is dynamic, the body tips about it slowly
+            (time constant ``sqrt(h / g)``) while the other feet swing. 0: static balance
+            only, a line supports nothing. A single foot's line (a lying cylinder) never
+            counts.
         contact_tol: A foot within this height of the ground touches it [m].
         release_tol: A foot is released once the CoM is within this of the full margin [m].
         posture: Weight of a term holding the DOFs with eps = 0 at the run's start (as the
@@ -384,7 +402,10 @@ class QPController:
         damping: float = 1e-6,
         penalty: float = 1e3,
         com_speed: float = 0.1,
+        lift_height: float = 0.02,
         move_threshold: float = 0.01,
+        swing_posture: float = 0.1,
+        line_margin: float = 0.03,
         contact_tol: float = 0.01,
         release_tol: float = 0.002,
         posture: float | None = None,
@@ -409,8 +430,10 @@ class QPController:
                               ">= 0, not all 0")
         if norm not in ("l2", "l1"):
             raise ConfigError(f"norm={norm!r}; expected 'l2' or 'l1'")
-        for label, v in (("margin", margin), ("move_threshold", move_threshold),
-                         ("contact_tol", contact_tol), ("release_tol", release_tol)):
+        for label, v in (("margin", margin), ("lift_height", lift_height),
+                         ("line_margin", line_margin), ("contact_tol", contact_tol),
+                         ("swing_posture", swing_posture),
+                         ("release_tol", release_tol)):
             if not (math.isfinite(v) and v >= 0):
                 raise ConfigError(f"{label}={v!r}; expected a finite length >= 0 [m]")
         for label, v in (("damping", damping), ("penalty", penalty), ("com_speed", com_speed)):
@@ -437,7 +460,13 @@ class QPController:
         self.damping = float(damping)
         self.penalty = float(penalty)
         self.com_speed = float(com_speed)
+        self.lift_height = float(lift_height)
+        if not (move_threshold > 0):
+            raise ConfigError(f"move_threshold={move_threshold!r}; expected a length > 0 [m] "
+                              "or inf (off)")
         self.move_threshold = float(move_threshold)
+        self.swing_posture = float(swing_posture)
+        self.line_margin = float(line_margin)
         self.contact_tol = float(contact_tol)
         self.release_tol = float(release_tol)
         if posture is None:
@@ -515,6 +544,9 @@ class QPController:
         self._pin_ok = self._pin_contiguous()
         self._solver: Any = None
         self._layouts: dict[Any, _Layout] = {}
+        self._reset_sig: Any = None
+        self._contact_sig: Any = None
+        self._phase_cache: dict[tuple[int, ...], tuple[Any, ...]] = {}
         self._last_layout: _Layout | None = None
         self.info: dict[str, Any] = {}
         self._ready = False
@@ -611,7 +643,6 @@ class QPController:
         self._level_v = np.zeros(2)
         start = context.get("start")
         self._hold_state = None if start is None else np.array(start, dtype=float)
-        self._layouts = {}
         self._solver = None
         if self.solver_name != "daqp":
             from bodymap.control.solvers import make_solver
@@ -625,7 +656,13 @@ class QPController:
             self._daqp = daqp
         # velocity-order views of the per-DOF vectors (joint entries of x)
         o = self._dof_of_vj
-        self._box = JointBox(n, self.lower[o], self.upper[o], self.cap[o], first=self._first)
+        sig = (self._eps_idx.tobytes(), self.cap.tobytes(), self.solver_name)
+        if sig != self._reset_sig:
+            # the layouts (QPs built once, each with its daqp model) depend on these and on
+            # the contacts chosen at the first step; a run like the last one keeps them
+            self._reset_sig = sig
+            self._layouts = {}
+            self._box = JointBox(n, self.lower[o], self.upper[o], self.cap[o], first=self._first)
         self._joint_q = np.zeros(self.n_dofs)
         self._dq = np.zeros(self.n_dofs)
         self._diff = np.zeros(self.n_dofs)
@@ -633,9 +670,12 @@ class QPController:
         self._ready = False
         self.info = {}
 
-    def _make_tasks(self, n: int, quiet: np.ndarray) -> list[InducedTask]:
+    def _make_tasks(self, n: int, quiet: np.ndarray,
+                    held: tuple[int, ...] = ()) -> list[InducedTask]:
         """The cost terms of one layout; ``quiet`` (m,) bool marks the imitated DOFs of held
-        feet the subgoal wants to lift (their weight is scaled by ``held_weight``)."""
+        feet the subgoal wants to lift (their weight is scaled by ``held_weight``); the
+        DOFs nobody imitates on the legs of feet in the air (not in ``held``) hold their
+        posture with ``swing_posture``, the others with ``posture``."""
         k = self._eps_idx
         S = np.zeros((len(k), n))  # selection of the eps DOFs' entries of x
         S[np.arange(len(k)), self._v_of_dof[k]] = 1.0
@@ -658,7 +698,11 @@ class QPController:
         if self.posture > 0 and len(rest):
             P = np.zeros((len(rest), n))
             P[np.arange(len(rest)), self._v_of_dof[rest]] = 1.0
-            tasks.append(InducedTask(P, self.posture, norm="l2", name="posture"))
+            w = np.full(len(rest), self.posture)
+            if self.balance and self._feet:
+                owner = self._rest_foot
+                w[(owner >= 0) & ~np.isin(owner, held)] = self.swing_posture
+            tasks.append(InducedTask(P, w, norm="l2", name="posture"))
         return tasks
 
     def _layout(self, held: tuple[int, ...], quiet_feet: tuple[int, ...], ctx: StepKinematics,
@@ -679,7 +723,8 @@ class QPController:
         if self.balance:
             # hard here (its rows already let an outside CoM come back at com_step); soft,
             # with the feet, in the relaxed layout of a step that is infeasible
-            polygon = CoMPolygon(len(self._contact_frames), soft=relaxed > 0,
+            rows = max(len(self._contact_frames), 4 if self.line_margin > 0 else 0)
+            polygon = CoMPolygon(rows, soft=relaxed > 0,
                                  penalty=self.penalty, name="com_polygon")
             constraints.append(polygon)
         clearance = None
@@ -691,7 +736,7 @@ class QPController:
         quiet = np.zeros(self.n_dofs, dtype=bool)
         for i in quiet_feet:
             quiet[self._foot_eps[i]] = True
-        tasks = self._make_tasks(self.nv, quiet)
+        tasks = self._make_tasks(self.nv, quiet, held)
         # slacks get a unit quadratic weight: with only the linear penalty the problem is
         # nearly an LP and daqp's active set can cycle on it
         problem = QPProblem(self.nv, tasks, constraints, damping=self.damping,
@@ -784,6 +829,11 @@ class QPController:
             self._fill_q(state, base)  # base None: the identity, placed on the ground below
             pin.framesForwardKinematics(self._model, self._data, self._q)
             self._select_contacts(self._data)
+            sig = (tuple(self._contact_frames), tuple(f.rows for f in self._feet))
+            if sig != self._contact_sig:
+                self._contact_sig = sig
+                self._layouts = {}
+                self._phase_cache = {}
         if self.floating_base and base is None:
             base = np.array([0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 1.0])
             if self._feet:
@@ -796,7 +846,10 @@ class QPController:
         self._ctx = StepKinematics(self.nv, np.zeros(self.n_dofs), margin=self.margin,
                                    com_step=self.com_speed * self.dt)
         self._ground = 0.0
-        self._wants_lift: dict[int, bool] = {}
+        n_feet = len(self._feet)
+        self._want = np.zeros(n_feet, dtype=bool)
+        self._want_height = [0.0] * n_feet
+        self._lift_key: Any = None
         if self.floating_base and self._feet:
             self._fill_q(state, base)
             pin.framesForwardKinematics(self.robot.model, self._data, self._q)
@@ -812,10 +865,12 @@ class QPController:
                 self._com_accel = 9.81 * max(self.margin, 0.005) / h
             else:
                 self._com_accel = self._com_accel_opt
-            self._ref_state = state.copy()
-            self._ref_q = self._q.copy()
-            self._ref_points = [np.array([self._data.oMf[f].translation for f in foot.contact_frames])
-                                for foot in self._feet]
+            self._pred_s = state.copy()  # the reference pose, set to each new subgoal
+            self._pred_q = self._q.copy()
+            self._ref_z = z.copy()
+            self._ref_pts = pts.copy()
+            self._moved = np.zeros(n_feet)
+            self._track_moves = math.isfinite(self.move_threshold)
             self._ref_hold = [(self._data.oMf[f.hold_frame].translation.copy(),
                                self._data.oMf[f.hold_frame].rotation.copy())
                               for f in self._feet]
@@ -824,14 +879,12 @@ class QPController:
                 self._anchor(foot, self._data)
             self._mark_affected()
             self._polygon = SupportPolygon()
-            self._contact_poly = SupportPolygon()
-            self._contact_key = b""
-            self._refused: set[tuple[int, ...]] = set()
+            self._contact_polys: dict[bytes, SupportPolygon] = {}
             self._ctx.foot_jacobians = [np.zeros((6, self.nv))] * len(self._feet)
             self._zero_targets = [_ZERO6] * len(self._feet)
             self._drift_clock = 0
             self._drifting = True  # look at the first step
-            self._last_sub: np.ndarray | None = None
+            self._last_sub = b""
             self._configure(state, pts)
         self._ready = True
 
@@ -840,27 +893,54 @@ class QPController:
 
         Called when a phase changes (rarely), so that the step itself only refills."""
         feet = self._feet
-        self._held = tuple(i for i, f in enumerate(feet) if f.phase != SWING)
-        self._stance = tuple(i for i, f in enumerate(feet) if f.phase == STANCE)
-        self._quiet = tuple(i for i in self._held if self._wants_lift.get(i, False))
-        owner = self._contact_owner
-        self._stance_points = np.flatnonzero(np.isin(owner, self._stance))
-        self._stance_mask = np.isin(np.arange(len(feet)), self._stance)
-        self._air_points = tuple(int(k) for k in np.flatnonzero(~np.isin(owner, self._held)))
+        phases = tuple(f.phase for f in feet)
+        c = self._phase_cache.get(phases)
+        if c is None:
+            c = self._phase_cache[phases] = self._phase_layout(phases)
+        (self._held, self._stance, self._stance_points, self._stance_mask, self._held_mask,
+         self._air_points, self._held_M, self._held_flat, self._held_frames,
+         self._held_pt_rows, self._unloading, self._stance_bytes, self._phase_array) = c[:-1]
+        self._drift_buffers = c[-1]
+        self._quiet = tuple(i for i in self._held if self._want[i])
         self._held_anchor_P = np.array([feet[i].anchor_p for i in self._held]).reshape(-1, 3)
-        self._held_M = [self._hold_M[i] for i in self._held]
-        self._held_flat = [(j, i) for j, i in enumerate(self._held) if feet[i].rows == 6]
-        self._held_frames = [(i, feet[i].hold_frame) for i in self._held]
+        self._polygon.line_width = self._line_width(self._stance)
+        self._polygon.set_points(pts[self._stance_points, :2])
+        self._layout_key = (self._held, self._quiet)
+        self._contact_polys.clear()  # a foot was put down or lifted: the hulls change
+
+    def _phase_layout(self, phases: tuple[int, ...]) -> tuple[Any, ...]:
+        """The index arrays of one combination of foot phases (cached by :meth:`_configure`)."""
+        feet = self._feet
+        n = len(feet)
+        held = tuple(i for i in range(n) if phases[i] != SWING)
+        stance = tuple(i for i in range(n) if phases[i] == STANCE)
+        owner = self._contact_owner
+        stance_mask = np.isin(np.arange(n), stance)
+        held_mask = np.isin(np.arange(n), held)
+        for a in (stance_mask, held_mask):
+            a.setflags(write=False)
         # point feet hold their contact point: its position is a row of pts
         pos = {f: k for k, f in enumerate(self._contact_frames)}
-        self._held_pt_rows = (np.array([pos[feet[i].hold_frame] for i in self._held],
-                                       dtype=np.intp)
-                              if all(feet[i].rows == 3 for i in self._held) else None)
-        self._polygon.set_points(pts[self._stance_points, :2])
-        self._unloading = any(f.phase == UNLOADING for f in feet)
-        self._layout_key = (self._held, self._quiet)
-        self._stance_bytes = self._stance_mask.tobytes()
-        self._phase_array = np.array([f.phase for f in feet], dtype=np.int8)
+        pt_rows = (np.array([pos[feet[i].hold_frame] for i in held], dtype=np.intp)
+                   if all(feet[i].rows == 3 for i in held) else None)
+        phase_array = np.array(phases, dtype=np.int8)
+        phase_array.setflags(write=False)  # recorded every step, never changed
+        # the drift correction's stacked rows and its answers (one vector per held foot; a
+        # list apart from the all-zero one, which the stance rows recognise by identity)
+        rows, a = [], 0
+        for i in held:
+            rows.append((i, feet[i].rows, a))
+            a += feet[i].rows
+        out = list(self._zero_targets)
+        for i in held:
+            out[i] = np.zeros(6)
+        drift = (np.zeros((a, self.nv)), np.zeros(a), np.zeros((a, a)), out, rows)
+        return (held, stance, np.flatnonzero(np.isin(owner, stance)), stance_mask, held_mask,
+                tuple(int(k) for k in np.flatnonzero(~np.isin(owner, held))),
+                [self._hold_M[i] for i in held],
+                [(j, i) for j, i in enumerate(held) if feet[i].rows == 6],
+                [(i, feet[i].hold_frame) for i in held], pt_rows,
+                UNLOADING in phases, stance_mask.tobytes(), phase_array, drift)
 
     def _mark_affected(self) -> None:
         """Which feet some eps != 0 DOF can move (only those can be lifted by the subgoal)."""
@@ -881,86 +961,145 @@ class QPController:
             foot.affected = bool(mine)
             self._foot_eps.append(np.array(sorted(mine), dtype=np.intp))
         self._affected = [i for i, f in enumerate(self._feet) if f.affected]
+        # the foot (index) each DOF with eps = 0 moves, -1 for none
+        dof_of_v = {int(v): k for k, v in enumerate(self._v_of_dof)}
+        self._rest_foot = np.full(len(self._rest_idx), -1)
+        pos = {int(k): a for a, k in enumerate(self._rest_idx)}
+        for i, foot in enumerate(self._feet):
+            j = model.frames[foot.body_frame].parentJoint
+            while j > 0:
+                k = dof_of_v.get(int(model.joints[j].idx_v))
+                if k is not None and k in pos:
+                    self._rest_foot[pos[k]] = i
+                j = model.parents[j]
+        self._affected_mask = np.array([f.affected for f in self._feet], dtype=bool)
 
     # ------------------------------------------------------------------ balance logic
-    def _predicted_move(self, subgoal: np.ndarray) -> dict[int, float]:
-        """How far [m] the subgoal would move each affected foot, on the robot as it stood.
+    def _predicted_heights(self, subgoal: np.ndarray) -> np.ndarray:
+        """Height [m] of each foot's lowest contact point were the subgoal set on the robot
+        as it stood at the first step (its eps != 0 DOFs; the base and the other joints as
+        they were); feet no imitated DOF moves keep their height of then.
 
-        The eps != 0 DOFs of the reference configuration (the first step's: joints and base)
-        are set to the subgoal, and the largest displacement of the foot's contact points
-        from where they were is returned: a foot the target lifts, slides or turns on the
-        ground cannot stay planted. Measured on the reference and not on the current
-        configuration: a planted leg whose joint target the QP meets by moving the body
-        would otherwise never count as moving.
+        Measured on that reference pose and not on the current one: a planted leg whose
+        joint target the QP meets by moving the body would otherwise never count as lifted.
         """
-        if not self._affected:
-            return {}
         k = self._eps_idx
-        s = self._ref_state.copy()
+        s = self._pred_s
         s[k] = np.clip(subgoal[k], self.lower[k], self.upper[k])
-        q = self._ref_q.copy()
+        q = self._pred_q
         self._fill_q(s, None, q)
         model, data = self.robot.model, self._data_pred
         pin.forwardKinematics(model, data, q)
-        out = {}
+        z = self._ref_z.copy()
+        update = pin.updateFramePlacement
+        if not self._track_moves:
+            for i in self._affected:
+                z[i] = min(update(model, data, f).translation[2]
+                           for f in self._feet[i].contact_frames)
+            return z
+        moved = self._moved
+        ref = self._ref_pts
         for i in self._affected:
-            frames = self._feet[i].contact_frames
-            ref = self._ref_points[i]
-            out[i] = max(float(np.linalg.norm(
-                pin.updateFramePlacement(model, data, f).translation - ref[j]))
-                for j, f in enumerate(frames))
-        return out
+            k0 = self._contact_starts[i]
+            for j, f in enumerate(self._feet[i].contact_frames):
+                p = update(model, data, f).translation
+                z[i] = min(z[i], p[2]) if j else p[2]
+                d = p - ref[k0 + j]
+                moved[i] = max(moved[i], math.sqrt(float(d @ d))) if j else math.sqrt(float(d @ d))
+        return z
 
-    def _phases_changed(self, state: np.ndarray, subgoal: np.ndarray, com_xy: np.ndarray,
+    def _phases_changed(self, state: np.ndarray, subgoal: np.ndarray, support: float,
                         pts: np.ndarray, lift: np.ndarray) -> bool:
-        """Advance the feet's phases; True if one changed."""
-        before = [f.phase for f in self._feet]
-        self._update_phases(state, subgoal, com_xy, pts, lift)
-        quiet = tuple(i for i in self._held if self._wants_lift.get(i, False))
-        return quiet != self._quiet or any(f.phase != b for f, b in zip(self._feet, before))
-
-    def _update_phases(self, state: np.ndarray, subgoal: np.ndarray, com_xy: np.ndarray,
-                       pts: np.ndarray, lift: np.ndarray) -> None:
-        sub = subgoal[self._eps_idx]
-        if self._last_sub is not None and np.array_equal(sub, self._last_sub):
-            pred = self._last_pred  # the same subgoal moves the feet the same
-        else:
-            pred = self._predicted_move(subgoal)
-            self._last_sub, self._last_pred = sub.copy(), pred
-        feet = self._feet
-        self._wants_lift = {}
-        for i, want in pred.items():
-            foot = feet[i]
-            lifting = want > self.move_threshold
-            self._wants_lift[i] = lifting
-            if foot.phase == STANCE and lifting:
-                rest = tuple(j for j, f in enumerate(feet) if f.phase == STANCE and j != i)
-                if rest in self._refused:
-                    continue
-                r = SupportPolygon(self._points_of(rest, pts)).inradius()
-                if r > self.margin:
-                    foot.phase = UNLOADING
-                    # shift the weight well inside the smaller polygon, not just to its edge:
-                    # the lifted leg's swing then has room either way
-                    self._unload_margin = max(self.margin, self.unload_depth * r)
-                else:  # the other feet span no polygon that holds the margin: keep it down
-                    self._refused.add(rest)
-            elif foot.phase == UNLOADING:
-                if not lifting:
+        """Advance the feet's phases (``support``: the CoM's signed distance to the stance
+        feet's polygon [m]); True if a phase, or which held feet are wanted up, changed."""
+        changed = False
+        sub = subgoal[self._eps_idx].tobytes()
+        if sub != self._last_sub:
+            self._last_sub = sub
+            z = self._predicted_heights(subgoal)
+            above = z - z.min()
+            # wanted up above lift_height, down again below half of it (no chatter)
+            thr = np.where(self._want, 0.5 * self.lift_height, self.lift_height)
+            want = (above > thr) & self._affected_mask
+            if self._track_moves:
+                want |= (self._moved > self.move_threshold) & self._affected_mask
+            self._want = want
+            self._want_height = above.tolist()
+            wanted = tuple(i for i in self._held if want[i])
+            changed = wanted != self._quiet
+        feet, want = self._feet, self._want
+        ground = tuple(i for i, f in enumerate(feet) if f.phase != SWING)
+        key = (ground, tuple(i for i in ground if want[i]))
+        if key != self._lift_key:
+            # which of the feet wanted up can go: the highest wanted first, each only if
+            # the feet left on the ground still support a CoM with the margin
+            self._lift_key = key
+            chosen: list[int] = []
+            cap = 0.0
+            h = self._want_height
+            for i in sorted(key[1], key=lambda i: -h[i]):
+                c = self._capacity(tuple(j for j in ground if j != i and j not in chosen), pts)
+                if c > self.margin:
+                    chosen.append(i)
+                    cap = c
+            for i in ground:
+                phase = UNLOADING if i in chosen else STANCE
+                changed |= feet[i].phase != phase
+                feet[i].phase = phase
+            if chosen:
+                # shift the weight well inside a smaller polygon, not just to its edge: the
+                # lifted legs' swing then has room either way (a line support is dynamic:
+                # anywhere in its band is as good)
+                rest = tuple(j for j in ground if j not in chosen)
+                line = self._is_line(rest, pts)
+                self._unload_margin = (self.margin if line
+                                       else max(self.margin, self.unload_depth * cap))
+            return changed
+        n_held = len(self._held)
+        if self._unloading and support >= self._unload_margin - self.release_tol:
+            for f in feet:
+                if f.phase == UNLOADING:
+                    f.phase = SWING
+            return True
+        if n_held == len(feet):
+            return changed
+        if support < -self.margin:
+            # the CoM has left the support of the feet on the ground (physics does not always
+            # do what the step planned): every foot in the air is put down at once, and
+            # lifted again only after a new weight shift
+            for foot in feet:
+                if foot.phase == SWING:
                     foot.phase = STANCE
-                else:
-                    stance = [j for j, f in enumerate(feet) if f.phase == STANCE]
-                    poly = SupportPolygon(self._points_of(stance, pts))
-                    if poly.signed_distance(com_xy) >= self._unload_margin - self.release_tol:
-                        foot.phase = SWING
-            elif foot.phase == SWING and not lifting and lift[i] <= self.contact_tol:
+                    self._anchor(foot, self._data, land=True)
+            return True
+        tol = self.contact_tol
+        for i, foot in enumerate(feet):
+            if foot.phase == SWING and not want[i] and lift[i] <= tol:
                 # land once its leg is where the subgoal wants it, or once it is down on the
                 # ground (which then keeps the leg from getting there)
                 k = self._foot_eps[i]
-                if (not len(k) or lift[i] <= 0.25 * self.contact_tol
+                if (not len(k) or lift[i] <= 0.25 * tol
                         or float(np.max(np.abs(subgoal[k] - state[k]))) <= self.land_tol):
                     foot.phase = STANCE
                     self._anchor(foot, self._data, land=True)
+                    changed = True
+        return changed
+
+    def _capacity(self, feet: tuple[int, ...], pts: np.ndarray) -> float:
+        """Inradius [m] of the support the feet on the ground ``feet`` would give."""
+        if not feet:
+            return 0.0
+        poly = SupportPolygon(line_width=self._line_width(feet))
+        poly.set_points(self._points_of(feet, pts))
+        return poly.inradius()
+
+    def _is_line(self, feet: tuple[int, ...], pts: np.ndarray) -> bool:
+        """True if the contact points of ``feet`` lie on one line (or are one point)."""
+        return len(convex_hull(self._points_of(feet, pts))) < 3
+
+    def _line_width(self, feet: Sequence[int]) -> float:
+        """Half-width [m] of the band a line support of these feet stands for (0: none)."""
+        return self.margin + self.line_margin if self.line_margin > 0 and len(feet) > 1 else 0.0
 
     def _anchor(self, foot: _Foot, data: Any, land: bool = False) -> None:
         """Hold a foot where it is (a landing foot: at its height of the first step)."""
@@ -1012,20 +1151,20 @@ class QPController:
             self._drifting = False
             return zero
         self._drifting = True
-        rows = [(i, feet[i].rows) for i in self._held]
-        J = np.vstack([jacobians[i][:r] for i, r in rows])
-        b = np.concatenate([E[j] if r == 3 else np.concatenate([E[j], W[j]])
-                            for j, (i, r) in enumerate(rows)])
+        J, b, JJ, out, rows = self._drift_buffers
+        for j, (i, r, a) in enumerate(rows):
+            J[a:a + r] = jacobians[i][:r]
+            b[a:a + 3] = E[j]
+            if r == 6:
+                b[a + 3:a + 6] = W[j]
         b *= -self.foot_gain
-        JJ = J @ J.T
-        bc = JJ @ np.linalg.solve(JJ + _PROJECTION_DAMPING * np.eye(len(JJ)), b)
-        out = list(zero)
-        k = 0
-        for i, r in rows:
-            v = np.zeros(6)
-            v[:r] = bc[k:k + r]
-            out[i] = v
-            k += r
+        np.matmul(J, J.T, out=JJ)
+        JJ.flat[::len(b) + 1] += _PROJECTION_DAMPING
+        y = np.linalg.solve(JJ, b)
+        bc = JJ @ y
+        bc -= _PROJECTION_DAMPING * y  # (J J^T) y
+        for i, r, a in rows:
+            out[i][:r] = bc[a:a + r]
         return out
 
     def _points_of(self, feet: Sequence[int], pts: np.ndarray) -> np.ndarray:
@@ -1102,28 +1241,23 @@ class QPController:
         ctx.contact_z = pts[:, 2]
         touching = lift <= self.contact_tol
         if self.balance:
+            poly = self._polygon
+            if self._base_from_world:  # feet slide a little in physics
+                poly.move_points(pts[self._stance_points, :2])
+            d, dmin, support = self._support(poly, com_xy)
             if self.lift_feet and self._affected and self._phases_changed(
-                    state, subgoal, com_xy, pts, lift):
+                    state, subgoal, support, pts, lift):
                 # the DOFs nobody imitates hold the posture they have now: pulled back to the
                 # start after a weight shift they would shift it back, at full speed
                 r = self._rest_idx
                 self._hold_state[r] = state[r]
                 self._configure(state, pts)
-            poly = self._polygon
-            if self._base_from_world:  # feet slide a little in physics
-                poly.move_points(pts[self._stance_points, :2])
+                poly = self._polygon
+                d, dmin, support = self._support(poly, com_xy)
             margin = self._unload_margin if self._unloading else self.margin
             ctx.margin = margin
-            if poly.n_edges:
-                d = poly.offsets - poly.normals @ com_xy
-                ctx.polygon_depth = d
-                dmin = float(d.min())
-                support = dmin if dmin >= 0.0 else poly.signed_distance(com_xy)
-                ctx.com_step = self._reentry_step(margin - dmin)
-            else:
-                ctx.polygon_depth = None
-                support = poly.signed_distance(com_xy)
-                ctx.com_step = np.inf
+            ctx.polygon_depth = d
+            ctx.com_step = np.inf if d is None else self._reentry_step(margin - dmin)
             ctx.polygon = poly
             model, data, lwa = self._model, self._data, pin.LOCAL_WORLD_ALIGNED
             J = ctx.foot_jacobians
@@ -1155,17 +1289,29 @@ class QPController:
             info["foot_phase"] = self._phase_array
         info["foot_lift"] = lift
 
+    @staticmethod
+    def _support(poly: SupportPolygon, com_xy: np.ndarray) -> tuple[Any, float, float]:
+        """``(depths (h,) of the CoM inside each edge or None, their min, signed distance)``
+        of the CoM to the polygon [m]."""
+        if not poly.n_edges:
+            return None, -math.inf, poly.signed_distance(com_xy)
+        d = poly.offsets - poly.normals @ com_xy
+        dmin = float(d.min())
+        return d, dmin, dmin if dmin >= 0.0 else poly.signed_distance(com_xy)
+
     def _contact_margin(self, touching: np.ndarray, pts: np.ndarray,
                         com_xy: np.ndarray) -> float:
         """Signed distance of the CoM to the hull of the feet on the ground (positive inside)."""
-        poly = self._contact_poly
         key = touching.tobytes()
-        xy = pts[touching[self._contact_owner], :2]
-        if key != self._contact_key or self._base_from_world:
-            poly.set_points(xy)  # physics: feet on the ground may roll and slide
-            self._contact_key = key
-        else:
-            poly.move_points(xy)
+        moving = self._base_from_world or bool((touching & ~self._held_mask).any())
+        poly = None if moving else self._contact_polys.get(key)
+        if poly is None:
+            # physics (feet on the ground roll and slide) or a foot that touches but is not
+            # held (it may slide along the ground): the hull is recomputed; otherwise the
+            # feet stay where they were put and the hull of these is kept until one moves
+            poly = SupportPolygon(pts[touching[self._contact_owner], :2])
+            if not moving:
+                self._contact_polys[key] = poly
         return poly.signed_distance(com_xy)
 
     def _write_targets(self, lay: _Layout, state: np.ndarray, subgoal: np.ndarray,
@@ -1307,7 +1453,10 @@ class QPController:
             "feet": ["+".join(f) for f in self.feet], "damping": self.damping,
             "penalty": self.penalty, "posture": self.posture, "level": self.level,
             "com_speed_m_per_s": self.com_speed, "com_accel_m_per_s2": self._com_accel,
-            "move_threshold_m": self.move_threshold, "contact_tol_m": self.contact_tol,
+            "lift_height_m": self.lift_height, "line_margin_m": self.line_margin,
+            "move_threshold_m": None if math.isinf(self.move_threshold) else self.move_threshold,
+            "swing_posture": self.swing_posture,
+            "contact_tol_m": self.contact_tol,
             "unload_depth": self.unload_depth, "held_weight": self.held_weight,
             "lift_feet": self.lift_feet, "check": self.check,
             "qp_status_codes": {v: k for k, v in STATUS_CODES.items()},
