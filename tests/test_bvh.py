@@ -14,7 +14,7 @@ import pytest
 from bodymap.errors import ConfigError, MotionFileError, UnknownNameError
 from bodymap.motion import MotionClip, read_bvh
 from bodymap.motion.bvh import load_bvh
-from bodymap.motion.skeleton import axes_matrix
+from bodymap.motion.skeleton import Skeleton, axes_matrix, quat_multiply, quat_rotate
 
 # hips (root, 6 channels) -> spine -> neck -> End Site (head top); hips -> leg -> End Site (foot)
 HIERARCHY = """\
@@ -321,3 +321,39 @@ def test_second_root_rejected(tmp_path):
     path = _broken(tmp_path, "MOTION", "ROOT other\n{\n OFFSET 0 0 0\n}\nMOTION")
     with pytest.raises(MotionFileError, match=r"line 30: a second ROOT"):
         load_bvh(path)
+
+
+# --------------------------------------------------------------------------- skeleton FK
+
+
+def _forward_joint_by_joint(skeleton, root_position, rotations, translations=None):
+    """Skeleton.forward's definition, one joint after the other with the quaternion helpers."""
+    n = len(skeleton.joint_names)
+    pos = np.empty((len(root_position), n, 3))
+    world = np.empty((len(root_position), n, 4))
+    pos[:, 0], world[:, 0] = root_position, rotations[:, 0]
+    for j in range(1, n):
+        p = skeleton.parents[j]
+        local = skeleton.offsets[j] if translations is None else translations[:, j]
+        pos[:, j] = pos[:, p] + quat_rotate(world[:, p], local)
+        world[:, j] = quat_multiply(world[:, p], rotations[:, j])
+    return pos
+
+
+@pytest.mark.parametrize("seed", [0, 1, 2])
+def test_forward_gives_the_numbers_of_joint_by_joint_fk(seed):
+    # all joints of a tree depth at once: the same arithmetic, so exactly the same numbers
+    rng = np.random.default_rng(seed)
+    n, t = 17, 23
+    parents = (-1,) + tuple(int(rng.integers(0, j)) for j in range(1, n))
+    skeleton = Skeleton(tuple(f"j{j}" for j in range(n)), parents, rng.normal(size=(n, 3)))
+    q = rng.normal(size=(t, n, 4))
+    q /= np.linalg.norm(q, axis=-1, keepdims=True)
+    root = rng.normal(size=(t, 3))
+    moved = rng.normal(size=(t, n, 3))
+    assert np.array_equal(skeleton.forward(root, q), _forward_joint_by_joint(skeleton, root, q))
+    assert np.array_equal(
+        skeleton.forward(root, q, moved), _forward_joint_by_joint(skeleton, root, q, moved)
+    )
+    single = Skeleton(("only",), (-1,), np.zeros((1, 3)))
+    assert np.array_equal(single.forward(root, q[:, :1]), root[:, None])

@@ -305,3 +305,40 @@ def test_missing_frames_and_bad_loop(tmp_path, walk_frames):
 def test_missing_file(tmp_path):
     with pytest.raises(MotionFileError, match=r"nothere\.txt"):
         load_deepmimic(tmp_path / "nothere.txt")
+
+
+@pytest.mark.parametrize("value", [True, None, [1.0], {"w": 1.0}])
+def test_booleans_nulls_and_containers_are_not_numbers(tmp_path, walk_frames, value):
+    walk_frames[3][10] = value
+    with pytest.raises(
+        MotionFileError, match=r"frame 3 \(line 8\), index 10 \(chest\.y\): .* is not a number"
+    ):
+        load_deepmimic(_write_frames(tmp_path, walk_frames))
+
+
+def test_a_boolean_with_no_other_t_or_f_in_the_file(tmp_path, walk_frames):
+    # "false" is the only "f" in the file (and "Loop": "wrap" has no "t")
+    walk_frames[6][0] = False
+    with pytest.raises(MotionFileError, match=r"frame 6 .*index 0 \(duration\): False"):
+        load_deepmimic(_write_frames(tmp_path, walk_frames))
+
+
+def test_integers_and_extra_fields_read_like_the_plain_clip(tmp_path, walk_frames, walk):
+    walk_frames[0][1] = 0  # root x, an integer
+    plain = read_deepmimic(_write_frames(tmp_path, walk_frames))
+    assert np.array_equal(plain.positions, walk.positions)
+    # extra fields (as in the shipped cartwheel clip) put a "t" in the text
+    path = tmp_path / "extra.txt"
+    path.write_text(
+        json.dumps({"Loop": "wrap", "RightJoints": [3, 4], "Frames": walk_frames}, indent=1)
+    )
+    extra = read_deepmimic(path)
+    assert np.array_equal(extra.positions, walk.positions)
+    assert np.array_equal(extra.times, walk.times) and extra.frame_time == walk.frame_time
+
+
+def test_the_first_bad_quaternion_in_field_order_is_reported(tmp_path, walk_frames):
+    walk_frames[2][8:12] = [0, 0, 0, 0]  # chest, frame 2
+    walk_frames[5][4:8] = [3.0, 0, 0, 0]  # root, frame 5: the root comes first in a frame
+    with pytest.raises(MotionFileError, match=r"frame 5 .*indices 4-7 \(root quaternion"):
+        load_deepmimic(_write_frames(tmp_path, walk_frames))

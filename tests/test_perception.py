@@ -399,3 +399,101 @@ def test_vectorised_perception_falls_back_at_poles_and_zero_directions():
     _assert_same(perceive(h, dirs, "rigid"), _per_frame(h, dirs))
     initial = h.rest_state() + 0.1
     _assert_same(perceive(h, dirs, "rigid", initial), _per_frame(h, dirs, initial))
+
+
+@pytest.mark.parametrize("name", sorted(BUILTIN_BODIES))
+def test_vectorised_rigid_perception_equals_the_per_frame_one_on_every_body(name):
+    # segments of every depth, both angle pairs in reach, poles, zero directions, clipping
+    body = BUILTIN_BODIES[name]()
+    rng = np.random.default_rng(11)
+    segs = [
+        s.name
+        for i, s in enumerate(body.segments)
+        if body.parent_index[i] >= 0 and (s.is_movable("theta") or s.is_movable("phi"))
+    ]
+    for trial in range(3):
+        dirs = {s: rng.normal(size=(25, 3)) + [0.0, 0.0, -1.0] for s in segs if rng.random() < 0.8}
+        if not dirs:
+            continue
+        first = next(iter(dirs))
+        dirs[first][3] = 0.0
+        dirs[first][5] = [0.0, 0.0, 1.0]
+        _assert_same(perceive(body, dirs, "rigid"), _per_frame(body, dirs))
+
+
+# --------------------------------------------------------------------------- clip path
+
+
+def _heading_yaw_frame_by_frame(right, left):
+    out, last = [], 0.0
+    for r, l in zip(right, left):
+        fx, fy = l[1] - r[1], -(l[0] - r[0])
+        last = math.atan2(fy, fx) if math.hypot(fx, fy) >= 1e-9 else last
+        out.append(last)
+    return np.array(out)
+
+
+def test_heading_yaw_holds_the_last_yaw_where_the_line_is_vertical():
+    rng = np.random.default_rng(5)
+    right = rng.normal(size=(12, 3))
+    left = right + rng.normal(size=(12, 3))
+    for f in (0, 1, 5, 6, 11):  # at the start, twice in a row, at the end
+        left[f] = right[f] + [0.0, 0.0, 0.3]
+    np.testing.assert_allclose(
+        heading_yaw(right, left), _heading_yaw_frame_by_frame(right, left), rtol=0, atol=1e-12
+    )
+    assert heading_yaw(right[:2], left[:2]).tolist() == [0.0, 0.0]
+
+
+def _marker_directions_segment_by_segment(clip, marker_map):
+    def point(m):
+        return clip.joint(m) if isinstance(m, str) else sum(w * clip.joint(j) for j, w in m.items())
+
+    yaw = _heading_yaw_frame_by_frame(*(point(m) for m in marker_map.heading))
+    out = {}
+    for seg, (a, b) in marker_map.segments.items():
+        d = point(b) - point(a)
+        out[seg] = np.array(
+            [
+                [c * x + s * y, -s * x + c * y, z]
+                for (x, y, z), c, s in zip(d, np.cos(yaw), np.sin(yaw))
+            ]
+        )
+    return out
+
+
+def test_marker_directions_equal_the_segment_by_segment_ones(walk):
+    for mm in (deepmimic_humanoid_map(), deepmimic_v_map()):
+        got = marker_directions(walk, mm)
+        ref = _marker_directions_segment_by_segment(walk, mm)
+        assert list(got) == list(ref)
+        for seg in ref:
+            np.testing.assert_allclose(got[seg], ref[seg], rtol=0, atol=1e-12)
+
+
+@pytest.mark.parametrize("fk", FKS)
+def test_clip_perception_is_perception_of_the_marker_directions(walk, fk):
+    for body, mm in ((humanoid(), deepmimic_humanoid_map()), (v_body(), deepmimic_v_map())):
+        got = clip_to_demonstration(walk, body, mm, fk)
+        ref = perceive(body, marker_directions(walk, mm), fk)
+        assert np.array_equal(got.demonstration.states, ref.states)
+        assert got.info.segments == ref.info.segments
+        assert np.array_equal(got.info.residual, ref.info.residual)
+        assert np.array_equal(got.info.clipped, ref.info.clipped)
+        assert np.array_equal(got.info.held, ref.info.held)
+
+
+def test_clip_perception_checks_the_map_like_perceive(walk):
+    body = humanoid()
+    fixed = MarkerMap(
+        "fixed", {"LS": ("left_shoulder", "left_elbow"), "LCl": ("neck", "left_shoulder")}
+    )
+    with pytest.raises(ConfigError, match="'LCl'.*no DOF"):
+        clip_to_demonstration(walk, body, fixed)
+    weights = MarkerMap(
+        "weights", {"LS": ("left_shoulder", {"left_elbow": 0.5, "left_wrist": 0.4})}
+    )
+    with pytest.raises(ConfigError, match="must sum to 1"):
+        clip_to_demonstration(walk, body, weights)
+    with pytest.raises(ConfigError, match="at least one segment"):
+        clip_to_demonstration(walk, body, MarkerMap("empty", {}))

@@ -21,14 +21,14 @@ from __future__ import annotations
 import json
 import os
 import xml.etree.ElementTree as ET
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from functools import lru_cache
 from pathlib import Path
 
 import numpy as np
 
-from bodymap.errors import MotionFileError, RobotLoadError
-from bodymap.motion.skeleton import MotionClip, Skeleton, axes_matrix, quat_from_axis_angle
+from bodymap.errors import ConfigError, MotionFileError, RobotLoadError
+from bodymap.motion.skeleton import MotionClip, Skeleton, axes_matrix
 
 __all__ = [
     "DEEPMIMIC_FIELDS",
@@ -72,6 +72,8 @@ FRAME_LENGTH = 44
 
 _QUAT_FIELDS = tuple((n, i) for n, i, w in DEEPMIMIC_FIELDS if w == 4)
 _ANGLE_FIELDS = tuple((n, i) for n, i, w in DEEPMIMIC_FIELDS if w == 1 and n != "duration")
+#: (9, 4) frame columns of the quaternions, in ``_QUAT_FIELDS`` order.
+_QUAT_COLUMNS = np.array([[i, i + 1, i + 2, i + 3] for _, i in _QUAT_FIELDS])
 
 
 def _field_of(index: int) -> str:
@@ -82,6 +84,30 @@ def _field_of(index: int) -> str:
             part = "xyz"[index - start] if name == "root_position" else "wxyz"[index - start]
             return f"{name}.{part}"
     return "?"
+
+
+def _numbers(frames: list, text: str) -> np.ndarray | None:
+    """(T, 44) float array of ``frames`` if every frame is a list of 44 numbers, else None
+    (then the caller looks for the first that is not, number by number, to say where).
+
+    numpy makes a 2-D int or float array only of equal-length lists of numbers, or of
+    numbers and booleans. Without a ``t`` or an ``f`` in the text there is no JSON ``true`` or
+    ``false``, and that one conversion is the check; otherwise the types are looked at first.
+    """
+    if "t" in text or "f" in text:
+        if not (
+            all(type(f) is list and len(f) == FRAME_LENGTH for f in frames)
+            and {type(v) for f in frames for v in f} <= {float, int}
+        ):
+            return None
+        return np.array(frames, dtype=float)
+    try:
+        arr = np.array(frames)
+    except (ValueError, TypeError, OverflowError):  # ragged, or an integer out of range
+        return None
+    if arr.ndim != 2 or arr.shape[1] != FRAME_LENGTH or arr.dtype.kind not in "fi":
+        return None
+    return arr.astype(float, copy=False)
 
 
 # --------------------------------------------------------------------------- poses
@@ -203,23 +229,24 @@ def load_deepmimic(
         at = f" (line {lines[i]})" if i < len(lines) else ""
         return f"{path}: frame {i}{at}"
 
-    for i, frame in enumerate(frames):
-        if not isinstance(frame, list):
-            raise MotionFileError(f"{where(i)}: expected a list of {FRAME_LENGTH} numbers")
-        if len(frame) != FRAME_LENGTH:
-            raise MotionFileError(
-                f"{where(i)}: has {len(frame)} numbers, expected {FRAME_LENGTH} "
-                "(duration, root xyz, 9 quaternions wxyz, 4 joint angles)"
-            )
-        for k, v in enumerate(frame):
-            if type(v) is not float and type(v) is not int:
+    arr = _numbers(frames, text)
+    if arr is None:  # some frame is not a list of 44 numbers: find the first, say where
+        for i, frame in enumerate(frames):
+            if not isinstance(frame, list):
+                raise MotionFileError(f"{where(i)}: expected a list of {FRAME_LENGTH} numbers")
+            if len(frame) != FRAME_LENGTH:
                 raise MotionFileError(
-                    f"{where(i)}, index {k} ({_field_of(k)}): {v!r} is not a number"
+                    f"{where(i)}: has {len(frame)} numbers, expected {FRAME_LENGTH} "
+                    "(duration, root xyz, 9 quaternions wxyz, 4 joint angles)"
                 )
-    arr = np.array(frames, dtype=float)  # (T, 44)
-    bad = np.argwhere(~np.isfinite(arr))
-    if bad.size:
-        i, k = (int(x) for x in bad[0])
+            for k, v in enumerate(frame):
+                if type(v) is not float and type(v) is not int:
+                    raise MotionFileError(
+                        f"{where(i)}, index {k} ({_field_of(k)}): {v!r} is not a number"
+                    )
+        arr = np.array(frames, dtype=float)  # (T, 44)
+    if not np.isfinite(arr).all():
+        i, k = (int(x) for x in np.argwhere(~np.isfinite(arr))[0])
         raise MotionFileError(
             f"{where(i)}, index {k} ({_field_of(k)}): value {arr[i, k]} is not finite"
         )
@@ -229,21 +256,21 @@ def load_deepmimic(
         raise MotionFileError(f"{where(i)}, index 0 (duration): {arr[i, 0]} s is negative")
 
     lo, hi = quat_norm_range
-    rotations: dict[str, np.ndarray] = {}
-    worst = 0.0
-    for name, start in _QUAT_FIELDS:
-        q = arr[:, start : start + 4]
-        norm = np.linalg.norm(q, axis=1)
-        out = np.flatnonzero(~((norm >= lo) & (norm <= hi)))
-        if out.size:
-            i = int(out[0])
-            raise MotionFileError(
-                f"{where(i)}, indices {start}-{start + 3} ({name} quaternion w,x,y,z): norm "
-                f"{norm[i]:.6g} is {'zero' if norm[i] == 0 else 'not close to 1'}; "
-                f"accepted norms: {lo}..{hi}"
-            )
-        worst = max(worst, float(np.max(np.abs(norm - 1.0))))
-        rotations[name] = q / norm[:, None]
+    q = arr[:, _QUAT_COLUMNS]  # (T, 9, 4), fields in file order
+    norm = np.linalg.norm(q, axis=-1)  # (T, 9)
+    out = ~((norm >= lo) & (norm <= hi))
+    if out.any():  # the first field (in file order) with a bad norm, its first frame
+        f = int(np.flatnonzero(out.any(axis=0))[0])
+        i = int(np.flatnonzero(out[:, f])[0])
+        name, start = _QUAT_FIELDS[f]
+        raise MotionFileError(
+            f"{where(i)}, indices {start}-{start + 3} ({name} quaternion w,x,y,z): norm "
+            f"{norm[i, f]:.6g} is {'zero' if norm[i, f] == 0 else 'not close to 1'}; "
+            f"accepted norms: {lo}..{hi}"
+        )
+    worst = float(np.max(np.abs(norm - 1.0)))
+    unit = q / norm[..., None]
+    rotations = {name: unit[:, f] for f, (name, _) in enumerate(_QUAT_FIELDS)}
     angles = {name: arr[:, start].copy() for name, start in _ANGLE_FIELDS}
     return DeepMimicPoses(
         durations=arr[:, 0].copy(),
@@ -259,6 +286,7 @@ def load_deepmimic(
 # --------------------------------------------------------------------------- skeleton
 
 
+@lru_cache(maxsize=1)
 def humanoid_urdf_path() -> Path:
     """``pybullet_data/humanoid/humanoid.urdf``, the model DeepMimic clips animate."""
     import pybullet_data  # lazy: only needed to find the file
@@ -281,6 +309,8 @@ class _HumanoidModel:
     skeleton: Skeleton
     axes: dict[str, np.ndarray]  # revolute joint -> unit axis in its own frame
     spherical: tuple[str, ...]
+    # revolute joint -> axis / |axis| as quat_from_axis_angle computes it (None if zero)
+    unit_axes: dict[str, np.ndarray | None] = field(default_factory=dict)
 
 
 @lru_cache(maxsize=8)
@@ -376,7 +406,11 @@ def _humanoid_model(urdf: Path, scale: float) -> _HumanoidModel:
     final_names = [e[0] for e in entries]
     final_parents = [final_names.index(e[1]) if e[1] else -1 for e in entries]
     skeleton = Skeleton(tuple(final_names), tuple(final_parents), np.array([e[2] for e in entries]))
-    return _HumanoidModel(skeleton, axes, tuple(spherical))
+    unit_axes = {
+        n: (ax / np.linalg.norm(ax) if np.linalg.norm(ax) != 0.0 else None)
+        for n, ax in axes.items()
+    }
+    return _HumanoidModel(skeleton, axes, tuple(spherical), unit_axes)
 
 
 def humanoid_skeleton(
@@ -402,19 +436,34 @@ def deepmimic_positions(
     Joint order is :func:`humanoid_skeleton`'s.
     """
     urdf = Path(urdf_path) if urdf_path is not None else humanoid_urdf_path()
-    model = _humanoid_model(urdf, float(scale))
+    return _positions(poses, urdf, _humanoid_model(urdf, float(scale)))
+
+
+def _positions(poses: DeepMimicPoses, urdf: Path, model: _HumanoidModel) -> np.ndarray:
+    """:func:`deepmimic_positions` for the humanoid ``model`` read from ``urdf``."""
     sk = model.skeleton
-    rot = np.zeros((poses.frames, len(sk.joint_names), 4))
-    rot[..., 0] = 1.0
     missing = [n for n in model.spherical if n not in poses.rotations]
     missing += [n for n in model.axes if n not in poses.angles]
     if missing:
         raise MotionFileError(f"{poses.source}: no rotation for joints {missing} of {urdf}")
-    for j, name in enumerate(sk.joint_names):
-        if name in poses.rotations:
-            rot[:, j] = poses.rotations[name]
-        elif name in model.axes:
-            rot[:, j] = quat_from_axis_angle(model.axes[name], poses.angles[name])
+    rot = np.zeros((poses.frames, len(sk.joint_names), 4))  # (T, J, 4), identity by default
+    rot[..., 0] = 1.0
+    spherical = [(j, n) for j, n in enumerate(sk.joint_names) if n in poses.rotations]
+    revolute = [
+        (j, n) for j, n in enumerate(sk.joint_names) if n not in poses.rotations and n in model.axes
+    ]
+    if spherical:
+        rot[:, [j for j, _ in spherical]] = np.stack(
+            [poses.rotations[n] for _, n in spherical], axis=1
+        )
+    if revolute:  # quat_from_axis_angle for all of them at once
+        unit = [model.unit_axes[n] for _, n in revolute]
+        if any(u is None for u in unit):
+            raise ConfigError("rotation axis must be non-zero")
+        half = 0.5 * np.stack([np.asarray(poses.angles[n], dtype=float) for _, n in revolute], 1)
+        cols = [j for j, _ in revolute]
+        rot[:, cols, 0] = np.cos(half)
+        rot[:, cols, 1:] = np.sin(half)[..., None] * np.array(unit)
     return sk.forward(poses.root_position, rot)
 
 
@@ -437,11 +486,17 @@ def read_deepmimic(
     but the last frame (whose duration is 0 in most shipped clips).
     """
     poses = load_deepmimic(path, quat_norm_range=quat_norm_range)
-    pos = deepmimic_positions(poses, urdf_path, scale) @ Y_UP_TO_Z_UP.T
+    urdf = Path(urdf_path) if urdf_path is not None else humanoid_urdf_path()
+    model = _humanoid_model(urdf, float(scale))
+    pos = _positions(poses, urdf, model) @ Y_UP_TO_Z_UP.T
     durations = poses.durations[:-1] if poses.frames > 1 else poses.durations
-    positive = durations[durations > 0.0]
-    frame_time = float(np.median(positive)) if positive.size else 1.0 / 30.0
-    sk = humanoid_skeleton(urdf_path, scale)
+    positive = np.sort(durations[durations > 0.0])
+    mid = positive.size // 2  # the median, as np.median computes it
+    if positive.size % 2:
+        frame_time = float(positive[mid])
+    else:
+        frame_time = float((positive[mid - 1] + positive[mid]) / 2.0) if mid else 1.0 / 30.0
+    sk = model.skeleton
     return MotionClip(
         joint_names=sk.joint_names,
         parents=sk.parents,

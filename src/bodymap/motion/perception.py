@@ -45,8 +45,10 @@ The pelvis's pitch and roll are kept (they appear in the torso and legs).
 from __future__ import annotations
 
 import math
+import weakref
 from collections.abc import Iterable, Mapping, Sequence
 from dataclasses import dataclass
+from functools import lru_cache
 from pathlib import Path
 from typing import NamedTuple
 
@@ -441,6 +443,14 @@ def perceive(
     prev = body.rest_state() if initial is None else body.check_state(initial, "initial").copy()
     if prev.shape != (body.n_dofs,):
         raise ShapeError(f"initial has shape {prev.shape}; expected ({body.n_dofs},)")
+    return _perceive_unit(body, perceived, unit, fk, prev)
+
+
+def _perceive_unit(
+    body: Body, perceived: tuple[int, ...], unit: np.ndarray, fk: str, prev: np.ndarray
+) -> Perception:
+    """:func:`perceive` of checked unit directions (T, k, 3) of the ``perceived`` segments
+    (body order), from the state ``prev`` (n,) before frame 0."""
     if fk == "rigid":
         fast = _perceive_rigid(body, perceived, unit, prev)
         if fast is not None:
@@ -570,34 +580,6 @@ def _perceive_frames(
 # --------------------------------------------------------------------------- rigid, vectorised
 
 
-def _pick(x: np.ndarray, lo: float, hi: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """The 2π-equivalent of ``x`` (T,) in ``[lo, hi]`` (clamped), whether there is one, and
-    whether it is the only one (as :func:`_in_range` finds them)."""
-    y = x + TWO_PI * np.ceil((lo - RANGE_TOL - x) / TWO_PI)
-    valid = y <= hi + RANGE_TOL
-    unique = y + TWO_PI > hi + RANGE_TOL
-    return np.clip(y, lo, hi), valid, unique
-
-
-def _segment_rotations(t: np.ndarray, p: np.ndarray) -> np.ndarray:
-    """(T, 3, 3) ``Rz(t) @ Ry(-p)`` (:func:`bodymap.body.segment_rotation`) for (T,) angles."""
-    ct, st, cp, sp = np.cos(t), np.sin(t), np.cos(p), np.sin(p)
-    rot = np.zeros((len(t), 3, 3))
-    rot[:, 0, 0], rot[:, 0, 1], rot[:, 0, 2] = ct * cp, -st, -ct * sp
-    rot[:, 1, 0], rot[:, 1, 1], rot[:, 1, 2] = st * cp, ct, -st * sp
-    rot[:, 2, 0], rot[:, 2, 2] = sp, cp
-    return rot
-
-
-def _is_below(body: Body, j: int, i: int) -> bool:
-    k = body.parent_index[j]
-    while k >= 0:
-        if k == i:
-            return True
-        k = body.parent_index[k]
-    return False
-
-
 def _perceived_children(body: Body, i: int, perceived: set[int]) -> list[tuple[int, np.ndarray]]:
     """The perceived segments whose nearest perceived ancestor is ``i``, each with the
     constant rotation (3, 3) of the unperceived segments between (fixed, or movable at rest)."""
@@ -628,33 +610,179 @@ def _perceived_children(body: Body, i: int, perceived: set[int]) -> list[tuple[i
     return out
 
 
-def _miss_bound(body: Body, c: int, R_parent: np.ndarray, d: np.ndarray) -> np.ndarray:
-    """(T,) a lower bound [rad] on the angle between direction ``d`` (T, 3) of segment ``c``
-    and any direction ``c`` can take within its ranges from parent frames ``R_parent``.
-
-    Only for a segment whose phi range lies inside (-90, 90) deg (then its azimuth is its
-    theta): with ``delta`` the azimuth's angular distance to the theta range and ``e`` the
-    direction's elevation, no reachable direction is nearer than
-    ``atan2(cos e sin delta', sqrt(sin^2 e + cos^2 e cos^2 delta'))``, ``delta' = min(delta,
-    90 deg)``. Other segments get 0 (no bound).
-    """
+def _miss_bound_params(body: Body, c: int) -> tuple[float, float] | None:
+    """``(middle, half width)`` of segment ``c``'s theta range if :func:`_miss_bounds` can
+    bound it (both angles movable, phi range inside (-90, 90) deg), else None."""
     seg = body.segments[c]
     (tlo, thi), (plo, phi_hi) = seg.range_of("theta"), seg.range_of("phi")
-    if not (
+    if (
         seg.is_movable("theta")
         and seg.is_movable("phi")
         and -math.pi / 2 < plo
         and phi_hi < math.pi / 2
     ):
-        return np.zeros(len(d))
-    u = np.einsum("tji,tj->ti", R_parent, d)
-    az = np.arctan2(u[:, 1], u[:, 0])
-    el = np.arcsin(np.clip(u[:, 2], -1.0, 1.0))
-    mid, half = 0.5 * (tlo + thi), 0.5 * (thi - tlo)
-    gap = np.abs((az - mid + math.pi) % TWO_PI - math.pi) - half
-    delta = np.clip(gap, 0.0, math.pi / 2)
+        return 0.5 * (tlo + thi), 0.5 * (thi - tlo)
+    return None
+
+
+def _miss_bounds(params: np.ndarray, R_parent: np.ndarray, d: np.ndarray) -> np.ndarray:
+    """(T, m) lower bounds [rad] on the angle between direction ``d[:, j]`` (T, m, 3) of a
+    segment and any direction it can take within its ranges from parent frames
+    ``R_parent[:, j]`` (T, m, 3, 3); ``params[j]`` (m, 2) its :func:`_miss_bound_params`.
+
+    For a segment whose phi range lies inside (-90, 90) deg (then its azimuth is its
+    theta): with ``delta`` the azimuth's angular distance to the theta range and ``e`` the
+    direction's elevation, no reachable direction is nearer than
+    ``atan2(cos e sin delta', sqrt(sin^2 e + cos^2 e cos^2 delta'))``, ``delta' = min(delta,
+    90 deg)``. (Other segments have no bound: 0.)
+    """
+    u = np.einsum("tkji,tkj->tki", R_parent, d)
+    az = np.arctan2(u[..., 1], u[..., 0])
+    el = np.arcsin(np.minimum(np.maximum(u[..., 2], -1.0), 1.0))
+    gap = np.abs((az - params[:, 0] + math.pi) % TWO_PI - math.pi) - params[:, 1]
+    delta = np.minimum(np.maximum(gap, 0.0), math.pi / 2)
     ce, se = np.cos(el), np.sin(el)
     return np.arctan2(np.abs(ce) * np.sin(delta), np.sqrt(se * se + (ce * np.cos(delta)) ** 2))
+
+
+class _RigidLevel(NamedTuple):
+    """Perceived segments with the same number of perceived ancestors (a "level"); they sit
+    side by side, in "slots" ``start:stop``, in :func:`_perceive_rigid`'s arrays."""
+
+    start: int
+    stop: int
+    anc: np.ndarray | None  # (m,) slots of their nearest perceived ancestors; None: the root
+    turn: np.ndarray  # (m, 3, 3) constant rotation from that ancestor's frame to the parent's
+    turned: bool  # some turn is not the identity
+    pairs: int  # angle pairs to look at: 2 if a segment's theta range spans pi (else 1)
+    bounds: np.ndarray  # (4, 2p, m) range low, high, low - RANGE_TOL, high + RANGE_TOL of
+    # theta, phi (, theta, phi): per angle of the pairs (a0, b0), (a0 + pi, pi - b0)
+    dofs: np.ndarray  # (2m,) state indices of the thetas, then of the phis
+
+
+class _RigidPlan(NamedTuple):
+    """The constants :func:`_perceive_rigid` needs for one body and perceived set."""
+
+    levels: tuple[_RigidLevel, ...]
+    slots: np.ndarray  # (k,) column in each slot
+    column_slots: np.ndarray  # (k,) slot of each column
+    dofs: np.ndarray  # (2k,) the levels' dofs, in slot order
+    ancestors: dict[int, list[int]]  # segment -> its perceived ancestors, top first
+    below: dict[int, list[int]]  # segment -> itself and the perceived segments below it
+    kids: dict[int, list[tuple[int, int, np.ndarray, tuple[float, float] | None]]]
+    # segment -> its perceived children: (segment, column, constant rotation from its frame
+    # to the child's parent frame, _miss_bound_params)
+    bounds: dict[int, list[np.ndarray]]  # T -> each level's bounds spread to (4, 2p, T, m)
+
+    def level_bounds(self, T: int) -> list[np.ndarray]:
+        """Each level's ``bounds`` for T frames, (4, 2p, T, m) contiguous (numpy compares
+        arrays of one shape several times faster than broadcast ones)."""
+        if T not in self.bounds:
+            if len(self.bounds) > 8:
+                self.bounds.clear()
+            self.bounds[T] = [
+                np.ascontiguousarray(
+                    np.broadcast_to(
+                        lv.bounds[:, :, None], lv.bounds.shape[:2] + (T,) + lv.bounds.shape[2:]
+                    )
+                )
+                for lv in self.levels
+            ]
+        return self.bounds[T]
+
+
+#: ``body -> {perceived segments: plan or None}`` (a Body does not change once built).
+_RIGID_PLANS: weakref.WeakKeyDictionary[Body, dict[tuple[int, ...], _RigidPlan | None]] = (
+    weakref.WeakKeyDictionary()
+)
+
+
+def _rigid_plan(body: Body, perceived: tuple[int, ...]) -> _RigidPlan | None:
+    """The plan of :func:`_perceive_rigid` (None: a perceived root or one-angle segment)."""
+    plans = _RIGID_PLANS.setdefault(body, {})
+    if perceived not in plans:
+        plans[perceived] = _build_rigid_plan(body, perceived)
+    return plans[perceived]
+
+
+def _build_rigid_plan(body: Body, perceived: tuple[int, ...]) -> _RigidPlan | None:
+    column = {i: c for c, i in enumerate(perceived)}
+    if body.root in column:
+        return None
+    parent = body.parent_index
+    ancestors: dict[int, list[int]] = {}
+    for i in perceived:
+        seg = body.segments[i]
+        if not (seg.is_movable("theta") and seg.is_movable("phi")):
+            return None
+        out, j = [], parent[i]
+        while j >= 0:
+            if j in column:
+                out.append(j)
+            j = parent[j]
+        ancestors[i] = out[::-1]
+    below = {i: [j for j in perceived if j == i or i in ancestors[j]] for i in perceived}
+    kids = {
+        i: [
+            (c, column[c], M, _miss_bound_params(body, c))
+            for c, M in _perceived_children(body, i, set(perceived))
+        ]
+        for i in perceived
+    }
+    turn_of = {c: M for i in perceived for c, _, M, _ in kids[i]}
+    turn_of.update(_perceived_children(body, body.root, set(perceived)))  # the top ones
+    depth = {i: len(ancestors[i]) for i in perceived}
+    by_slot = sorted(perceived, key=lambda i: depth[i])  # stable: body order within a level
+    slot = {i: s for s, i in enumerate(by_slot)}
+    levels = []
+    start = 0
+    for level in range(max(depth.values()) + 1):
+        segs = [i for i in by_slot if depth[i] == level]
+        if not segs:
+            continue
+        turn = np.array([turn_of[i] for i in segs])
+        # Both pairs can reach a direction only if the theta range holds two angles pi apart.
+        theta = [body.segments[i].range_of("theta") for i in segs]
+        pairs = 2 if any(hi - lo + 2 * RANGE_TOL > math.pi - 1e-6 for lo, hi in theta) else 1
+        ranges = np.array(
+            [[body.segments[i].range_of(a) for i in segs] for a in ("theta", "phi") * pairs]
+        )  # (2p, m, 2)
+        lo, hi = ranges[..., 0], ranges[..., 1]
+        names = [body.segment_names[i] for i in segs]
+        levels.append(
+            _RigidLevel(
+                start=start,
+                stop=start + len(segs),
+                anc=None if level == 0 else np.array([slot[ancestors[i][-1]] for i in segs]),
+                turn=turn,
+                turned=not all(np.array_equal(m, np.eye(3)) for m in turn),
+                pairs=pairs,
+                bounds=np.array([lo, hi, lo - RANGE_TOL, hi + RANGE_TOL]),
+                dofs=np.array(
+                    [body.dof_index(f"{n}.theta") for n in names]
+                    + [body.dof_index(f"{n}.phi") for n in names]
+                ),
+            )
+        )
+        start += len(segs)
+    slots = np.array([column[i] for i in by_slot])
+    dofs = np.concatenate([lv.dofs.reshape(2, -1) for lv in levels], axis=1).ravel()
+    return _RigidPlan(tuple(levels), slots, np.argsort(slots), dofs, ancestors, below, kids, {})
+
+
+def _segment_rotations(trig: np.ndarray) -> np.ndarray:
+    """(..., 3, 3) ``Rz(t) @ Ry(-p)`` (:func:`bodymap.body.segment_rotation`, written out as
+    :func:`_rotation` does) from ``trig = (cos t, cos p, sin t, sin p)`` (4, ...)."""
+    entries = np.empty((9,) + trig.shape[1:])  # row by row
+    neg = np.negative(trig[0::2])  # -cos t, -sin t
+    np.multiply(trig[0::2], trig[1], out=entries[0:4:3])  # cos t cos p, sin t cos p
+    np.multiply(neg, trig[3], out=entries[2:6:3])  # -cos t sin p, -sin t sin p
+    entries[1] = neg[1]
+    entries[4] = trig[0]
+    entries[6:9:2] = trig[3::-2]  # sin p, cos p
+    entries[7] = 0.0
+    axes = tuple(range(1, trig.ndim)) + (0,)
+    return np.ascontiguousarray(entries.transpose(axes)).reshape(trig.shape[1:] + (3, 3))
 
 
 def _perceive_rigid(
@@ -667,112 +795,156 @@ def _perceive_rigid(
     distance to the previous frame. Where a segment has exactly one in-range pair, with no
     pole, no zero direction and no clipping, that pair is the only choice and does not
     depend on the previous frame: such segment-frames are computed here for all frames at
-    once (numpy). The others are handed to :func:`_perceive_frames`, a run of frames at a
-    time (continuing from the frame before, or ``initial``) and only for the subtree below
-    the topmost such segment, with the (forced) ancestors that give its parent frame. The
-    result equals :func:`_perceive_frames`' (tests/test_perception.py checks it on every
-    shipped clip). Returns None for bodies with one-angle perceived segments, or a perceived
-    root (left to :func:`_perceive_frames`).
+    once (numpy), and for all segments with as many perceived ancestors at once. The others
+    are handed to :func:`_perceive_frames`, a run of frames at a time (continuing from the
+    frame before, or ``initial``) and only for the subtree below the topmost such segment,
+    with the (forced) ancestors that give its parent frame. The result equals
+    :func:`_perceive_frames`' (tests/test_perception.py checks it on every shipped clip).
+    Returns None for bodies with one-angle perceived segments, or a perceived root (left to
+    :func:`_perceive_frames`).
 
     Args:
         perceived: (k,) perceived segment indices in body order.
         unit: (T, k, 3) their unit directions (0 where zero), as :func:`_directions_array`.
         initial: (n,) the "previous" state of frame 0.
     """
+    plan = _rigid_plan(body, perceived)
+    if plan is None:
+        return None
     names = body.segment_names
     order = list(perceived)
     column = {i: c for c, i in enumerate(order)}
-    if body.root in column:
-        return None
-    T = unit.shape[0]
-    rest = body.rest_state()
-    states = np.tile(initial, (T, 1))
-    parent = body.parent_index
-    live: set[int] = set()
-    for i in order:  # segments with a perceived descendant (or perceived themselves)
-        while i >= 0 and i not in live:
-            live.add(i)
-            i = parent[i]
-    R: dict[int, np.ndarray] = {body.root: np.broadcast_to(np.eye(3), (T, 3, 3))}
-    ok: dict[int, np.ndarray] = {}  # perceived segment -> (T,) its choice is forced
-    alt: dict[int, tuple[np.ndarray, np.ndarray]] = {}  # segment -> other pair's frames
-    for i in body.order:
-        p = parent[i]
-        if p < 0 or i not in live:
-            continue
-        seg = body.segments[i]
-        name = seg.name
-        if i not in column:
-            fixed = body.fixed_rotation(name)
-            if fixed is None:  # movable, not perceived: stays at rest
-                const = [
-                    rest[body.dof_index(f"{name}.{a}")] if seg.is_movable(a) else seg.range_of(a)[0]
-                    for a in ("theta", "phi")
-                ]
-                fixed = segment_rotation(*const)
-            R[i] = R[p] @ fixed
-            continue
-        if not (seg.is_movable("theta") and seg.is_movable("phi")):
-            return None
-        d = unit[:, column[i]]
-        v = np.einsum("tji,tj->ti", R[p], d)  # R_p^T d
-        h = np.hypot(v[:, 0], v[:, 1])
-        a0 = np.arctan2(v[:, 1], v[:, 0])
-        b0 = np.arctan2(v[:, 2], h)
-        (tlo, thi), (plo, phi_hi) = seg.range_of("theta"), seg.range_of("phi")
-        t, tv, tu = _pick(a0, tlo, thi)
-        ph, pv, pu = _pick(b0, plo, phi_hi)
-        t2, t2v, t2u = _pick(a0 + math.pi, tlo, thi)
-        p2, p2v, p2u = _pick(math.pi - b0, plo, phi_hi)
-        ok[i] = d.any(axis=1) & (h >= POLE_EPS) & tv & pv & tu & pu
-        if np.any(ok[i] & t2v & p2v):  # the other pair reaches it too: decided below
-            alt[i] = (R[p] @ _segment_rotations(t2, p2), ok[i] & t2v & p2v & t2u & p2u)
-        ok[i] &= ~(t2v & p2v)
-        states[:, body.dof_index(f"{name}.theta")] = t
-        states[:, body.dof_index(f"{name}.phi")] = ph
-        R[i] = R[p] @ _segment_rotations(t, ph)
-    ach = np.stack([R[i][:, :, 0] for i in order], axis=1)  # (T, k, 3)
-    residual = np.arctan2(
-        np.linalg.norm(np.cross(ach, unit), axis=-1), np.einsum("tki,tki->tk", ach, unit)
-    )
-    residual[np.linalg.norm(unit, axis=-1) == 0.0] = 0.0
+    T, k = unit.shape[0], unit.shape[1]
+    states = np.repeat(initial[None], T, axis=0)
+    # Per slot (levels side by side, see _RigidLevel): direction, whether it is non-zero,
+    # the segment's frame R (rigid chain), whether its choice is forced in each frame, and
+    # its angles (theta, phi).
+    u = unit[:, plan.slots]
+    seen = u.any(axis=-1)
+    frames = np.empty((T, k, 3, 3))
+    ok = np.empty((T, k), dtype=bool)
+    angles = np.empty((2, T, k))
+    # segments whose other angle pair reaches too, somewhere: columns, that pair's frames
+    # (T, a, 3, 3) and where it is the only other choice (T, a), a list per level
+    alt_cols: list[int] = []
+    alt_frames: list[np.ndarray] = []
+    alt_unique: list[np.ndarray] = []
+    for level, (lo, hi, lo_tol, hi_tol) in zip(plan.levels, plan.level_bounds(T)):
+        here = slice(level.start, level.stop)
+        d = u[:, here]  # (T, m, 3)
+        if level.anc is None:  # parent frame: the constant turn from the root's frame
+            R_p = level.turn
+            v = np.einsum("kji,tkj->itk", R_p, d)  # R_p^T d, (3, T, m)
+        else:
+            R_p = frames[:, level.anc]
+            if level.turned:
+                R_p = R_p @ level.turn
+            v = np.einsum("tkji,tkj->itk", R_p, d)
+        h = np.hypot(v[0], v[1])
+        # The angle pair (a0, b0), and (a0 + pi, pi - b0) if it can reach too, (2p, T, m);
+        # for each angle its 2pi-equivalent y in range (clamped), whether there is one
+        # (valid) and whether it is the only one (unique), as _in_range finds them.
+        x = np.empty((2 * level.pairs,) + h.shape)
+        np.arctan2(v[1], v[0], out=x[0])
+        np.arctan2(v[2], h, out=x[1])
+        if level.pairs == 2:
+            np.add(x[0], math.pi, out=x[2])
+            np.subtract(math.pi, x[1], out=x[3])
+        y = np.subtract(lo_tol, x)
+        y /= TWO_PI
+        np.ceil(y, out=y)
+        y *= TWO_PI
+        y += x
+        valid = y <= hi_tol
+        unique = np.add(y, TWO_PI, out=x) > hi_tol  # (x is not needed any more)
+        np.maximum(y, lo, out=y)
+        np.minimum(y, hi, out=y)
+        forced = valid[:2] & unique[:2]
+        ok_m = forced[0] & forced[1]
+        ok_m &= seen[:, here]
+        ok_m &= h >= POLE_EPS
+        if level.pairs == 1:
+            ok[:, here] = ok_m
+        else:
+            both = valid[2] & valid[3]
+            np.logical_and(ok_m, ~both, out=ok[:, here])
+            ok_both = ok_m & both
+            has_alt = np.flatnonzero(ok_both.any(axis=0))
+            if has_alt.size:  # the other pair reaches it too: decided below
+                R_pa = R_p[has_alt] if level.anc is None else R_p[:, has_alt]
+                ya = y[2:, :, has_alt]
+                rot = _segment_rotations(np.concatenate((np.cos(ya), np.sin(ya))))
+                alt_frames.append(R_pa @ rot)
+                alt_unique.append((ok_both & (unique[2] & unique[3]))[:, has_alt])
+                alt_cols += [int(c) for c in plan.slots[level.start + has_alt]]
+        angles[:, :, here] = y[:2]
+        trig = np.empty((4,) + h.shape)
+        np.cos(y[:2], out=trig[:2])
+        np.sin(y[:2], out=trig[2:])
+        np.matmul(R_p, _segment_rotations(trig), out=frames[:, here])
+    states[:, plan.dofs] = angles.transpose(1, 0, 2).reshape(T, 2 * k)
+    # residual: the angle between the achieved direction (the frame's x axis) and the wanted
+    # one; the cross product and its norm written out as np.cross and np.linalg.norm compute
+    # them (the same numbers, without their set-up cost)
+    a0, a1, a2 = frames[..., 0, 0], frames[..., 1, 0], frames[..., 2, 0]
+    b0, b1, b2 = u[..., 0], u[..., 1], u[..., 2]
+    c0 = a1 * b2
+    c0 -= a2 * b1
+    c1 = a2 * b0
+    c1 -= a0 * b2
+    c2 = a0 * b1
+    c2 -= a1 * b0
+    c0 *= c0
+    c1 *= c1
+    c2 *= c2
+    c0 += c1
+    c0 += c2
+    residual = np.arctan2(np.sqrt(c0, out=c0), np.einsum("tki,tki->tk", frames[..., 0], u))
+    residual[~seen] = 0.0
+    residual = residual[:, plan.column_slots]  # slots -> columns
+    ok = ok[:, plan.column_slots]
     # Both pairs of a segment reach its direction: the pair whose subtree has the smaller
     # residual is taken (ties: the one nearer the previous frame). Where the other pair's
     # subtree provably misses by more than the chosen one's (plus a margin), the choice is
     # forced after all: a child's residual under that pair is at least the angle from its
-    # direction to the nearest direction its ranges allow (:func:`_miss_bound`).
-    for i, (R_alt, unique) in alt.items():
-        kids = _perceived_children(body, i, set(order))
-        sub = [j for j in order if j == i or _is_below(body, j, i)]
-        res_here = residual[:, [column[j] for j in sub]].sum(axis=1)
-        sub_ok = np.logical_and.reduce([ok[j] for j in sub if j != i] or [np.ones(T, bool)])
-        bound = np.zeros(T)
-        for c, M in kids:
-            bound = np.maximum(bound, _miss_bound(body, c, R_alt @ M, unit[:, column[c]]))
-        ok[i] |= unique & sub_ok & (bound > res_here + 1e-8)
+    # direction to the nearest direction its ranges allow (:func:`_miss_bounds`).
+    if alt_cols:
+        R_alt = alt_frames[0] if len(alt_frames) == 1 else np.concatenate(alt_frames, axis=1)
+        uniq = alt_unique[0] if len(alt_unique) == 1 else np.concatenate(alt_unique, axis=1)
+        bounds = np.zeros((T, len(alt_cols)))
+        pairs = [(n, kid) for n, col in enumerate(alt_cols) for kid in plan.kids[order[col]]]
+        pairs = [(n, kid) for n, kid in pairs if kid[3] is not None]
+        if pairs:
+            miss = _miss_bounds(
+                np.array([kid[3] for _, kid in pairs]),
+                R_alt[:, [n for n, _ in pairs]] @ np.array([kid[2] for _, kid in pairs]),
+                unit[:, [kid[1] for _, kid in pairs]],
+            )
+            for j, (n, _) in enumerate(pairs):
+                np.maximum(bounds[:, n], miss[:, j], out=bounds[:, n])
+        for n in sorted(range(len(alt_cols)), key=alt_cols.__getitem__):  # in body order
+            col = alt_cols[n]
+            sub = [column[j] for j in plan.below[order[col]]]
+            res_here = residual[:, sub].sum(axis=1)
+            rest_of_sub = [c for c in sub if c != col]
+            sub_ok = ok[:, rest_of_sub].all(axis=1) if rest_of_sub else True
+            ok[:, col] |= uniq[:, n] & sub_ok & (bounds[:, n] > res_here + 1e-8)
     clipped = np.zeros((T, body.n_dofs), dtype=bool)
     held = np.zeros((T, body.n_dofs), dtype=bool)
-
-    def ancestors(i: int) -> list[int]:
-        out, j = [], parent[i]
-        while j >= 0:
-            if j in ok:
-                out.append(j)
-            j = parent[j]
-        return out[::-1]
-
-    below = {i: [j for j in order if j == i or i in ancestors(j)] for i in order}
-    always = {i: bool(ok[i].all()) for i in order}
-    tops = [i for i in order if not always[i] and all(always[a] for a in ancestors(i))]
+    always = ok.all(axis=0)
+    ancestors, below = plan.ancestors, plan.below
+    tops = [
+        i for i in order if not always[column[i]] and all(always[column[a]] for a in ancestors[i])
+    ]
     if tops:  # disjoint subtrees whose ancestors' choices are forced in every frame
         segs = sorted(
-            {j for top in tops for j in ancestors(top) + below[top]}, key=body.order.index
+            {j for top in tops for j in ancestors[top] + below[top]}, key=body.order.index
         )
         mine_segs = [j for top in tops for j in below[top]]
         dofs = [body.dof_index(f"{names[j]}.{a}") for j in mine_segs for a in ("theta", "phi")]
         cols = [column[j] for j in mine_segs]
         seg_cols = [column[j] for j in segs]
-        bad = ~np.logical_and.reduce([ok[j] for j in mine_segs])
+        bad = ~ok[:, cols].all(axis=1)
         edges = np.flatnonzero(np.diff(np.concatenate(([0], bad.view(np.int8), [0]))))
         for a, b in zip(edges[::2], edges[1::2]):
             start = initial if a == 0 else states[a - 1]
@@ -860,13 +1032,14 @@ class MarkerMap:
 
     def joints(self) -> tuple[str, ...]:
         """Every clip joint the map reads."""
-        out: list[str] = []
+        out: dict[str, None] = {}  # insertion-ordered set
         pairs = list(self.segments.values()) + ([self.heading] if self.heading else [])
         for pair in pairs:
             for m in pair:
-                for j in [m] if isinstance(m, str) else list(m):
-                    if j not in out:
-                        out.append(j)
+                if isinstance(m, str):
+                    out[m] = None
+                else:
+                    out.update(dict.fromkeys(m))
         return tuple(out)
 
 
@@ -890,42 +1063,68 @@ def heading_yaw(right: np.ndarray, left: np.ndarray) -> np.ndarray:
     fx, fy = d[:, 1], -d[:, 0]
     yaw = np.arctan2(fy, fx)
     bad = np.hypot(fx, fy) < 1e-9
-    last = 0.0
-    for f in range(len(yaw)):
-        if bad[f]:
-            yaw[f] = last
-        last = yaw[f]
+    if bad.any():  # each bad frame takes the yaw of the last good one before it (or 0)
+        last_good = np.maximum.accumulate(np.where(bad, -1, np.arange(len(yaw))))
+        yaw = np.where(last_good >= 0, yaw[np.maximum(last_good, 0)], 0.0)
     return yaw
+
+
+def _marker_array(clip: MotionClip, marker_map: MarkerMap) -> np.ndarray:
+    """(T, k, 3) :func:`marker_directions`, segments in ``marker_map`` order."""
+    pos = clip.positions
+    n = pos.shape[1]
+    slot: dict[str, int] = {}  # joint -> its index; weighted markers get indices n, n + 1, ...
+    extra: list[np.ndarray] = []
+
+    def index(marker: Marker) -> int:
+        if isinstance(marker, str):
+            if marker not in slot:
+                slot[marker] = clip.joint_index(marker)
+            return slot[marker]
+        extra.append(_marker_points(clip, marker))
+        return n + len(extra) - 1
+
+    ends = [(index(b), index(a)) for a, b in marker_map.segments.values()]  # b first, as b - a
+    heading = None
+    if marker_map.heading is not None:
+        heading = [index(m) for m in marker_map.heading]
+    if extra:
+        pos = np.concatenate((pos, np.stack(extra, axis=1)), axis=1)
+    dirs = pos[:, [b for b, _ in ends]] - pos[:, [a for _, a in ends]]  # (T, k, 3)
+    if heading is not None:
+        yaw = heading_yaw(pos[:, heading[0]], pos[:, heading[1]])
+        c, s = np.cos(yaw)[:, None], np.sin(yaw)[:, None]
+        d0, d1 = dirs[..., 0], dirs[..., 1]
+        out = np.empty_like(dirs)  # Rz(-yaw) @ d
+        np.add(c * d0, s * d1, out=out[..., 0])
+        np.add(-s * d0, c * d1, out=out[..., 1])
+        out[..., 2] = dirs[..., 2]
+        dirs = out
+    return dirs
 
 
 def marker_directions(clip: MotionClip, marker_map: MarkerMap) -> dict[str, np.ndarray]:
     """``{segment: (T, 3)}`` directions (not normalised) from ``marker_map`` on ``clip``,
     in the pelvis heading frame if the map has a heading (else the world frame)."""
-    dirs = {
-        s: _marker_points(clip, b) - _marker_points(clip, a)
-        for s, (a, b) in marker_map.segments.items()
-    }
-    if marker_map.heading is not None:
-        yaw = heading_yaw(
-            _marker_points(clip, marker_map.heading[0]), _marker_points(clip, marker_map.heading[1])
-        )
-        c, s = np.cos(yaw), np.sin(yaw)
-        for name, d in dirs.items():  # Rz(-yaw) @ d
-            dirs[name] = np.stack(
-                (c * d[:, 0] + s * d[:, 1], -s * d[:, 0] + c * d[:, 1], d[:, 2]), axis=1
-            )
-    return dirs
+    dirs = _marker_array(clip, marker_map)
+    return {name: dirs[:, m] for m, name in enumerate(marker_map.segments)}
 
 
 def _sole_under_ankle(skeleton: Skeleton, side: str) -> dict[str, float]:
     """Weights of heel and toe for the sole point nearest the ankle (in the zero pose)."""
+    heel, toe = _sole_weights(skeleton, side)
+    return {f"{side}_heel": heel, f"{side}_toe": toe}
+
+
+@lru_cache(maxsize=16)
+def _sole_weights(skeleton: Skeleton, side: str) -> tuple[float, float]:
     names = skeleton.joint_names
     heel = skeleton.offsets[names.index(f"{side}_heel")]
     toe = skeleton.offsets[names.index(f"{side}_toe")]
     # both offsets are from the ankle: the nearest point of heel + s (toe - heel) to 0
     line = toe - heel
     s = float(-heel @ line / (line @ line))
-    return {f"{side}_heel": 1.0 - s, f"{side}_toe": s}
+    return 1.0 - s, s
 
 
 def deepmimic_humanoid_map(skeleton: Skeleton | None = None) -> MarkerMap:
@@ -1006,13 +1205,34 @@ def clip_to_demonstration(
     _check_fk(fk)
     for s in marker_map.segments:
         body.segment_index(s)
-    for j in marker_map.joints():
-        clip.joint_index(j)
+    joints = marker_map.joints()
+    if not set(joints) <= set(clip.joint_names):
+        for j in joints:
+            clip.joint_index(j)  # raises for the first the clip does not have
     step = clip.frame_time if dt is None else float(dt)
-    even = clip.frames < 2 or bool(np.allclose(np.diff(clip.times), step, rtol=0.0, atol=1e-9))
+    times = clip.times
+    even = clip.frames < 2 or bool((np.abs((times[1:] - times[:-1]) - step) <= 1e-9).all())
     if dt is not None or not even:
         clip = clip.resample(step)
-    dirs = marker_directions(clip, marker_map)
-    states, info = perceive(body, dirs, fk)
-    label = name if name is not None else (Path(clip.source).stem if clip.source else "clip")
+    array = _marker_array(clip, marker_map)  # (T, k, 3)
+    dirs = {s: array[:, m] for m, s in enumerate(marker_map.segments)}
+    index = {body.segment_index(s): m for m, s in enumerate(marker_map.segments)}
+    perceived = tuple(i for i in body.order if i in index)
+    movable = all(
+        body.segments[i].is_movable("theta") or body.segments[i].is_movable("phi")
+        for i in perceived
+    )
+    if not (perceived and movable and np.isfinite(array).all()):
+        perceived, unit = _directions_array(body, dirs)  # raises the error that explains it
+    else:  # _directions_array's result, without its checks of each direction
+        stack = array[:, [index[i] for i in perceived]]
+        norm = np.linalg.norm(stack, axis=-1, keepdims=True)
+        unit = np.divide(stack, norm, out=np.zeros_like(stack), where=norm > 0.0)
+    states, info = _perceive_unit(body, perceived, unit, fk, body.rest_state())
+    label = name if name is not None else (_stem(clip.source) if clip.source else "clip")
     return ClipPerception(Demonstration(body, states, step, label), info, dirs)
+
+
+@lru_cache(maxsize=64)
+def _stem(source: str) -> str:
+    return Path(source).stem

@@ -12,6 +12,7 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 from dataclasses import dataclass
+from typing import NamedTuple
 
 import numpy as np
 
@@ -72,6 +73,43 @@ def quat_from_axis_angle(
     )
 
 
+# Skeleton.forward for all joints of one tree depth at once, with exactly the arithmetic
+# of quat_multiply and quat_rotate (the same products, summed in the same order; a - b is
+# written a + (-b), which IEEE rounding makes identical), so the same numbers. Arrays are
+# component-first; a quaternion (w, x, y, z) is kept as the 6 rows (w, x, y, z, x, y) and a
+# vector (x, y, z) as the 5 rows (x, y, z, x, y), so that the cyclic shifts of the cross
+# products are slices.
+
+#: Rows of the 5-row form of a vector.
+_CYCLIC = np.array([0, 1, 2, 0, 1])
+#: ``(a ⊗ b)[c] = sum_k a[k] * _QM_SIGN[k, c] * b[_QM_B[k, c]]`` for the 6 rows c of the
+#: product; terms k in quat_multiply's order.
+_QM_B = np.array([[0, 1, 2, 3, 1, 2], [1, 0, 3, 2, 0, 3], [2, 3, 0, 1, 3, 0], [3, 2, 1, 0, 2, 1]])
+_QM_SIGN = np.array(
+    [
+        [1.0, 1.0, 1.0, 1.0, 1.0, 1.0],
+        [-1.0, 1.0, -1.0, 1.0, 1.0, -1.0],
+        [-1.0, 1.0, 1.0, -1.0, 1.0, 1.0],
+        [-1.0, -1.0, 1.0, 1.0, -1.0, 1.0],
+    ]
+)
+
+
+def _rotate6(q: np.ndarray, v: np.ndarray) -> np.ndarray:
+    """:func:`quat_rotate` of 6-row quaternions ``q`` and 5-row vectors ``v``; (3, ...)."""
+    # cross(u, v) = u[[1, 2, 0]] * v[[2, 0, 1]] - u[[2, 0, 1]] * v[[1, 2, 0]], as np.cross
+    t = 2.0 * (q[2:5] * v[2:5] - q[3:6] * v[1:4])
+    t5 = t[_CYCLIC]
+    return (v[:3] + q[:1] * t) + (q[2:5] * t5[2:5] - q[3:6] * t5[1:4])
+
+
+def _multiply6(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """:func:`quat_multiply` of 6-row quaternions ``a`` (6, T, k) and 4-row ``b`` (4, T, k);
+    6 rows. ``(s a) b = s (a b)`` exactly for a sign ``s``."""
+    terms = (a[:4, None] * _QM_SIGN[:, :, None, None]) * b[_QM_B]
+    return ((terms[0] + terms[1]) + terms[2]) + terms[3]
+
+
 # --------------------------------------------------------------------------- axes
 
 _AXES = {"x": 0, "y": 1, "z": 2}
@@ -130,6 +168,30 @@ def _check_tree(names: Sequence[str], parents: Sequence[int]) -> None:
             )
 
 
+class _Levels(NamedTuple):
+    """Index arrays of :meth:`Skeleton.forward`, joints grouped by depth in the tree."""
+
+    parents: np.ndarray  # (J - 1,) parent of each non-root joint
+    rotations: tuple[tuple[np.ndarray, np.ndarray], ...]  # per depth, the joints with
+    # children and their parents (their world rotations are needed)
+    positions: tuple[tuple[np.ndarray, np.ndarray], ...]  # per depth, joints and parents
+
+
+def _depth_levels(parents: Sequence[int]) -> _Levels:
+    depth = [0] * len(parents)
+    for j in range(1, len(parents)):
+        depth[j] = depth[parents[j]] + 1
+    inner = {p for p in parents if p >= 0}
+    rotations, positions = [], []
+    for d in range(1, max(depth) + 1):
+        joints = [j for j in range(len(parents)) if depth[j] == d]
+        positions.append((np.array(joints), np.array([parents[j] for j in joints])))
+        joints = [j for j in joints if j in inner]
+        if joints:
+            rotations.append((np.array(joints), np.array([parents[j] for j in joints])))
+    return _Levels(np.array(parents[1:], dtype=int), tuple(rotations), tuple(positions))
+
+
 @dataclass(frozen=True, eq=False)
 class Skeleton:
     """A joint tree with fixed offsets: the kinematic model a motion file animates.
@@ -154,6 +216,9 @@ class Skeleton:
             raise ShapeError(f"offsets must be ({len(self.joint_names)}, 3), got {offsets.shape}")
         offsets.setflags(write=False)
         object.__setattr__(self, "offsets", offsets)
+        # for forward(): joints by depth, and the offsets as 5-row vectors (5, 1, J)
+        object.__setattr__(self, "_levels", _depth_levels(self.parents))
+        object.__setattr__(self, "_offsets5", offsets.T[_CYCLIC][:, None, :])
 
     def forward(
         self,
@@ -187,16 +252,27 @@ class Skeleton:
             )
         if translations is not None and np.shape(translations) != (t, n, 3):
             raise ShapeError(f"translations must be ({t}, {n}, 3), got {np.shape(translations)}")
-        world_q = np.empty_like(rotations)
-        pos = np.empty((t, n, 3))
-        world_q[:, 0] = rotations[:, 0]
-        pos[:, 0] = root_position
-        for j in range(1, n):
-            p = self.parents[j]
-            local = self.offsets[j] if translations is None else translations[:, j]
-            pos[:, j] = pos[:, p] + quat_rotate(world_q[:, p], local)
-            world_q[:, j] = quat_multiply(world_q[:, p], rotations[:, j])
-        return pos
+        # The world rotations one tree depth at a time, all joints of a depth at once; then
+        # every joint's offset rotated at once; then the positions summed down the tree,
+        # a depth at a time (see _rotate6): the arithmetic of going joint by joint, so the
+        # same numbers.
+        rot = rotations.transpose(2, 0, 1)  # (4, T, J)
+        if translations is None:
+            local = self._offsets5[:, :, 1:]  # (5, 1, J - 1)
+        else:
+            local = np.asarray(translations, dtype=float).transpose(2, 0, 1)[_CYCLIC, :, 1:]
+        levels = self._levels
+        world_q = np.empty((6, t, n))
+        world_q[:4, :, 0] = rot[:, :, 0]
+        world_q[4:, :, 0] = rot[1:3, :, 0]
+        for joints, parents in levels.rotations:
+            world_q[:, :, joints] = _multiply6(world_q[:, :, parents], rot[:, :, joints])
+        turned = _rotate6(world_q[:, :, levels.parents], local)  # (3, T, J - 1)
+        pos = np.empty((3, t, n))
+        pos[:, :, 0] = root_position.T
+        for joints, parents in levels.positions:
+            pos[:, :, joints] = pos[:, :, parents] + turned[:, :, joints - 1]
+        return np.ascontiguousarray(np.moveaxis(pos, 0, -1))
 
 
 # --------------------------------------------------------------------------- clip
