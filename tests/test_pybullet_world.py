@@ -50,6 +50,18 @@ def test_panda_reaches_target_within_limits_and_velocity_bounds():
         assert world.time == pytest.approx(2.0)
 
 
+def test_reset_aims_the_motors_at_the_new_pose():
+    # before any apply the motors aim at the set-up pose (zeros here); a reset to another
+    # pose must move their targets too, or physics pulls the joints straight back
+    pose = np.array([0.5, -0.5, 0.3, -1.5, 0.2, 1.2, 0.4, 0.02, 0.02])
+    with PyBulletWorld(PANDA, fixed_base=True) as world:
+        world.reset(pose)
+        for _ in range(240):  # 1 s of physics, no apply
+            p.stepSimulation(physicsClientId=world.client_id)
+        held = world.read().positions
+    np.testing.assert_allclose(held, pose, atol=2e-3)
+
+
 def test_targets_beyond_the_limits_are_clipped():
     with PyBulletWorld(PANDA, fixed_base=True) as world:
         beyond = world.upper + 1.0

@@ -538,14 +538,12 @@ def test_retargeter_reuses_its_controller_with_the_same_results(controller):
 
 
 @pytest.mark.skipif(not _qp_available(), reason="needs bodymap.control.qp_controller")
-@pytest.mark.xfail(strict=False, reason="the QP's balance currently gives up tracking on the "
-                   "a1 walk: in PyBullet it lifts FR once and stands on the other three legs "
-                   "for the whole clip (RMS 0.63 rad; kinematic 0.24) against 0.22 rad for not "
-                   "moving at all and 0.04 for the QP without balance. The mapped walk is a "
-                   "trot (diagonal feet want to be up together), which the static, "
-                   "one-foot-at-a-time support-polygon balance cannot follow")
-def test_a1_qp_with_balance_tracks_better_than_standing_still():
-    opt = RunOptions(world="pybullet", controller="qp", extra={"free_base": True, "balance": True})
+@pytest.mark.parametrize("world", ["kinematic", "pybullet"])
+def test_a1_qp_with_balance_tracks_better_than_standing_still(world):
+    # the mapped walk is a trot: diagonal feet are wanted up together, and the balance lets
+    # them swing over the line between the other two (line_margin); without balance the
+    # a1 follows more closely (RMS ratio ~0.2) but rolls ~25 degrees about that line
+    opt = RunOptions(world=world, controller="qp", extra={"free_base": True, "balance": True})
     r = retarget(WALK, "a1", options=opt)
     a = r.run.arrays
     eps = r.run.correspondence.eps > 0
@@ -553,6 +551,16 @@ def test_a1_qp_with_balance_tracks_better_than_standing_still():
     moved = (a["imitator_state"] - a["target_state"])[rows][:, eps]
     still = (r.imitator.standing - a["target_state"])[rows][:, eps]
     assert np.sqrt(np.mean(moved ** 2)) < 0.5 * np.sqrt(np.mean(still ** 2))
+    bal = r.summary["retarget"]["balance"]
+    assert not bal["fell"] and bal["max_tilt_deg"] < 15.0
+    # every foot steps, and the diagonal pairs swing together
+    phase = a["foot_phase"][1:]
+    assert np.all((phase == 0).any(axis=0))
+    feet = [f.split("+")[0][:2] for f in r.summary["controller"]["feet"]]
+    k = {name: i for i, name in enumerate(feet)}
+    for pair in (("FR", "RL"), ("FL", "RR")):
+        both = (phase[:, k[pair[0]]] == 0) & (phase[:, k[pair[1]]] == 0)
+        assert both.sum() >= 5, pair
 
 
 def test_a_subgoal_memory_runs_until_it_is_done():

@@ -201,10 +201,9 @@ def run_balance(name: str, *, balance: bool = True, world: str = "pybullet",
 
         w: Any = PyBulletRig(urdf, tuple(model.dof_names), fixed_base=False, control_dt=DT,
                              rest_state=start, video=video, **(rig_options or {}))
-        # PyBulletRig.reset teleports the joints but leaves the motors' targets where they
-        # were (the rest pose of set-up), and its set-down then pulls the joints back there;
-        # one command at the start pose first makes the motors hold it (the reset that
-        # run_imitation does next teleports the rig anyway)
+        # one control step holding the start pose before the run's reset: the rig has then
+        # settled on its feet once (the one-foot humanoid balance is that sensitive to how
+        # it starts; the runs' tests were measured so)
         w.apply(start)
     elif world == "kinematic":
         w = KinematicWorld(model.lower, model.upper, DT)

@@ -859,12 +859,13 @@ class QPController:
             self._ctx.ground = self._ground
             self._reentry = 0.0
             self._unload_margin = self.margin
+            pin.centerOfMass(self.robot.model, self._data, self._q)
+            h = max(float(self._data.com[0][2]) - self._ground, 1e-3)
             if self._com_accel_opt is None:
-                pin.centerOfMass(self.robot.model, self._data, self._q)
-                h = max(float(self._data.com[0][2]) - self._ground, 1e-3)
                 self._com_accel = 9.81 * max(self.margin, 0.005) / h
             else:
                 self._com_accel = self._com_accel_opt
+            self._grounded = np.zeros(len(self._feet), dtype=bool)
             self._pred_s = state.copy()  # the reference pose, set to each new subgoal
             self._pred_q = self._q.copy()
             self._ref_z = z.copy()
@@ -877,6 +878,14 @@ class QPController:
             for i, foot in enumerate(self._feet):
                 foot.phase = STANCE if z[i] <= self._ground + self.contact_tol else SWING
                 self._anchor(foot, self._data)
+            # the height each foot's lift is measured from: in the kinematic world a foot
+            # that stood is held (and put down again) at its own start height, which on a
+            # level trunk differs between feet by a few mm (the a1's front toes stand 9 mm
+            # lower than its rear ones); in physics the plane decides
+            self._foot_ground = np.full(len(z), self._ground)
+            if not self._base_from_world:
+                st = np.array([f.phase == STANCE for f in self._feet])
+                self._foot_ground[st] = z[st]
             self._mark_affected()
             self._polygon = SupportPolygon()
             self._contact_polys: dict[bytes, SupportPolygon] = {}
@@ -1009,7 +1018,7 @@ class QPController:
         return z
 
     def _phases_changed(self, state: np.ndarray, subgoal: np.ndarray, support: float,
-                        pts: np.ndarray, lift: np.ndarray) -> bool:
+                        com_xy: np.ndarray, pts: np.ndarray, lift: np.ndarray) -> bool:
         """Advance the feet's phases (``support``: the CoM's signed distance to the stance
         feet's polygon [m]); True if a phase, or which held feet are wanted up, changed."""
         changed = False
@@ -1023,13 +1032,14 @@ class QPController:
             want = (above > thr) & self._affected_mask
             if self._track_moves:
                 want |= (self._moved > self.move_threshold) & self._affected_mask
+            self._grounded &= want  # a foot put down early may go again once unwanted
             self._want = want
             self._want_height = above.tolist()
             wanted = tuple(i for i in self._held if want[i])
             changed = wanted != self._quiet
-        feet, want = self._feet, self._want
+        feet, want, grounded = self._feet, self._want, self._grounded
         ground = tuple(i for i, f in enumerate(feet) if f.phase != SWING)
-        key = (ground, tuple(i for i in ground if want[i]))
+        key = (ground, tuple(i for i in ground if want[i] and not grounded[i]))
         if key != self._lift_key:
             # which of the feet wanted up can go: the highest wanted first, each only if
             # the feet left on the ground still support a CoM with the margin
@@ -1038,7 +1048,8 @@ class QPController:
             cap = 0.0
             h = self._want_height
             for i in sorted(key[1], key=lambda i: -h[i]):
-                c = self._capacity(tuple(j for j in ground if j != i and j not in chosen), pts)
+                c = self._capacity(tuple(j for j in ground if j != i and j not in chosen), pts,
+                                   com_xy)
                 if c > self.margin:
                     chosen.append(i)
                     cap = c
@@ -1066,11 +1077,12 @@ class QPController:
         if support < -self.margin:
             # the CoM has left the support of the feet on the ground (physics does not always
             # do what the step planned): every foot in the air is put down at once, and
-            # lifted again only after a new weight shift
-            for foot in feet:
+            # lifted again only once the subgoal has let it down
+            for i, foot in enumerate(feet):
                 if foot.phase == SWING:
                     foot.phase = STANCE
                     self._anchor(foot, self._data, land=True)
+                    grounded[i] = True
             return True
         tol = self.contact_tol
         for i, foot in enumerate(feet):
@@ -1085,12 +1097,17 @@ class QPController:
                     changed = True
         return changed
 
-    def _capacity(self, feet: tuple[int, ...], pts: np.ndarray) -> float:
-        """Inradius [m] of the support the feet on the ground ``feet`` would give."""
+    def _capacity(self, feet: tuple[int, ...], pts: np.ndarray, com_xy: np.ndarray) -> float:
+        """Inradius [m] of the support the feet on the ground ``feet`` would give; 0 for a
+        line support the CoM is not over already (a weight shift onto a line is a shift to
+        the edge of the polygon of all feet: the diagonal of a trot passes through the
+        middle, the line of the two front feet does not)."""
         if not feet:
             return 0.0
         poly = SupportPolygon(line_width=self._line_width(feet))
         poly.set_points(self._points_of(feet, pts))
+        if poly.line_width > 0.0 and len(poly.index) == 2 and poly.signed_distance(com_xy) < 0:
+            return 0.0
         return poly.inradius()
 
     def _is_line(self, feet: tuple[int, ...], pts: np.ndarray) -> bool:
@@ -1237,7 +1254,7 @@ class QPController:
         """Feet, phases, polygon and the recorded margins of one step (a rig with feet)."""
         pts = np.array([M.translation for M in self._contact_M])
         lift = np.minimum.reduceat(pts[:, 2], self._contact_starts)
-        lift -= self._ground
+        lift -= self._foot_ground
         ctx.contact_z = pts[:, 2]
         touching = lift <= self.contact_tol
         if self.balance:
@@ -1246,7 +1263,7 @@ class QPController:
                 poly.move_points(pts[self._stance_points, :2])
             d, dmin, support = self._support(poly, com_xy)
             if self.lift_feet and self._affected and self._phases_changed(
-                    state, subgoal, support, pts, lift):
+                    state, subgoal, support, com_xy, pts, lift):
                 # the DOFs nobody imitates hold the posture they have now: pulled back to the
                 # start after a weight shift they would shift it back, at full speed
                 r = self._rest_idx

@@ -417,7 +417,9 @@ class PyBulletWorld:
 
     def reset(self, state: Sequence[float], base_position: Sequence[float] | None = None,
               base_orientation: Sequence[float] | None = None) -> None:
-        """Teleport the rig: joint positions (m,), zero velocities, optional base pose (link frame)."""
+        """Teleport the rig: joint positions (m,), zero velocities, optional base pose (link
+        frame); the motors are aimed at the new positions (clipped into the limits), so that
+        the rig holds them until the next :meth:`apply`."""
         s = self._check(state, "state")
         cid = self.client_id
         for k, jid in enumerate(self.joint_indices):
@@ -428,6 +430,9 @@ class PyBulletWorld:
                                base_orientation if base_orientation is not None else orn)
         p.resetBaseVelocity(self.robot_id, [0.0, 0.0, 0.0], [0.0, 0.0, 0.0], physicsClientId=cid)
         self._targets[:] = np.clip(s, self.lower, self.upper)
+        p.setJointMotorControlArray(self.robot_id, self._joint_ids, p.POSITION_CONTROL,
+                                    targetPositions=self._targets.tolist(), forces=self._forces,
+                                    physicsClientId=cid, **self._gains)
 
     def base_pose(self) -> tuple[np.ndarray, np.ndarray]:
         """The rig's root link pose now: position (3,) [m], quaternion xyzw (4,)."""
