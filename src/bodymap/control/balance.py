@@ -28,6 +28,7 @@ import math
 import xml.etree.ElementTree as ET
 from collections.abc import Sequence
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 
@@ -63,7 +64,7 @@ def convex_hull(points: np.ndarray, tol: float = 1e-9) -> np.ndarray:
     # on a grid of 1 nm: points a rounding error apart in x (the corners of a sole along one
     # edge) then tie and are ordered by y, as the monotone chain needs; otherwise an order
     # decided by those errors can drop a true corner as "collinear"
-    P = [(round(float(x), 9), round(float(y), 9)) for x, y in pts]
+    P = [(x, y) for x, y in pts.round(9).tolist()]
     order = sorted(range(k), key=lambda i: P[i])
 
     def cross(o: int, a: int, b: int) -> float:
@@ -123,6 +124,10 @@ def signed_distance(point: np.ndarray, vertices: np.ndarray) -> float:
 
 
 _NEXT: dict[int, np.ndarray] = {}
+_NO_NORMALS = np.zeros((0, 2))
+_NO_NORMALS.setflags(write=False)
+_NO_OFFSETS = np.zeros(0)
+_NO_OFFSETS.setflags(write=False)
 
 
 def _next(h: int) -> np.ndarray:
@@ -133,14 +138,17 @@ def _next(h: int) -> np.ndarray:
     return a
 
 
-def _segments_distance(p: np.ndarray, V: np.ndarray, E: np.ndarray) -> float:
-    """Distance [m] from p (2,) to the closed polyline with vertices V (h, 2), E = edges.
+def _segments_distance(p: np.ndarray, V: Any, E: Any) -> float:
+    """Distance [m] from p (2,) to the closed polyline with vertices V (h, 2), E = edges
+    (arrays or lists of pairs).
 
     Plain floats: for the few vertices of a support polygon a loop is several times
     faster than numpy's per-call overhead."""
     px, py = float(p[0]), float(p[1])
     best = math.inf
-    for (vx, vy), (ex, ey) in zip(V.tolist(), E.tolist()):
+    if isinstance(V, np.ndarray):
+        V, E = V.tolist(), E.tolist()
+    for (vx, vy), (ex, ey) in zip(V, E):
         L2 = ex * ex + ey * ey
         t = 0.0 if L2 == 0.0 else min(1.0, max(0.0, ((px - vx) * ex + (py - vy) * ey) / L2))
         dx, dy = px - vx - t * ex, py - vy - t * ey
@@ -197,22 +205,33 @@ class SupportPolygon:
 
     def move_points(self, points: np.ndarray) -> None:
         """Same points as the last :meth:`set_points`, moved (k, 2) [m]; the order is kept."""
-        V = np.asarray(points, dtype=float).reshape(-1, 2)[self.index]
+        if not (isinstance(points, np.ndarray) and points.ndim == 2):
+            points = np.asarray(points, dtype=float).reshape(-1, 2)
+        V = points[self.index]
         if len(V) == 2 and self.line_width > 0.0:
             V = _band(V[0], V[1], self.line_width)
         self.vertices = V
-        if len(V) < 3:
-            self.normals = np.zeros((0, 2))
-            self.offsets = np.zeros(0)
+        h = len(V)
+        if h < 3:
+            self.normals = _NO_NORMALS
+            self.offsets = _NO_OFFSETS
             return
-        E = V[_next(len(V))] - V
-        self._edges = E
-        L = np.hypot(E[:, 0], E[:, 1])
-        N = np.empty_like(E)
-        N[:, 0] = E[:, 1] / L
-        N[:, 1] = -E[:, 0] / L
-        self.normals = N
-        self.offsets = np.einsum("ij,ij->i", N, V)
+        # plain floats: a support polygon has a few vertices, numpy's per-call cost dominates
+        P = V.tolist()
+        E, N, b = [], [], []
+        x0, y0 = P[-1]
+        for x1, y1 in P:
+            E.append((x1 - x0, y1 - y0))
+            x0, y0 = x1, y1
+        E = E[1:] + E[:1]  # edge i runs from vertex i to vertex i + 1
+        for (x, y), (ex, ey) in zip(P, E):
+            L = math.sqrt(ex * ex + ey * ey)
+            nx, ny = ey / L, -ex / L
+            N.append((nx, ny))
+            b.append(nx * x + ny * y)
+        self._V, self._edges = P, E
+        self.normals = np.array(N)
+        self.offsets = np.array(b)
 
     @property
     def n_edges(self) -> int:
@@ -257,7 +276,7 @@ class SupportPolygon:
             s = float((self.offsets - self.normals @ p).min())
             if s >= 0.0:
                 return s
-            return -_segments_distance(p, self.vertices, self._edges)
+            return -_segments_distance(p, self._V, self._edges)
         return signed_distance(point, self.vertices)
 
     def __repr__(self) -> str:

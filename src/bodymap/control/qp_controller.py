@@ -546,6 +546,7 @@ class QPController:
         self._layouts: dict[Any, _Layout] = {}
         self._reset_sig: Any = None
         self._contact_sig: Any = None
+        self._contact_pose: Any = None
         self._phase_cache: dict[tuple[int, ...], tuple[Any, ...]] = {}
         self._last_layout: _Layout | None = None
         self.info: dict[str, Any] = {}
@@ -828,12 +829,18 @@ class QPController:
         if self.floating_base and self._feet:
             self._fill_q(state, base)  # base None: the identity, placed on the ground below
             pin.framesForwardKinematics(self._model, self._data, self._q)
-            self._select_contacts(self._data)
-            sig = (tuple(self._contact_frames), tuple(f.rows for f in self._feet))
+            pose = (state.tobytes(), None if base is None else np.asarray(base).tobytes())
+            if pose != self._contact_pose:  # a run from where the last one started: as then
+                self._contact_pose = pose
+                self._select_contacts(self._data)
+            sig = (tuple(self._contact_frames), tuple(f.rows for f in self._feet),
+                   self._eps_idx.tobytes())
             if sig != self._contact_sig:
                 self._contact_sig = sig
                 self._layouts = {}
                 self._phase_cache = {}
+                self._points_cache: dict[tuple[int, ...], np.ndarray] = {}
+                self._mark_affected()
         if self.floating_base and base is None:
             base = np.array([0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 1.0])
             if self._feet:
@@ -850,6 +857,7 @@ class QPController:
         self._want = np.zeros(n_feet, dtype=bool)
         self._want_height = [0.0] * n_feet
         self._lift_key: Any = None
+        self._key_stale = True
         if self.floating_base and self._feet:
             self._fill_q(state, base)
             pin.framesForwardKinematics(self.robot.model, self._data, self._q)
@@ -886,7 +894,6 @@ class QPController:
             if not self._base_from_world:
                 st = np.array([f.phase == STANCE for f in self._feet])
                 self._foot_ground[st] = z[st]
-            self._mark_affected()
             self._polygon = SupportPolygon()
             self._contact_polys: dict[bytes, SupportPolygon] = {}
             self._ctx.foot_jacobians = [np.zeros((6, self.nv))] * len(self._feet)
@@ -915,6 +922,7 @@ class QPController:
         self._polygon.line_width = self._line_width(self._stance)
         self._polygon.set_points(pts[self._stance_points, :2])
         self._layout_key = (self._held, self._quiet)
+        self._key_stale = True
         self._contact_polys.clear()  # a foot was put down or lifted: the hulls change
 
     def _phase_layout(self, phases: tuple[int, ...]) -> tuple[Any, ...]:
@@ -1037,9 +1045,15 @@ class QPController:
             self._want_height = above.tolist()
             wanted = tuple(i for i in self._held if want[i])
             changed = wanted != self._quiet
+            self._key_stale = True
         feet, want, grounded = self._feet, self._want, self._grounded
-        ground = tuple(i for i, f in enumerate(feet) if f.phase != SWING)
-        key = (ground, tuple(i for i in ground if want[i] and not grounded[i]))
+        if self._key_stale:  # the wants or a phase changed since the key was made
+            self._key_stale = False
+            ground = tuple(i for i, f in enumerate(feet) if f.phase != SWING)
+            key = (ground, tuple(i for i in ground if want[i] and not grounded[i]))
+        else:
+            key = self._lift_key
+            ground = key[0]
         if key != self._lift_key:
             # which of the feet wanted up can go: the highest wanted first, each only if
             # the feet left on the ground still support a CoM with the margin
@@ -1184,9 +1198,12 @@ class QPController:
             out[i][:r] = bc[a:a + r]
         return out
 
-    def _points_of(self, feet: Sequence[int], pts: np.ndarray) -> np.ndarray:
-        mask = np.isin(self._contact_owner, feet)
-        return pts[mask, :2]
+    def _points_of(self, feet: tuple[int, ...], pts: np.ndarray) -> np.ndarray:
+        """The ground-plane positions (k, 2) of the contact points of ``feet`` [m]."""
+        rows = self._points_cache.get(feet)
+        if rows is None:
+            rows = self._points_cache[feet] = np.flatnonzero(np.isin(self._contact_owner, feet))
+        return pts[rows, :2]
 
     def command(self, state: np.ndarray, subgoal: np.ndarray, target_action: np.ndarray,
                 absolute_target: np.ndarray | None = None) -> np.ndarray:
@@ -1320,15 +1337,17 @@ class QPController:
                         com_xy: np.ndarray) -> float:
         """Signed distance of the CoM to the hull of the feet on the ground (positive inside)."""
         key = touching.tobytes()
-        moving = self._base_from_world or bool((touching & ~self._held_mask).any())
-        poly = None if moving else self._contact_polys.get(key)
+        xy = pts[touching[self._contact_owner], :2]
+        if (touching & ~self._held_mask).any():
+            # a foot touches that is not held (it may slide along the ground anywhere)
+            return SupportPolygon(xy).signed_distance(com_xy)
+        poly = self._contact_polys.get(key)
         if poly is None:
-            # physics (feet on the ground roll and slide) or a foot that touches but is not
-            # held (it may slide along the ground): the hull is recomputed; otherwise the
-            # feet stay where they were put and the hull of these is kept until one moves
-            poly = SupportPolygon(pts[touching[self._contact_owner], :2])
-            if not moving:
-                self._contact_polys[key] = poly
+            poly = self._contact_polys[key] = SupportPolygon(xy)
+        elif self._base_from_world:
+            # held feet slide a little in physics: the hull's cyclic order is kept (as for
+            # the stance polygon), their positions refreshed
+            poly.move_points(xy)
         return poly.signed_distance(com_xy)
 
     def _write_targets(self, lay: _Layout, state: np.ndarray, subgoal: np.ndarray,
