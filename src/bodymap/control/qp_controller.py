@@ -81,6 +81,7 @@ from typing import Any
 
 import numpy as np
 import pinocchio as pin
+from scipy.linalg.lapack import dposv as _posv
 
 from bodymap.control.balance import (
     SupportPolygon,
@@ -1191,7 +1192,9 @@ class QPController:
         b *= -self.foot_gain
         np.matmul(J, J.T, out=JJ)
         JJ.flat[::len(b) + 1] += _PROJECTION_DAMPING
-        y = np.linalg.solve(JJ, b)
+        _, y, fail = _posv(JJ, b)  # symmetric positive definite: LAPACK's Cholesky solve
+        if fail:
+            y = np.linalg.solve(JJ, b)
         bc = JJ @ y
         bc -= _PROJECTION_DAMPING * y  # (J J^T) y
         for i, r, a in rows:
@@ -1336,6 +1339,10 @@ class QPController:
     def _contact_margin(self, touching: np.ndarray, pts: np.ndarray,
                         com_xy: np.ndarray) -> float:
         """Signed distance of the CoM to the hull of the feet on the ground (positive inside)."""
+        if not self._base_from_world:
+            # no contact forces in the kinematic world: only the held feet carry the robot
+            # (a swinging foot skimming the ground does not)
+            touching = touching & self._held_mask
         key = touching.tobytes()
         xy = pts[touching[self._contact_owner], :2]
         if (touching & ~self._held_mask).any():
