@@ -14,12 +14,14 @@ humanoid (rigid-chain FK, the FK of URDF robots) and mapped onto:
 
 Run:  python examples/constrained_retargeting.py [--out DIR] [--video a1.gif]
 
-It should show (numbers of one machine; the QP's are its colleagues' current ones):
+It should show (numbers of one machine):
   the map's offset: the human at rest lands on the a1 standing (thighs 0.8/1.0, calves -1.5)
-  a1 kinematic QP, balance off: tracking RMS ~0.04 rad; balance on: larger (the QP gives up
-      tracking to keep the CoM over the stance feet), joint limits held in both
-  a1 PyBullet QP + balance: the clip finishes standing (max tilt of a few degrees), the CoM
-      margin and the QP slack in the summary, joint limits held
+  a1 kinematic QP, balance off: tracking RMS ~0.04 rad; balance on: ~0.08 rad (the diagonal
+      pairs swing in turn over the line between the other two feet, the weight shifted
+      first; standing still would be 0.22 rad), joint limits held in both
+  a1 PyBullet QP + balance: the clip finishes standing (tracking ~0.08 rad, max tilt ~6
+      degrees against ~29 without balance), the CoM margin (negative by a few cm while a
+      diagonal pair is up: two feet span a line) and the QP slack in the summary
   dual-panda: joints.csv columns = the 18 joint names (left_panda_joint1, ...), limits held
   hand-written map: 2 mapped joints, the other 10 hold the standing pose
 """

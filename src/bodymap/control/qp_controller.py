@@ -29,13 +29,26 @@ profile), and feet in the air stay above the ground.
 Feet. A foot is a rigid body carrying contact links; its contact points are the lowest
 corners of its collision shapes in the pose the robot stands in at the first step (one
 point: it may pivot, 3 rows; several: flat, 6 rows). Each foot has a phase: *stance* (held,
-in the polygon), *unloading* (still held, out of the polygon) and *swing* (free). A foot the
-subgoal would move by more than ``move_threshold`` (measured on the pose the robot stood in)
-is unloaded: the CoM is brought well inside the remaining polygon (``unload_depth`` of the
-way to its deepest point), meanwhile the legs it carries do not imitate (``held_weight``),
-then it is released; it lands, and is held again, once the subgoal no longer moves it and
-it is back on the ground. A foot whose removal would leave no polygon that holds the margin
-(a humanoid's line foot) is never lifted.
+in the polygon), *unloading* (still held, out of the polygon) and *swing* (free).
+
+A foot is *wanted up* while the subgoal, set on the pose the robot stood in at the start,
+puts it more than ``lift_height`` above the lowest foot (down again below half of that), or
+moves it more than ``move_threshold`` from where it stood (a scripted motion from a
+standing pose; off for motion-capture clips, whose targets never pass through it). When the
+wanted set changes, the feet wanted up are taken highest first, each only if the feet left
+on the ground still support the CoM with the margin: a polygon with inradius above
+``margin``, or a line (two point feet: a trot's diagonal pair) that the CoM is already
+near, within ``margin + line_margin`` (dynamic balance: the QP keeps it within
+``line_margin`` of the line, about which the body tips slowly while the others swing; the
+line of the two front feet, which the CoM is far from, does not count). Those
+feet are unloaded together: the CoM is brought inside the remaining support (a polygon:
+``unload_depth`` of the way to its deepest point), meanwhile the legs they carry do not
+imitate (``held_weight``), then they are released. A foot lands, and is held again, once it
+is no longer wanted up and back on the ground. Should the CoM leave the support of the feet
+on the ground (physics does not always do what a step planned), every foot in the air is put
+down at once and goes up again only once the subgoal has let it down. The unimitated joints
+of the legs in the air hold their posture (``swing_posture``); those of the legs on the
+ground are nearly free (``posture``), so that they shift the weight.
 
 Infeasibility never ends a run: the box is never empty (a joint outside its limits is moved
 back at full speed), the polygon rows are soft while the CoM is being brought back, and if
