@@ -342,3 +342,28 @@ def test_the_first_bad_quaternion_in_field_order_is_reported(tmp_path, walk_fram
     walk_frames[5][4:8] = [3.0, 0, 0, 0]  # root, frame 5: the root comes first in a frame
     with pytest.raises(MotionFileError, match=r"frame 5 .*indices 4-7 \(root quaternion"):
         load_deepmimic(_write_frames(tmp_path, walk_frames))
+
+
+def test_windows_and_old_mac_line_ends_read_like_unix_ones(tmp_path, walk):
+    unix = WALK.read_text()
+    for end in ("\r\n", "\r"):
+        path = tmp_path / "ends.txt"
+        path.write_bytes(unix.replace("\n", end).encode())
+        assert np.array_equal(read_deepmimic(path).positions, walk.positions)
+        # and a truncated one is reported on the same line and column
+        path.write_bytes(unix[: len(unix) // 2].replace("\n", end).encode())
+        with pytest.raises(MotionFileError) as crlf:
+            load_deepmimic(path)
+        path.write_text(unix[: len(unix) // 2])
+        with pytest.raises(MotionFileError) as lf:
+            load_deepmimic(path)
+        assert str(crlf.value) == str(lf.value)
+
+
+def test_unreadable_files(tmp_path):
+    with pytest.raises(MotionFileError, match=r"cannot read DeepMimic clip: .*Is a directory"):
+        load_deepmimic(tmp_path)
+    bad = tmp_path / "latin1.txt"
+    bad.write_bytes('{"Loop": "wrap", "Frames": [] } \xe9'.encode("latin-1"))
+    with pytest.raises(MotionFileError, match=r"latin1\.txt: cannot read .*utf-8"):
+        load_deepmimic(bad)

@@ -86,6 +86,27 @@ def _field_of(index: int) -> str:
     return "?"
 
 
+def _read_text(path: Path) -> str:
+    """``path.read_text(encoding="utf-8")`` (newlines translated to ``\\n``), through a plain
+    ``os.read`` when it works: far less code on the way than the io stack's, which counts
+    when the read comes after other work, with cold caches. Any failure is left to
+    ``read_text``, to raise as it does."""
+    try:
+        fd = os.open(path, os.O_RDONLY)
+        try:
+            parts = [os.read(fd, os.fstat(fd).st_size + 1)]
+            while parts[-1]:
+                parts.append(os.read(fd, 1 << 16))
+        finally:
+            os.close(fd)
+        text = b"".join(parts).decode("utf-8")
+    except (OSError, UnicodeDecodeError):
+        return path.read_text(encoding="utf-8")
+    if "\r" in text:  # universal newlines, as read_text
+        text = text.replace("\r\n", "\n").replace("\r", "\n")
+    return text
+
+
 def _numbers(frames: list, text: str) -> np.ndarray | None:
     """(T, 44) float array of ``frames`` if every frame is a list of 44 numbers, else None
     (then the caller looks for the first that is not, number by number, to say where).
@@ -146,7 +167,7 @@ class DeepMimicPoses:
     @property
     def times(self) -> np.ndarray:
         """(T,) start time of each frame [s]: cumulative durations, from 0."""
-        return np.concatenate(([0.0], np.cumsum(self.durations[:-1])))
+        return np.concatenate(([0.0], self.durations[:-1].cumsum()))
 
 
 def _frame_lines(text: str) -> list[int]:
@@ -203,9 +224,9 @@ def load_deepmimic(
             NaN or infinity (frame, index, field), a negative duration, a quaternion of zero or
             out-of-range norm (frame, field, norm), an unknown ``Loop`` value.
     """
-    path = Path(path)
+    path = path if isinstance(path, Path) else Path(path)
     try:
-        text = path.read_text(encoding="utf-8")
+        text = _read_text(path)
     except (OSError, UnicodeDecodeError) as exc:
         raise MotionFileError(f"{path}: cannot read DeepMimic clip: {exc}") from exc
     try:
@@ -250,14 +271,13 @@ def load_deepmimic(
         raise MotionFileError(
             f"{where(i)}, index {k} ({_field_of(k)}): value {arr[i, k]} is not finite"
         )
-    neg = np.flatnonzero(arr[:, 0] < 0.0)
-    if neg.size:
-        i = int(neg[0])
+    if (arr[:, 0] < 0.0).any():
+        i = int(np.flatnonzero(arr[:, 0] < 0.0)[0])
         raise MotionFileError(f"{where(i)}, index 0 (duration): {arr[i, 0]} s is negative")
 
     lo, hi = quat_norm_range
     q = arr[:, _QUAT_COLUMNS]  # (T, 9, 4), fields in file order
-    norm = np.linalg.norm(q, axis=-1)  # (T, 9)
+    norm = np.sqrt(np.add.reduce(q * q, axis=-1))  # (T, 9), as np.linalg.norm
     out = ~((norm >= lo) & (norm <= hi))
     if out.any():  # the first field (in file order) with a bad norm, its first frame
         f = int(np.flatnonzero(out.any(axis=0))[0])
@@ -268,7 +288,7 @@ def load_deepmimic(
             f"{norm[i, f]:.6g} is {'zero' if norm[i, f] == 0 else 'not close to 1'}; "
             f"accepted norms: {lo}..{hi}"
         )
-    worst = float(np.max(np.abs(norm - 1.0)))
+    worst = float(np.abs(norm - 1.0).max())
     unit = q / norm[..., None]
     rotations = {name: unit[:, f] for f, (name, _) in enumerate(_QUAT_FIELDS)}
     angles = {name: arr[:, start].copy() for name, start in _ANGLE_FIELDS}
@@ -453,14 +473,14 @@ def _positions(poses: DeepMimicPoses, urdf: Path, model: _HumanoidModel) -> np.n
         (j, n) for j, n in enumerate(sk.joint_names) if n not in poses.rotations and n in model.axes
     ]
     if spherical:
-        rot[:, [j for j, _ in spherical]] = np.stack(
-            [poses.rotations[n] for _, n in spherical], axis=1
-        )
+        rot[:, [j for j, _ in spherical]] = np.array(
+            [poses.rotations[n] for _, n in spherical]
+        ).transpose(1, 0, 2)
     if revolute:  # quat_from_axis_angle for all of them at once
         unit = [model.unit_axes[n] for _, n in revolute]
         if any(u is None for u in unit):
             raise ConfigError("rotation axis must be non-zero")
-        half = 0.5 * np.stack([np.asarray(poses.angles[n], dtype=float) for _, n in revolute], 1)
+        half = 0.5 * np.array([poses.angles[n] for _, n in revolute], dtype=float).T
         cols = [j for j, _ in revolute]
         rot[:, cols, 0] = np.cos(half)
         rot[:, cols, 1:] = np.sin(half)[..., None] * np.array(unit)

@@ -625,24 +625,38 @@ def _miss_bound_params(body: Body, c: int) -> tuple[float, float] | None:
     return None
 
 
-def _miss_bounds(params: np.ndarray, R_parent: np.ndarray, d: np.ndarray) -> np.ndarray:
-    """(T, m) lower bounds [rad] on the angle between direction ``d[:, j]`` (T, m, 3) of a
-    segment and any direction it can take within its ranges from parent frames
-    ``R_parent[:, j]`` (T, m, 3, 3); ``params[j]`` (m, 2) its :func:`_miss_bound_params`.
+def _miss_bounds(params: np.ndarray, u: np.ndarray) -> np.ndarray:
+    """(T, m) lower bounds [rad] on the angle between unit direction ``u[:, j]`` (T, m, 3),
+    in a segment's parent frame, and any direction the segment can take within its ranges;
+    ``params[j]`` (m, 2) its :func:`_miss_bound_params`.
 
     For a segment whose phi range lies inside (-90, 90) deg (then its azimuth is its
     theta): with ``delta`` the azimuth's angular distance to the theta range and ``e`` the
     direction's elevation, no reachable direction is nearer than
     ``atan2(cos e sin delta', sqrt(sin^2 e + cos^2 e cos^2 delta'))``, ``delta' = min(delta,
-    90 deg)``. (Other segments have no bound: 0.)
+    90 deg)``; ``cos e = hypot(u_x, u_y)``, ``sin e = u_z``. (Other segments have no
+    bound: 0.)
     """
-    u = np.einsum("tkji,tkj->tki", R_parent, d)
+    ce = np.hypot(u[..., 0], u[..., 1])
     az = np.arctan2(u[..., 1], u[..., 0])
-    el = np.arcsin(np.minimum(np.maximum(u[..., 2], -1.0), 1.0))
     gap = np.abs((az - params[:, 0] + math.pi) % TWO_PI - math.pi) - params[:, 1]
     delta = np.minimum(np.maximum(gap, 0.0), math.pi / 2)
-    ce, se = np.cos(el), np.sin(el)
-    return np.arctan2(np.abs(ce) * np.sin(delta), np.sqrt(se * se + (ce * np.cos(delta)) ** 2))
+    se = u[..., 2]
+    return np.arctan2(ce * np.sin(delta), np.sqrt(se * se + (ce * np.cos(delta)) ** 2))
+
+
+class _RigidAlt(NamedTuple):
+    """The segments whose two angle pairs can both reach a direction (theta range of pi or
+    more), and what deciding between the pairs needs (see :func:`_perceive_rigid`)."""
+
+    slots: np.ndarray  # (a,) their slots
+    kid_of: np.ndarray  # (P,) for each (segment, perceived child) pair: the segment (0..a-1)
+    kid_cols: np.ndarray  # (P,) the child's column
+    kid_turns: np.ndarray | None  # (P, 3, 3) rotation from the segment's frame to the
+    # child's parent frame (None: all the identity)
+    kid_params: np.ndarray  # (P, 2) the child's _miss_bound_params
+    segments: tuple[tuple[int, list[int], list[int], list[int]], ...]  # per segment in
+    # body order: its column, its pairs, the columns of its subtree and of the rest of it
 
 
 class _RigidLevel(NamedTuple):
@@ -654,10 +668,6 @@ class _RigidLevel(NamedTuple):
     anc: np.ndarray | None  # (m,) slots of their nearest perceived ancestors; None: the root
     turn: np.ndarray  # (m, 3, 3) constant rotation from that ancestor's frame to the parent's
     turned: bool  # some turn is not the identity
-    pairs: int  # angle pairs to look at: 2 if a segment's theta range spans pi (else 1)
-    bounds: np.ndarray  # (4, 2p, m) range low, high, low - RANGE_TOL, high + RANGE_TOL of
-    # theta, phi (, theta, phi): per angle of the pairs (a0, b0), (a0 + pi, pi - b0)
-    dofs: np.ndarray  # (2m,) state indices of the thetas, then of the phis
 
 
 class _RigidPlan(NamedTuple):
@@ -666,30 +676,28 @@ class _RigidPlan(NamedTuple):
     levels: tuple[_RigidLevel, ...]
     slots: np.ndarray  # (k,) column in each slot
     column_slots: np.ndarray  # (k,) slot of each column
-    dofs: np.ndarray  # (2k,) the levels' dofs, in slot order
+    dofs: np.ndarray  # (2k,) state indices of the slots' thetas, then of their phis
+    bounds: np.ndarray  # (4, 4, k) range low, high, low - RANGE_TOL, high + RANGE_TOL of
+    # theta, phi, theta, phi: the angles (a0, b0, a0 + pi, pi - b0) of the two pairs
     ancestors: dict[int, list[int]]  # segment -> its perceived ancestors, top first
     below: dict[int, list[int]]  # segment -> itself and the perceived segments below it
-    kids: dict[int, list[tuple[int, int, np.ndarray, tuple[float, float] | None]]]
-    # segment -> its perceived children: (segment, column, constant rotation from its frame
-    # to the child's parent frame, _miss_bound_params)
-    bounds: dict[int, list[np.ndarray]]  # T -> each level's bounds spread to (4, 2p, T, m)
+    alt: _RigidAlt | None
+    spread: dict[int, np.ndarray]  # T -> bounds spread to (4, 4, k, T)
 
-    def level_bounds(self, T: int) -> list[np.ndarray]:
-        """Each level's ``bounds`` for T frames, (4, 2p, T, m) contiguous (numpy compares
-        arrays of one shape several times faster than broadcast ones)."""
-        if T not in self.bounds:
-            if len(self.bounds) > 8:
-                self.bounds.clear()
-            self.bounds[T] = [
-                np.ascontiguousarray(
-                    np.broadcast_to(
-                        lv.bounds[:, :, None], lv.bounds.shape[:2] + (T,) + lv.bounds.shape[2:]
-                    )
-                )
-                for lv in self.levels
-            ]
-        return self.bounds[T]
+    def level_bounds(self, T: int) -> np.ndarray:
+        """``bounds`` for T frames, (4, 4, k, T) contiguous (numpy compares arrays of one
+        shape several times faster than broadcast ones)."""
+        if T not in self.spread:
+            if len(self.spread) > 8:
+                self.spread.clear()
+            self.spread[T] = np.ascontiguousarray(
+                np.broadcast_to(self.bounds[..., None], self.bounds.shape + (T,))
+            )
+        return self.spread[T]
 
+
+#: The turn by pi about x: a frame's y and z axes reversed (``R @ diag(_ROLL)``).
+_ROLL = np.array([1.0, -1.0, -1.0])
 
 #: ``body -> {perceived segments: plan or None}`` (a Body does not change once built).
 _RIGID_PLANS: weakref.WeakKeyDictionary[Body, dict[tuple[int, ...], _RigidPlan | None]] = (
@@ -722,15 +730,15 @@ def _build_rigid_plan(body: Body, perceived: tuple[int, ...]) -> _RigidPlan | No
             j = parent[j]
         ancestors[i] = out[::-1]
     below = {i: [j for j in perceived if j == i or i in ancestors[j]] for i in perceived}
-    kids = {
-        i: [
-            (c, column[c], M, _miss_bound_params(body, c))
-            for c, M in _perceived_children(body, i, set(perceived))
-        ]
-        for i in perceived
-    }
-    turn_of = {c: M for i in perceived for c, _, M, _ in kids[i]}
+    kids = {i: _perceived_children(body, i, set(perceived)) for i in perceived}
+    turn_of = {c: M for i in perceived for c, M in kids[i]}
     turn_of.update(_perceived_children(body, body.root, set(perceived)))  # the top ones
+    # Both pairs can reach a direction only if the theta range holds two angles pi apart.
+    two = []
+    for i in perceived:
+        lo, hi = body.segments[i].range_of("theta")
+        if hi - lo + 2 * RANGE_TOL > math.pi - 1e-6:
+            two.append(i)
     depth = {i: len(ancestors[i]) for i in perceived}
     by_slot = sorted(perceived, key=lambda i: depth[i])  # stable: body order within a level
     slot = {i: s for s, i in enumerate(by_slot)}
@@ -741,14 +749,6 @@ def _build_rigid_plan(body: Body, perceived: tuple[int, ...]) -> _RigidPlan | No
         if not segs:
             continue
         turn = np.array([turn_of[i] for i in segs])
-        # Both pairs can reach a direction only if the theta range holds two angles pi apart.
-        theta = [body.segments[i].range_of("theta") for i in segs]
-        pairs = 2 if any(hi - lo + 2 * RANGE_TOL > math.pi - 1e-6 for lo, hi in theta) else 1
-        ranges = np.array(
-            [[body.segments[i].range_of(a) for i in segs] for a in ("theta", "phi") * pairs]
-        )  # (2p, m, 2)
-        lo, hi = ranges[..., 0], ranges[..., 1]
-        names = [body.segment_names[i] for i in segs]
         levels.append(
             _RigidLevel(
                 start=start,
@@ -756,23 +756,47 @@ def _build_rigid_plan(body: Body, perceived: tuple[int, ...]) -> _RigidPlan | No
                 anc=None if level == 0 else np.array([slot[ancestors[i][-1]] for i in segs]),
                 turn=turn,
                 turned=not all(np.array_equal(m, np.eye(3)) for m in turn),
-                pairs=pairs,
-                bounds=np.array([lo, hi, lo - RANGE_TOL, hi + RANGE_TOL]),
-                dofs=np.array(
-                    [body.dof_index(f"{n}.theta") for n in names]
-                    + [body.dof_index(f"{n}.phi") for n in names]
-                ),
             )
         )
         start += len(segs)
     slots = np.array([column[i] for i in by_slot])
-    dofs = np.concatenate([lv.dofs.reshape(2, -1) for lv in levels], axis=1).ravel()
-    return _RigidPlan(tuple(levels), slots, np.argsort(slots), dofs, ancestors, below, kids, {})
+    names = [body.segment_names[i] for i in by_slot]
+    dofs = np.array(
+        [body.dof_index(f"{n}.theta") for n in names] + [body.dof_index(f"{n}.phi") for n in names]
+    )
+    ranges = np.array(
+        [[body.segments[i].range_of(a) for i in by_slot] for a in ("theta", "phi") * 2]
+    )  # (4, k, 2)
+    lo, hi = ranges[..., 0], ranges[..., 1]
+    bounds = np.array([lo, hi, lo - RANGE_TOL, hi + RANGE_TOL])
+    alt = None
+    if two:
+        pairs = [
+            (n, c, M, _miss_bound_params(body, c)) for n, i in enumerate(two) for c, M in kids[i]
+        ]
+        pairs = [pair for pair in pairs if pair[3] is not None]
+        turns = np.array([M for _, _, M, _ in pairs]).reshape(-1, 3, 3)
+        segments = []
+        for n, i in enumerate(two):
+            sub = [column[j] for j in below[i]]
+            mine = [q for q, pair in enumerate(pairs) if pair[0] == n]
+            segments.append((column[i], mine, sub, [c for c in sub if c != column[i]]))
+        alt = _RigidAlt(
+            slots=np.array([slot[i] for i in two]),
+            kid_of=np.array([n for n, _, _, _ in pairs], dtype=int),
+            kid_cols=np.array([column[c] for _, c, _, _ in pairs], dtype=int),
+            kid_turns=None if all(np.array_equal(M, np.eye(3)) for M in turns) else turns,
+            kid_params=np.array([par for _, _, _, par in pairs]).reshape(-1, 2),
+            segments=tuple(segments),
+        )
+    return _RigidPlan(
+        tuple(levels), slots, np.argsort(slots), dofs, bounds, ancestors, below, alt, {}
+    )
 
 
 def _segment_rotations(trig: np.ndarray) -> np.ndarray:
-    """(..., 3, 3) ``Rz(t) @ Ry(-p)`` (:func:`bodymap.body.segment_rotation`, written out as
-    :func:`_rotation` does) from ``trig = (cos t, cos p, sin t, sin p)`` (4, ...)."""
+    """(T, m, 3, 3) ``Rz(t) @ Ry(-p)`` (:func:`bodymap.body.segment_rotation`, written out as
+    :func:`_rotation` does) from ``trig = (cos t, cos p, sin t, sin p)`` (4, m, T)."""
     entries = np.empty((9,) + trig.shape[1:])  # row by row
     neg = np.negative(trig[0::2])  # -cos t, -sin t
     np.multiply(trig[0::2], trig[1], out=entries[0:4:3])  # cos t cos p, sin t cos p
@@ -781,8 +805,8 @@ def _segment_rotations(trig: np.ndarray) -> np.ndarray:
     entries[4] = trig[0]
     entries[6:9:2] = trig[3::-2]  # sin p, cos p
     entries[7] = 0.0
-    axes = tuple(range(1, trig.ndim)) + (0,)
-    return np.ascontiguousarray(entries.transpose(axes)).reshape(trig.shape[1:] + (3, 3))
+    m, T = trig.shape[1:]
+    return np.ascontiguousarray(entries.transpose(2, 1, 0)).reshape(T, m, 3, 3)
 
 
 def _perceive_rigid(
@@ -815,74 +839,69 @@ def _perceive_rigid(
     order = list(perceived)
     column = {i: c for c, i in enumerate(order)}
     T, k = unit.shape[0], unit.shape[1]
-    states = np.repeat(initial[None], T, axis=0)
-    # Per slot (levels side by side, see _RigidLevel): direction, whether it is non-zero,
-    # the segment's frame R (rigid chain), whether its choice is forced in each frame, and
-    # its angles (theta, phi).
+    states = np.empty((T, len(initial)))
+    states[:] = initial
+    # Per slot (levels side by side, see _RigidLevel): direction and whether it is non-zero,
+    # (T, k); the segment's frame R (rigid chain), (T, k, 3, 3); the angles of the two
+    # pairs that reach the direction, (a0, b0) and (a0 + pi, pi - b0) (X), their
+    # 2pi-equivalents in range as _in_range finds them (Y, not clamped yet), the horizontal
+    # part of the direction in the parent's frame (H) and the angles taken (clamped), all
+    # (..., k, T).
     u = unit[:, plan.slots]
     seen = u.any(axis=-1)
     frames = np.empty((T, k, 3, 3))
-    ok = np.empty((T, k), dtype=bool)
-    angles = np.empty((2, T, k))
-    # segments whose other angle pair reaches too, somewhere: columns, that pair's frames
-    # (T, a, 3, 3) and where it is the only other choice (T, a), a list per level
-    alt_cols: list[int] = []
-    alt_frames: list[np.ndarray] = []
-    alt_unique: list[np.ndarray] = []
-    for level, (lo, hi, lo_tol, hi_tol) in zip(plan.levels, plan.level_bounds(T)):
+    X = np.empty((4, k, T))
+    Y = np.empty((4, k, T))
+    H = np.empty((k, T))
+    angles = np.empty((2, k, T))
+    lo, hi, lo_tol, hi_tol = plan.level_bounds(T)
+    # The first pair a level at a time (the frames of the next level depend on it).
+    for level in plan.levels:
         here = slice(level.start, level.stop)
         d = u[:, here]  # (T, m, 3)
         if level.anc is None:  # parent frame: the constant turn from the root's frame
             R_p = level.turn
-            v = np.einsum("kji,tkj->itk", R_p, d)  # R_p^T d, (3, T, m)
+            v = np.einsum("kji,tkj->ikt", R_p, d)  # R_p^T d, (3, m, T)
         else:
             R_p = frames[:, level.anc]
             if level.turned:
                 R_p = R_p @ level.turn
-            v = np.einsum("tkji,tkj->itk", R_p, d)
-        h = np.hypot(v[0], v[1])
-        # The angle pair (a0, b0), and (a0 + pi, pi - b0) if it can reach too, (2p, T, m);
-        # for each angle its 2pi-equivalent y in range (clamped), whether there is one
-        # (valid) and whether it is the only one (unique), as _in_range finds them.
-        x = np.empty((2 * level.pairs,) + h.shape)
-        np.arctan2(v[1], v[0], out=x[0])
-        np.arctan2(v[2], h, out=x[1])
-        if level.pairs == 2:
-            np.add(x[0], math.pi, out=x[2])
-            np.subtract(math.pi, x[1], out=x[3])
-        y = np.subtract(lo_tol, x)
+            v = np.einsum("tkji,tkj->ikt", R_p, d)
+        h = np.hypot(v[0], v[1], out=H[here])
+        np.arctan2(v[1], v[0], out=X[0, here])
+        np.arctan2(v[2], h, out=X[1, here])
+        x, y, a = X[:2, here], Y[:2, here], angles[:, here]
+        np.subtract(lo_tol[:2, here], x, out=y)
         y /= TWO_PI
         np.ceil(y, out=y)
         y *= TWO_PI
         y += x
-        valid = y <= hi_tol
-        unique = np.add(y, TWO_PI, out=x) > hi_tol  # (x is not needed any more)
-        np.maximum(y, lo, out=y)
-        np.minimum(y, hi, out=y)
-        forced = valid[:2] & unique[:2]
-        ok_m = forced[0] & forced[1]
-        ok_m &= seen[:, here]
-        ok_m &= h >= POLE_EPS
-        if level.pairs == 1:
-            ok[:, here] = ok_m
-        else:
-            both = valid[2] & valid[3]
-            np.logical_and(ok_m, ~both, out=ok[:, here])
-            ok_both = ok_m & both
-            has_alt = np.flatnonzero(ok_both.any(axis=0))
-            if has_alt.size:  # the other pair reaches it too: decided below
-                R_pa = R_p[has_alt] if level.anc is None else R_p[:, has_alt]
-                ya = y[2:, :, has_alt]
-                rot = _segment_rotations(np.concatenate((np.cos(ya), np.sin(ya))))
-                alt_frames.append(R_pa @ rot)
-                alt_unique.append((ok_both & (unique[2] & unique[3]))[:, has_alt])
-                alt_cols += [int(c) for c in plan.slots[level.start + has_alt]]
-        angles[:, :, here] = y[:2]
-        trig = np.empty((4,) + h.shape)
-        np.cos(y[:2], out=trig[:2])
-        np.sin(y[:2], out=trig[2:])
+        np.maximum(y, lo[:2, here], out=a)
+        np.minimum(a, hi[:2, here], out=a)
+        trig = np.empty((4,) + a.shape[1:])
+        np.cos(a, out=trig[:2])
+        np.sin(a, out=trig[2:])
         np.matmul(R_p, _segment_rotations(trig), out=frames[:, here])
-    states[:, plan.dofs] = angles.transpose(1, 0, 2).reshape(T, 2 * k)
+    states[:, plan.dofs] = angles.transpose(2, 0, 1).reshape(T, 2 * k)
+    # The other pair, and which choices are forced, for all slots at once.
+    np.add(X[0], math.pi, out=X[2])
+    np.subtract(math.pi, X[1], out=X[3])
+    x, y = X[2:], Y[2:]
+    np.subtract(lo_tol[2:], x, out=y)
+    y /= TWO_PI
+    np.ceil(y, out=y)
+    y *= TWO_PI
+    y += x
+    valid = Y <= hi_tol  # there is an equivalent in range
+    unique = np.add(Y, TWO_PI, out=X) > hi_tol  # and only one (X is not needed any more)
+    forced = valid[:2] & unique[:2]
+    ok_m = forced[0] & forced[1]
+    ok_m &= seen.T
+    ok_m &= H >= POLE_EPS
+    both = valid[2] & valid[3]  # the other pair reaches it too: decided below
+    ok = (ok_m & ~both).T[:, plan.column_slots]  # (T, k), columns
+    if plan.alt is not None:
+        alt_unique = ((ok_m & both) & (unique[2] & unique[3]))[plan.alt.slots].T
     # residual: the angle between the achieved direction (the frame's x axis) and the wanted
     # one; the cross product and its norm written out as np.cross and np.linalg.norm compute
     # them (the same numbers, without their set-up cost)
@@ -902,33 +921,29 @@ def _perceive_rigid(
     residual = np.arctan2(np.sqrt(c0, out=c0), np.einsum("tki,tki->tk", frames[..., 0], u))
     residual[~seen] = 0.0
     residual = residual[:, plan.column_slots]  # slots -> columns
-    ok = ok[:, plan.column_slots]
     # Both pairs of a segment reach its direction: the pair whose subtree has the smaller
     # residual is taken (ties: the one nearer the previous frame). Where the other pair's
     # subtree provably misses by more than the chosen one's (plus a margin), the choice is
     # forced after all: a child's residual under that pair is at least the angle from its
     # direction to the nearest direction its ranges allow (:func:`_miss_bounds`).
-    if alt_cols:
-        R_alt = alt_frames[0] if len(alt_frames) == 1 else np.concatenate(alt_frames, axis=1)
-        uniq = alt_unique[0] if len(alt_unique) == 1 else np.concatenate(alt_unique, axis=1)
-        bounds = np.zeros((T, len(alt_cols)))
-        pairs = [(n, kid) for n, col in enumerate(alt_cols) for kid in plan.kids[order[col]]]
-        pairs = [(n, kid) for n, kid in pairs if kid[3] is not None]
-        if pairs:
-            miss = _miss_bounds(
-                np.array([kid[3] for _, kid in pairs]),
-                R_alt[:, [n for n, _ in pairs]] @ np.array([kid[2] for _, kid in pairs]),
-                unit[:, [kid[1] for _, kid in pairs]],
-            )
-            for j, (n, _) in enumerate(pairs):
-                np.maximum(bounds[:, n], miss[:, j], out=bounds[:, n])
-        for n in sorted(range(len(alt_cols)), key=alt_cols.__getitem__):  # in body order
-            col = alt_cols[n]
-            sub = [column[j] for j in plan.below[order[col]]]
+    alt = plan.alt
+    if alt is not None:
+        # The other pair's frame is the chosen one's turned by pi about its x axis (its y
+        # and z axes reversed); the children's directions in it, and how near they can get.
+        R_alt = frames[:, alt.slots] * _ROLL
+        R_kid = R_alt[:, alt.kid_of]
+        if alt.kid_turns is not None:
+            R_kid = R_kid @ alt.kid_turns
+        miss = _miss_bounds(
+            alt.kid_params, np.einsum("tkji,tkj->tki", R_kid, unit[:, alt.kid_cols])
+        )
+        for n, (col, mine, sub, rest) in enumerate(alt.segments):  # in body order
+            if not mine:  # no bound: nothing forces the choice
+                continue
+            bound = miss[:, mine[0]] if len(mine) == 1 else miss[:, mine].max(axis=1)
             res_here = residual[:, sub].sum(axis=1)
-            rest_of_sub = [c for c in sub if c != col]
-            sub_ok = ok[:, rest_of_sub].all(axis=1) if rest_of_sub else True
-            ok[:, col] |= uniq[:, n] & sub_ok & (bounds[:, n] > res_here + 1e-8)
+            sub_ok = ok[:, rest].all(axis=1) if rest else True
+            ok[:, col] |= alt_unique[:, n] & sub_ok & (bound > res_here + 1e-8)
     clipped = np.zeros((T, body.n_dofs), dtype=bool)
     held = np.zeros((T, body.n_dofs), dtype=bool)
     always = ok.all(axis=0)
@@ -1089,7 +1104,7 @@ def _marker_array(clip: MotionClip, marker_map: MarkerMap) -> np.ndarray:
     if marker_map.heading is not None:
         heading = [index(m) for m in marker_map.heading]
     if extra:
-        pos = np.concatenate((pos, np.stack(extra, axis=1)), axis=1)
+        pos = np.concatenate((pos, np.array(extra).transpose(1, 0, 2)), axis=1)
     dirs = pos[:, [b for b, _ in ends]] - pos[:, [a for _, a in ends]]  # (T, k, 3)
     if heading is not None:
         yaw = heading_yaw(pos[:, heading[0]], pos[:, heading[1]])
@@ -1226,8 +1241,11 @@ def clip_to_demonstration(
         perceived, unit = _directions_array(body, dirs)  # raises the error that explains it
     else:  # _directions_array's result, without its checks of each direction
         stack = array[:, [index[i] for i in perceived]]
-        norm = np.linalg.norm(stack, axis=-1, keepdims=True)
-        unit = np.divide(stack, norm, out=np.zeros_like(stack), where=norm > 0.0)
+        norm = np.sqrt(np.add.reduce(stack * stack, axis=-1, keepdims=True))  # np.linalg.norm
+        if (norm > 0.0).all():
+            unit = stack / norm
+        else:
+            unit = np.divide(stack, norm, out=np.zeros_like(stack), where=norm > 0.0)
     states, info = _perceive_unit(body, perceived, unit, fk, body.rest_state())
     label = name if name is not None else (_stem(clip.source) if clip.source else "clip")
     return ClipPerception(Demonstration(body, states, step, label), info, dirs)

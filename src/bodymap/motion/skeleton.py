@@ -93,6 +93,8 @@ _QM_SIGN = np.array(
         [-1.0, -1.0, 1.0, 1.0, -1.0, 1.0],
     ]
 )
+#: ``_QM_B`` into ``(b, -b)`` stacked: the signed factors ``_QM_SIGN * b[_QM_B]``.
+_QM_B_SIGNED = _QM_B + 4 * (_QM_SIGN < 0)
 
 
 def _rotate6(q: np.ndarray, v: np.ndarray) -> np.ndarray:
@@ -101,13 +103,6 @@ def _rotate6(q: np.ndarray, v: np.ndarray) -> np.ndarray:
     t = 2.0 * (q[2:5] * v[2:5] - q[3:6] * v[1:4])
     t5 = t[_CYCLIC]
     return (v[:3] + q[:1] * t) + (q[2:5] * t5[2:5] - q[3:6] * t5[1:4])
-
-
-def _multiply6(a: np.ndarray, b: np.ndarray) -> np.ndarray:
-    """:func:`quat_multiply` of 6-row quaternions ``a`` (6, T, k) and 4-row ``b`` (4, T, k);
-    6 rows. ``(s a) b = s (a b)`` exactly for a sign ``s``."""
-    terms = (a[:4, None] * _QM_SIGN[:, :, None, None]) * b[_QM_B]
-    return ((terms[0] + terms[1]) + terms[2]) + terms[3]
 
 
 # --------------------------------------------------------------------------- axes
@@ -168,28 +163,41 @@ def _check_tree(names: Sequence[str], parents: Sequence[int]) -> None:
             )
 
 
-class _Levels(NamedTuple):
-    """Index arrays of :meth:`Skeleton.forward`, joints grouped by depth in the tree."""
+class _Plan(NamedTuple):
+    """How :meth:`Skeleton.forward` goes through the tree: joints in "slots" ordered by depth,
+    and at each depth those with children first, so that a depth (and its joints with
+    children) is a slice."""
 
-    parents: np.ndarray  # (J - 1,) parent of each non-root joint
-    rotations: tuple[tuple[np.ndarray, np.ndarray], ...]  # per depth, the joints with
-    # children and their parents (their world rotations are needed)
-    positions: tuple[tuple[np.ndarray, np.ndarray], ...]  # per depth, joints and parents
+    order: np.ndarray  # (J,) joint in each slot
+    inverse: np.ndarray  # (J,) slot of each joint
+    parents: np.ndarray  # (J - 1,) slot of the parent of slots 1..J-1
+    depths: tuple[tuple[int, int, int], ...]  # per depth: first slot, end, end of those
+    # with children
+    inner: np.ndarray  # (I,) slots with children, but the root's
+    offsets: np.ndarray  # (5, J - 1, 1) offsets of slots 1..J-1 as 5-row vectors
 
 
-def _depth_levels(parents: Sequence[int]) -> _Levels:
-    depth = [0] * len(parents)
-    for j in range(1, len(parents)):
+def _plan(parents: Sequence[int], offsets: np.ndarray) -> _Plan:
+    n = len(parents)
+    depth = [0] * n
+    for j in range(1, n):
         depth[j] = depth[parents[j]] + 1
-    inner = {p for p in parents if p >= 0}
-    rotations, positions = [], []
+    has_children = {p for p in parents if p >= 0}
+    order = sorted(range(n), key=lambda j: (depth[j], j not in has_children, j))
+    inverse = np.argsort(order)
+    depths = []
     for d in range(1, max(depth) + 1):
-        joints = [j for j in range(len(parents)) if depth[j] == d]
-        positions.append((np.array(joints), np.array([parents[j] for j in joints])))
-        joints = [j for j in joints if j in inner]
-        if joints:
-            rotations.append((np.array(joints), np.array([parents[j] for j in joints])))
-    return _Levels(np.array(parents[1:], dtype=int), tuple(rotations), tuple(positions))
+        slots = [s for s, j in enumerate(order) if depth[j] == d]
+        inner = [s for s in slots if order[s] in has_children]
+        depths.append((slots[0], slots[-1] + 1, slots[0] + len(inner)))
+    return _Plan(
+        order=np.array(order),
+        inverse=inverse,
+        parents=inverse[[parents[j] for j in order[1:]]],
+        depths=tuple(depths),
+        inner=np.array([s for s, j in enumerate(order) if j in has_children and s > 0], dtype=int),
+        offsets=offsets[order[1:]].T[_CYCLIC][:, :, None],
+    )
 
 
 @dataclass(frozen=True, eq=False)
@@ -216,9 +224,7 @@ class Skeleton:
             raise ShapeError(f"offsets must be ({len(self.joint_names)}, 3), got {offsets.shape}")
         offsets.setflags(write=False)
         object.__setattr__(self, "offsets", offsets)
-        # for forward(): joints by depth, and the offsets as 5-row vectors (5, 1, J)
-        object.__setattr__(self, "_levels", _depth_levels(self.parents))
-        object.__setattr__(self, "_offsets5", offsets.T[_CYCLIC][:, None, :])
+        object.__setattr__(self, "_plan", _plan(self.parents, offsets))  # for forward()
 
     def forward(
         self,
@@ -253,26 +259,45 @@ class Skeleton:
         if translations is not None and np.shape(translations) != (t, n, 3):
             raise ShapeError(f"translations must be ({t}, {n}, 3), got {np.shape(translations)}")
         # The world rotations one tree depth at a time, all joints of a depth at once; then
-        # every joint's offset rotated at once; then the positions summed down the tree,
-        # a depth at a time (see _rotate6): the arithmetic of going joint by joint, so the
-        # same numbers.
-        rot = rotations.transpose(2, 0, 1)  # (4, T, J)
+        # every joint's offset rotated at once; then the positions summed down the tree, a
+        # depth at a time. The arithmetic of going joint by joint (see _rotate6), so the
+        # same numbers. Arrays are (component, joint slot, frame).
+        plan = self._plan
+        rot = rotations.transpose(2, 1, 0)[:, plan.order]  # (4, J, T)
         if translations is None:
-            local = self._offsets5[:, :, 1:]  # (5, 1, J - 1)
+            local = plan.offsets  # (5, J - 1, 1)
         else:
-            local = np.asarray(translations, dtype=float).transpose(2, 0, 1)[_CYCLIC, :, 1:]
-        levels = self._levels
-        world_q = np.empty((6, t, n))
-        world_q[:4, :, 0] = rot[:, :, 0]
-        world_q[4:, :, 0] = rot[1:3, :, 0]
-        for joints, parents in levels.rotations:
-            world_q[:, :, joints] = _multiply6(world_q[:, :, parents], rot[:, :, joints])
-        turned = _rotate6(world_q[:, :, levels.parents], local)  # (3, T, J - 1)
-        pos = np.empty((3, t, n))
-        pos[:, :, 0] = root_position.T
-        for joints, parents in levels.positions:
-            pos[:, :, joints] = pos[:, :, parents] + turned[:, :, joints - 1]
-        return np.ascontiguousarray(np.moveaxis(pos, 0, -1))
+            moved = np.asarray(translations, dtype=float).transpose(2, 1, 0)
+            local = moved[:, plan.order[1:]][_CYCLIC]  # (5, J - 1, T)
+        # the right factors of the products, b[_QM_B] * sign, of the joints with children:
+        # b and -b side by side, gathered
+        b = np.empty((8, len(plan.inner), t))
+        b[:4] = rot[:, plan.inner]
+        np.negative(b[:4], out=b[4:])
+        terms = b[_QM_B_SIGNED]  # (4, 6, I, T)
+        world_q = np.empty((6, n, t))
+        world_q[:4, 0] = rot[:, 0]
+        world_q[4:, 0] = rot[1:3, 0]
+        done = 0  # joints with children whose world rotations are known, but the root's
+        for start, _, stop in plan.depths:
+            if stop > start:
+                prod = world_q[:4, None, plan.parents[start - 1 : stop - 1]]
+                prod = prod * terms[:, :, done : done + stop - start]
+                out = world_q[:, start:stop]
+                np.add(prod[0], prod[1], out=out)
+                out += prod[2]
+                out += prod[3]
+                done += stop - start
+        turned = _rotate6(world_q[:, plan.parents], local)  # (3, J - 1, T)
+        pos = np.empty((3, n, t))
+        pos[:, 0] = root_position.T
+        for start, end, _ in plan.depths:
+            np.add(
+                pos[:, plan.parents[start - 1 : end - 1]],
+                turned[:, start - 1 : end - 1],
+                out=pos[:, start:end],
+            )
+        return np.ascontiguousarray(pos[:, plan.inverse].transpose(2, 1, 0))
 
 
 # --------------------------------------------------------------------------- clip
@@ -311,9 +336,9 @@ class MotionClip:
             raise ShapeError(f"positions must be (T >= 1, {n}, 3), got {pos.shape}")
         if times.shape != (pos.shape[0],):
             raise ShapeError(f"times must be ({pos.shape[0]},), got {times.shape}")
-        if not (np.all(np.isfinite(pos)) and np.all(np.isfinite(times))):
+        if not (np.isfinite(pos).all() and np.isfinite(times).all()):
             raise ConfigError("positions and times must be finite")
-        if np.any(np.diff(times) < 0.0):
+        if (times[1:] < times[:-1]).any():
             raise ConfigError("times must be non-decreasing")
         if not (np.isfinite(self.frame_time) and self.frame_time > 0.0):
             raise ConfigError(f"frame_time must be > 0 s, got {self.frame_time}")
