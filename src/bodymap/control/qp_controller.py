@@ -963,9 +963,12 @@ class QPController:
             rows.append((i, feet[i].rows, a))
             a += feet[i].rows
         out = list(self._zero_targets)
-        for i in held:
-            out[i] = np.zeros(6)
-        drift = (np.zeros((a, self.nv)), np.zeros(a), np.zeros((a, a)), out, rows)
+        packed = np.zeros((len(held), 6))
+        for j, i in enumerate(held):
+            out[i] = packed[j]  # views: point feet's answers are written all at once
+        drift = (np.zeros((a, self.nv)), np.zeros(a), np.zeros((a, a)),
+                 _PROJECTION_DAMPING * np.eye(a), out, rows,
+                 packed if all(feet[i].rows == 3 for i in held) else None)
         return (held, stance, np.flatnonzero(np.isin(owner, stance)), stance_mask, held_mask,
                 tuple(int(k) for k in np.flatnonzero(~np.isin(owner, held))),
                 [self._hold_M[i] for i in held],
@@ -1196,22 +1199,29 @@ class QPController:
             self._drifting = False
             return zero
         self._drifting = True
-        J, b, JJ, out, rows = self._drift_buffers
-        for j, (i, r, a) in enumerate(rows):
+        J, b, JJ, damp, out, rows, packed = self._drift_buffers
+        for i, r, a in rows:
             J[a:a + r] = jacobians[i][:r]
-            b[a:a + 3] = E[j]
-            if r == 6:
-                b[a + 3:a + 6] = W[j]
-        b *= -self.foot_gain
+        if packed is not None:  # point feet: b is E row by row, the answer fills packed[:, :3]
+            np.multiply(E.reshape(-1), -self.foot_gain, out=b)
+        else:
+            for j, (i, r, a) in enumerate(rows):
+                b[a:a + 3] = E[j]
+                if r == 6:
+                    b[a + 3:a + 6] = W[j]
+            b *= -self.foot_gain
         np.matmul(J, J.T, out=JJ)
-        JJ.flat[::len(b) + 1] += _PROJECTION_DAMPING
+        JJ += damp
         _, y, fail = _posv(JJ, b)  # symmetric positive definite: LAPACK's Cholesky solve
         if fail:
             y = np.linalg.solve(JJ, b)
-        bc = JJ @ y
-        bc -= _PROJECTION_DAMPING * y  # (J J^T) y
-        for i, r, a in rows:
-            out[i][:r] = bc[a:a + r]
+        y *= -_PROJECTION_DAMPING
+        y += b  # (J J^T) y = b - lambda y
+        if packed is not None:
+            packed[:, :3] = y.reshape(-1, 3)
+        else:
+            for i, r, a in rows:
+                out[i][:r] = y[a:a + r]
         return out
 
     def _points_of(self, feet: tuple[int, ...], pts: np.ndarray) -> np.ndarray:
