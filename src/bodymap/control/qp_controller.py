@@ -1019,7 +1019,7 @@ class QPController:
         """
         k = self._eps_idx
         s = self._pred_s
-        s[k] = np.clip(subgoal[k], self.lower[k], self.upper[k])
+        s[k] = np.minimum(np.maximum(subgoal[k], self.lower[k]), self.upper[k])
         q = self._pred_q
         self._fill_q(s, None, q)
         model, data = self.robot.model, self._data_pred

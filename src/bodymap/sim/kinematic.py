@@ -36,7 +36,8 @@ class KinematicWorld:
 
     def apply(self, command: np.ndarray) -> np.ndarray:
         """Move to ``command`` (clipped to the ranges); return the new state."""
-        new = np.clip(command, self.lower, self.upper)
+        new = np.maximum(command, self.lower)  # np.clip's wrappers cost more than the work
+        np.minimum(new, self.upper, out=new)
         self._previous = self.state
         self.state = new
         return new
