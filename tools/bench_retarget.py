@@ -73,7 +73,7 @@ def kinematic(clip: Path, repeat: int, controller: str = "qp") -> dict[str, floa
         body = warm_rt.demonstrator
         _, t = _timed(lambda c=c, body=body: see_clip(c, body, marker_map_for(c, body)))
         seen.append(t)
-        _, t = _timed(lambda: Retargeter("a1", options=opt).controller(r.summary["dt"]))
+        _, t = _timed(lambda dt=r.summary["dt"]: Retargeter("a1", options=opt).controller(dt))
         setup.append(t)
     frames = read_motion(clip).frames
     return {"frames": frames, "steps": _median(steps), "cold_s": _median(cold),
