@@ -20,7 +20,7 @@ It should show (numbers of one machine):
       pairs swing in turn over the line between the other two feet, the weight shifted
       first; standing still would be 0.22 rad), joint limits held in both
   a1 PyBullet QP + balance: the clip finishes standing (tracking ~0.08 rad, max tilt ~6
-      degrees against ~29 without balance), the CoM margin (negative by a few cm while a
+      degrees against ~29 without balance; joints capped at 2.5 rad/s for the balance), the CoM margin (negative by a few cm while a
       diagonal pair is up: two feet span a line) and the QP slack in the summary
   dual-panda: joints.csv columns = the 18 joint names (left_panda_joint1, ...), limits held
   hand-written map: 2 mapped joints, the other 10 hold the standing pose

@@ -563,6 +563,18 @@ def test_a1_qp_with_balance_tracks_better_than_standing_still(world):
         assert both.sum() >= 5, pair
 
 
+def test_free_standing_qp_retargeting_caps_joint_speeds_for_the_balance():
+    from bodymap.retarget import BALANCE_SPEED
+
+    opt = RunOptions(controller="qp", extra={"free_base": True})
+    r = retarget(WALK, "a1", options=opt)
+    speed = np.abs(np.diff(r.run.arrays["imitator_state"], axis=0)).max() / r.summary["dt"]
+    assert BALANCE_SPEED * 0.9 < speed <= BALANCE_SPEED * (1 + 1e-9)  # reached, never passed
+    fast = retarget(WALK, "a1", options=RunOptions(controller="qp", rate_limit=math.inf,
+                                                   extra={"free_base": True}))
+    assert np.abs(np.diff(fast.run.arrays["imitator_state"], axis=0)).max() / fast.summary["dt"] > 2 * BALANCE_SPEED
+
+
 def test_a_subgoal_memory_runs_until_it_is_done():
     from bodymap.subgoals import SubgoalMemory
 

@@ -101,6 +101,7 @@ from bodymap.session import RunResult, run_imitation
 from bodymap.subgoals import SubgoalSource
 
 __all__ = [
+    "BALANCE_SPEED",
     "DEFAULT_SETTLE",
     "FALL_TILT",
     "MOTION_LAYOUT",
@@ -120,6 +121,14 @@ __all__ = [
 
 #: Seconds the run may go on after the clip's last frame to reach its final pose.
 DEFAULT_SETTLE = 1.0
+
+#: Default joint speed cap [rad/s] of a free-standing robot retargeted with the QP and balance
+#: (``rate_limit`` None). The balance is quasi-static (the centre of mass over the support,
+#: no dynamics): joints swung at the URDF's limits (21 rad/s on the a1) whip the body about.
+#: ``tools/survey_clips.py``, the 15 shipped clips onto the a1 in PyBullet: 11 tip it over
+#: uncapped, 2 at 2.5 rad/s (1 at 2, 4 at 3); the walk's tracking RMS goes from 0.081 to
+#: 0.084 rad (0.221 standing still).
+BALANCE_SPEED = 2.5
 #: A free-standing robot whose root tilts more than this [rad] has fallen (60 degrees).
 FALL_TILT = math.radians(60.0)
 #: What one frame of ``motion.json`` holds, in order.
@@ -801,11 +810,18 @@ def _controller(job: _Prepared, dt: float) -> Any:
     from bodymap.integration import urdf_for
 
     extra = opt.extra
+    balance = bool(extra.get("balance", im.floating_base))
+    if opt.rate_limit is not None:
+        rate: float = opt.rate_limit
+    elif im.floating_base and balance:
+        rate = BALANCE_SPEED * dt  # quasi-static balance: see BALANCE_SPEED
+    else:
+        rate = math.inf  # the URDF's velocity limits only
     return QPController(im.urdf or urdf_for(im.model), im.dof_names, gain=opt.gain,
-                        rate_limit=math.inf if opt.rate_limit is None else opt.rate_limit,
+                        rate_limit=rate,
                         weights=extra.get("weights"), norm=extra.get("norm", "l2"),
                         solver=extra.get("solver"),
-                        balance=extra.get("balance", im.floating_base),
+                        balance=balance,
                         margin=extra.get("margin", 0.02), floating_base=im.floating_base,
                         absolute_model=im.model,
                         # a clip's targets never pass through the standing pose: feet go up

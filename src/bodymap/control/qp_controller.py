@@ -673,11 +673,16 @@ class QPController:
         o = self._dof_of_vj
         sig = (self._eps_idx.tobytes(), self.cap.tobytes(), self.solver_name)
         if sig != self._reset_sig:
-            # the layouts (QPs built once, each with its daqp model) depend on these and on
-            # the contacts chosen at the first step; a run like the last one keeps them
+            # the layouts (QPs built once) depend on these and on the contacts chosen at the
+            # first step; a run like the last one keeps them
             self._reset_sig = sig
             self._layouts = {}
             self._box = JointBox(n, self.lower[o], self.upper[o], self.cap[o], first=self._first)
+        for lay in self._layouts.values():
+            # but not their solvers' warm active sets: with bounds active in a tie, where a
+            # solve starts can decide the last bits of its answer, and a run must not depend
+            # on the one before
+            lay.model = None
         self._joint_q = np.zeros(self.n_dofs)
         self._dq = np.zeros(self.n_dofs)
         self._diff = np.zeros(self.n_dofs)
