@@ -133,7 +133,9 @@ def _add_run_options(p: argparse.ArgumentParser) -> None:
     g.add_argument("--gain", type=float, default=0.5,
                    help="fraction of the error removed per step (default 0.5, the paper's)")
     g.add_argument("--rate-limit", type=float, default=None,
-                   help="cap on each DOF's change per step [rad/step] (default: the scenario's)")
+                   help="cap on each DOF's change per step [rad/step] (default: the scenario's; "
+                        "retarget: the URDF's velocity limits, and 2.5 rad/s for a free robot "
+                        "with the QP and balance)")
     g.add_argument("--max-steps", type=_positive_int, default=5000, help="step cap (default 5000)")
     g.add_argument("--tol", type=float, default=1e-3,
                    help="final tolerance on the relative-state metric [rad] (default 1e-3)")
