@@ -61,7 +61,9 @@ robot model, the map and the controller are loaded once); :func:`read_motion`,
 
 from __future__ import annotations
 
+import copy
 import dataclasses
+import functools
 import json
 import math
 import os
@@ -365,17 +367,29 @@ def _map_file(spec: str | os.PathLike[str] | Correspondence) -> Path:
 
 
 def _toml(p: Path) -> dict[str, Any]:
+    """The map file's table (a fresh copy: callers fill in defaults), parsed once per file
+    version (a run reads the declared demonstrator first, then the map)."""
     if sys.version_info >= (3, 11):
         import tomllib
     else:  # pragma: no cover
         import tomli as tomllib
 
     try:
-        return tomllib.loads(p.read_text())
+        st = p.stat()
+        return copy.deepcopy(_parsed_toml(str(p), st.st_mtime_ns, st.st_size))
     except OSError as e:
         raise CorrespondenceError(f"{p}: cannot read correspondence file: {e.strerror}") from None
     except (tomllib.TOMLDecodeError, UnicodeDecodeError) as e:
         raise CorrespondenceError(f"{p}: not valid TOML: {e}") from None
+
+
+@functools.lru_cache(maxsize=16)
+def _parsed_toml(path: str, mtime_ns: int, size: int) -> dict[str, Any]:
+    if sys.version_info >= (3, 11):
+        import tomllib
+    else:  # pragma: no cover
+        import tomli as tomllib
+    return tomllib.loads(Path(path).read_text())
 
 
 def _declared_demonstrator(spec: str | os.PathLike[str] | Correspondence) -> str | None:

@@ -24,7 +24,9 @@ lifts the other foot).
 
 from __future__ import annotations
 
+import functools
 import math
+import os
 import xml.etree.ElementTree as ET
 from collections.abc import Sequence
 from pathlib import Path
@@ -303,6 +305,17 @@ def _rpy_matrix(rpy: np.ndarray) -> np.ndarray:
     ])
 
 
+@functools.lru_cache(maxsize=8)
+def _urdf_links(path: str, mtime_ns: int, size: int) -> dict[str, ET.Element]:
+    """The ``<link>`` elements of a URDF by name, parsed once per file version (a rig's feet
+    ask for several links of the same file; the elements are only read)."""
+    root = ET.fromstring(Path(path).read_bytes().replace(b"\x00", b""))
+    out: dict[str, ET.Element] = {}
+    for e in root.findall("link"):
+        out.setdefault(e.get("name", ""), e)  # the first of a duplicated name, as before
+    return out
+
+
 def foot_contact_points(urdf: str | Path, link: str, shapes_only: bool = False) -> np.ndarray:
     """Candidate contact points (k, 3) of a link in its frame [m]; see
     :func:`foot_contact_candidates` (which also gives how far below each the shape reaches)."""
@@ -331,10 +344,11 @@ def foot_contact_candidates(urdf: str | Path, link: str,
         RobotLoadError: unreadable file or no such link.
     """
     try:
-        root = ET.fromstring(Path(urdf).read_bytes().replace(b"\x00", b""))
+        st = os.stat(urdf)
+        links = _urdf_links(os.fspath(urdf), st.st_mtime_ns, st.st_size)
     except (OSError, ET.ParseError) as exc:
         raise RobotLoadError(f"cannot read URDF {urdf}: {exc}") from exc
-    el = next((e for e in root.findall("link") if e.get("name") == link), None)
+    el = links.get(link)
     if el is None:
         raise RobotLoadError(f"URDF {urdf} has no link {link!r}")
     points: list[np.ndarray] = []
