@@ -27,6 +27,7 @@ Kinematics is computed once per state by :meth:`Robot.update`; the queries after
 
 from __future__ import annotations
 
+import functools
 import logging
 import math
 import os
@@ -247,6 +248,14 @@ def _limit_or_default(values: np.ndarray, default: float) -> tuple[np.ndarray, n
 
 
 # ---------------------------------------------------------------------------- Robot
+
+@functools.lru_cache(maxsize=16)
+def _parsed(path: str, floating_base: bool, mtime_ns: int, size: int) -> tuple[pin.Model, UrdfTree]:
+    """Pinocchio's model (built first, so that its reasons are reported) and the kinematic
+    tree of a URDF file version; callers take a copy of the model (frames get added)."""
+    p = Path(path)
+    return _build_model(p, floating_base), read_urdf_tree(p)
+
 class Robot:
     """A URDF robot: Pinocchio kinematics with bodymap's DOF names, order and limits.
 
@@ -418,9 +427,9 @@ class Robot:
         if not p.is_file():
             raise RobotLoadError(f"URDF file {p} does not exist" if not p.exists()
                                  else f"URDF path {p} is not a file")
-        model = _build_model(p, floating_base)  # first, so that Pinocchio's reasons are reported
-        tree = read_urdf_tree(p)
-        return cls(p, model, tree, floating_base, dof_names, name, feet, up,
+        st = p.stat()
+        model, tree = _parsed(str(p), bool(floating_base), st.st_mtime_ns, st.st_size)
+        return cls(p, pin.Model(model), tree, floating_base, dof_names, name, feet, up,
                    float(default_velocity_limit), float(default_effort_limit))
 
     def _compute_absolute_matrix(self) -> np.ndarray:
