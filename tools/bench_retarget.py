@@ -6,8 +6,11 @@ Two measurements, medians over ``--repeat`` runs (garbage collection off during 
    free-flyer base), everything included: reading the clip, perception (rigid-FK inversion),
    loading the robot and the controller, the imitation loop until the clip's last frame is
    reached and the final pose settled. Reported as clip frames per second, end to end
-   ("cold": the a1 loaded in every run) and with the robot model loaded once ("warm", as
-   when one robot retargets many clips), with the time of each stage. For reference, GMR
+   ("cold": the robot, map and controller built in every run, from files the process has
+   parsed before: URDF and map files are parsed once per file version) and with them built
+   once ("warm", as when one robot retargets many clips), with the time of each stage. The
+   first run in a new process takes about twice a cold run (47-57 ms against 23-26 ms for
+   the walk: first calls, lazy imports, file parsing). For reference, GMR
    (general motion retargeting) reports 35-70 fps for its own task-space problem.
 2. **PyBullet physics**, the a1 standing free, QP with balance (and the paper controller for
    comparison): per control step, the time inside ``pybullet.stepSimulation`` (all physics
@@ -169,7 +172,7 @@ def main() -> None:
         k = k if c == "qp" else kinematic(clip, args.repeat, c)
         what = "QP + balance" if c == "qp" else "paper controller (for comparison)"
         print(f"kinematic world, a1, {what}, reading and perception included")
-        print(f"  end to end, everything loaded each run   {1e3 * k['cold_s']:8.2f} ms  "
+        print(f"  end to end, robot/map/controller each run {1e3 * k['cold_s']:7.2f} ms  "
               f"{k['fps_cold']:8.0f} frames/s")
         print(f"  end to end, robot/map/controller once    {1e3 * k['warm_s']:8.2f} ms  "
               f"{k['fps_warm']:8.0f} frames/s")
