@@ -229,3 +229,53 @@ def test_without_line_support_only_one_of_the_diagonal_feet_lifts():
     fr, rl = a["foot_phase"][1:, foot["FR"]], a["foot_phase"][1:, foot["RL"]]  # row 0: no step
     assert not np.any((fr == SWING) & (rl == SWING))
     assert np.any(fr == SWING) or np.any(rl == SWING)
+
+
+def _shoved_diagonal(shove: float) -> list[tuple[int, int]]:
+    """FR and RL of the a1 (PyBullet) wanted up throughout; at step 8 a sideways shove on
+    the trunk; then the subgoal lets them down (step 50) and lifts them again (step 80).
+    The (FR, RL) phases of every step."""
+    import pybullet as p
+
+    from bodymap.balance_scenarios import A1_STAND, DT
+    from bodymap.robot import Robot, pybullet_data_path
+    from bodymap.sim.rig import PyBulletRig
+
+    path = pybullet_data_path("a1/a1.urdf")
+    a1 = Robot.from_urdf(path, floating_base=True)
+    names = list(a1.dof_names)
+    up = A1_STAND.copy()
+    for leg in ("FR", "RL"):  # calves folded: both feet wanted up
+        up[names.index(f"{leg}_lower_joint")] = -2.2
+    eps = np.zeros(len(names))
+    eps[[names.index("FR_lower_joint"), names.index("RL_lower_joint")]] = 1.0
+    ctl = QPController(path, a1.dof_names, rate_limit=0.02, floating_base=True,
+                       absolute_model=a1)
+    zero = np.zeros(len(names))
+    phases = []
+    with PyBulletRig(path, a1.dof_names, fixed_base=False, control_dt=DT,
+                     rest_state=A1_STAND) as rig:
+        s = rig.reset(A1_STAND)
+        ctl.reset(a1.dof_names, eps, dt=DT, world=rig, start=A1_STAND)
+        fr, rl = ctl.foot_index("FR_toe"), ctl.foot_index("RL_toe")
+        for k in range(130):
+            goal = A1_STAND if 50 <= k < 80 else up
+            cmd = ctl.command(s, goal, zero)
+            phases.append((int(ctl.info["foot_phase"][fr]), int(ctl.info["foot_phase"][rl])))
+            if k == 8 and shove:  # on the trunk, sideways, for one physics substep
+                p.applyExternalForce(rig.world.robot_id, -1, (0.0, shove, 0.0), (0.0, 0.0, 0.0),
+                                     p.LINK_FRAME, physicsClientId=rig.world.client_id)
+            s = rig.apply(cmd)
+    return phases
+
+
+def test_feet_in_the_air_are_put_down_when_the_com_leaves_the_support():
+    up, down = (SWING, SWING), (STANCE, STANCE)
+    calm = _shoved_diagonal(0.0)
+    shoved = _shoved_diagonal(3000.0)
+    assert calm[:8] == shoved[:8] and calm[8] == up  # the same run up to the shove
+    assert all(ph == up for ph in calm[8:15])  # unshoved, the pair stays up a while
+    landed = next(k for k in range(9, 50) if shoved[k] == down)
+    assert landed <= 14  # shoved: put down together within a few steps
+    assert all(ph == down for ph in shoved[landed:50])  # wanted up, but kept down
+    assert up in shoved[80:]  # let down, then wanted again: up they go
