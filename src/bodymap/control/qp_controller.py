@@ -336,7 +336,8 @@ class QPController:
             false every foot that stands at the start stays held.
         unload_depth: Before a foot is released the CoM is brought this fraction of the way
             from the edge of the remaining polygon to its deepest point (its inradius), and at
-            least ``margin`` inside.
+            least ``margin`` inside (on a line support: ``margin`` inside its band, i.e.
+            within ``line_margin`` of the line).
         com_accel: Largest change of that re-entry speed [m/s^2]; default ``g * margin / h``
             with h the CoM's height at the start (the centre of pressure of an inverted
             pendulum so accelerated stays within the margin).
