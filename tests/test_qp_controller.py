@@ -72,6 +72,20 @@ def test_unmapped_dofs_hold_their_start():
     np.testing.assert_allclose(nxt[2:], start[2:], atol=1e-6)
 
 
+def test_limit_margin_keeps_the_steps_inside_the_limits():
+    body, ctl = _controller("v", gain=1.0, rate_limit=math.inf, limit_margin=0.05)
+    _reset(ctl, body)
+    lo, hi = np.asarray(body.lower), np.asarray(body.upper)
+    beyond = np.where(np.isfinite(hi), hi + 1.0, 1.0)  # every target past its upper limit
+    s = body.rest_state()
+    for _ in range(40):  # the velocity bound lets ~0.2 rad a step
+        s = ctl.command(s, beyond, np.zeros(body.n_dofs))
+    ranged = np.isfinite(hi) & (hi - lo > 0.1)
+    np.testing.assert_allclose(s[ranged], hi[ranged] - 0.05, atol=1e-9)  # the margin, exactly
+    with pytest.raises(ConfigError, match="limit_margin"):
+        QPController(urdf_for(body), body.dof_names, limit_margin=-0.1)
+
+
 def test_weights_mix_the_three_metrics():
     body, ctl = _controller("v", gain=1.0, rate_limit=math.inf, weights=(1.0, 0.0, 1.0))
     _reset(ctl, body)

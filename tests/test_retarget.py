@@ -575,6 +575,23 @@ def test_free_standing_qp_retargeting_caps_joint_speeds_for_the_balance():
     assert np.abs(np.diff(fast.run.arrays["imitator_state"], axis=0)).max() / fast.summary["dt"] > 2 * BALANCE_SPEED
 
 
+def test_free_standing_quadruped_rig_holds_its_limits_in_pybullet():
+    # the balance parks unimitated lower-leg joints at their +-15 deg limits; landing loads
+    # push a joint held exactly there ~0.02 rad past it, so the QP keeps a margin in physics
+    from bodymap.retarget import PHYSICS_LIMIT_MARGIN
+
+    opt = RunOptions(world="pybullet", controller="qp", extra={"free_base": True})
+    r = retarget(WALK, "quadruped", options=opt)
+    lim = r.summary["retarget"]["joint_limits"]
+    assert lim["held"] and lim["violations"] == 0
+    a = r.run.arrays
+    lo, hi = r.imitator.lower, r.imitator.upper
+    margin = np.minimum(a["command"] - lo, hi - a["command"])[1:]
+    assert margin.min() >= PHYSICS_LIMIT_MARGIN - 1e-9  # commands keep the margin
+    assert margin.min() <= PHYSICS_LIMIT_MARGIN + 1e-6  # and use the range up to it
+    assert not r.summary["retarget"]["balance"]["fell"]
+
+
 def test_a_subgoal_memory_runs_until_it_is_done():
     from bodymap.subgoals import SubgoalMemory
 

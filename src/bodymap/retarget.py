@@ -107,6 +107,7 @@ __all__ = [
     "DEFAULT_SETTLE",
     "FALL_TILT",
     "MOTION_LAYOUT",
+    "PHYSICS_LIMIT_MARGIN",
     "Retargeter",
     "Retargeting",
     "bvh_marker_map",
@@ -128,9 +129,14 @@ DEFAULT_SETTLE = 1.0
 #: (``rate_limit`` None). The balance is quasi-static (the centre of mass over the support,
 #: no dynamics): joints swung at the URDF's limits (21 rad/s on the a1) whip the body about.
 #: ``tools/survey_clips.py``, the 15 shipped clips onto the a1 in PyBullet: 11 tip it over
-#: uncapped, 2 at 2.5 rad/s (1 at 2, 4 at 3); the walk's tracking RMS goes from 0.081 to
-#: 0.084 rad (0.221 standing still).
+#: uncapped, 2 at 2.5 rad/s (1 at 2, 4 at 3; 1 at 2.5 with the limit margin below); the
+#: walk's tracking RMS goes from 0.081 to 0.084 rad (0.221 standing still).
 BALANCE_SPEED = 2.5
+
+#: How far inside its limits [rad] the QP keeps each joint in PyBullet: a joint held at a
+#: limit under load deflects past it (the built-in quadruped's lower legs, landing in the
+#: walk: by up to 0.021 rad, against the 0.002 rad the joint-limit check allows).
+PHYSICS_LIMIT_MARGIN = 0.025
 #: A free-standing robot whose root tilts more than this [rad] has fallen (60 degrees).
 FALL_TILT = math.radians(60.0)
 #: What one frame of ``motion.json`` holds, in order.
@@ -840,7 +846,8 @@ def _controller(job: _Prepared, dt: float) -> Any:
                         absolute_model=im.model,
                         # a clip's targets never pass through the standing pose: feet go up
                         # when the subgoal lifts them, not when it moves them from the start
-                        move_threshold=math.inf)
+                        move_threshold=math.inf,
+                        limit_margin=PHYSICS_LIMIT_MARGIN if opt.world == "pybullet" else 0.0)
 
 
 def run_prepared(job: _Prepared, subgoals: SubgoalSource | None = None, *,

@@ -385,6 +385,10 @@ class QPController:
             weights of the imitated DOFs that move it are scaled by this factor in [0, 1]: a
             planted leg cannot follow a lifting target, and meeting it by moving the body over
             the planted foot is not the imitation wanted (the leg catches up once released).
+        limit_margin: The steps keep this far inside each joint's limits [rad] (0: up to
+            them). In physics a joint held at its limit under load deflects past it (a
+            landing quadruped's leg by ~0.02 rad); :mod:`bodymap.retarget` keeps 0.02 rad
+            in PyBullet.
         default_rate: Cap for DOFs a rate mapping does not name [rad/step].
         check: ``"primal"`` (fast path: an answer violating a bound or row by more than
             ``1e-6 (1 + max cap)`` is downgraded, by more than 1e-3 rejected) or ``"none"``.
@@ -431,6 +435,7 @@ class QPController:
         unload_depth: float = 0.75,
         lift_feet: bool = True,
         held_weight: float = 0.0,
+        limit_margin: float = 0.0,
         default_rate: float = 0.05,
         check: str = "primal",
         solver_settings: Mapping[str, Any] | None = None,
@@ -509,6 +514,10 @@ class QPController:
         if not (0 <= held_weight <= 1):
             raise ConfigError(f"held_weight={held_weight!r}; expected a factor in [0, 1]")
         self.held_weight = float(held_weight)
+        if not (math.isfinite(limit_margin) and limit_margin >= 0):
+            raise ConfigError(f"limit_margin={limit_margin!r}; expected a finite angle >= 0 "
+                              "[rad] ([m] for prismatic joints)")
+        self.limit_margin = float(limit_margin)
         self.rate_limit = rate_limit
         self.default_rate = float(default_rate)
         self.check = check
@@ -678,7 +687,10 @@ class QPController:
             # first step; a run like the last one keeps them
             self._reset_sig = sig
             self._layouts = {}
-            self._box = JointBox(n, self.lower[o], self.upper[o], self.cap[o], first=self._first)
+            # the box keeps limit_margin off each limit (never past the middle of the range)
+            m = np.minimum(self.limit_margin, 0.5 * (self.upper - self.lower))
+            self._box = JointBox(n, (self.lower + m)[o], (self.upper - m)[o], self.cap[o],
+                                 first=self._first)
         for lay in self._layouts.values():
             # but not their solvers' warm active sets: with bounds active in a tie, where a
             # solve starts can decide the last bits of its answer, and a run must not depend
@@ -1531,6 +1543,7 @@ class QPController:
             "contact_tol_m": self.contact_tol,
             "unload_depth": self.unload_depth, "held_weight": self.held_weight,
             "lift_feet": self.lift_feet, "check": self.check,
+            "limit_margin_rad": self.limit_margin,
             "qp_status_codes": {v: k for k, v in STATUS_CODES.items()},
             "foot_phase_codes": {SWING: "swing", UNLOADING: "unloading", STANCE: "stance"},
             "absolute_target": "C applied to the demonstrator's absolute state (from the session); "
