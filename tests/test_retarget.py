@@ -592,6 +592,29 @@ def test_free_standing_quadruped_rig_holds_its_limits_in_pybullet():
     assert not r.summary["retarget"]["balance"]["fell"]
 
 
+def test_the_first_row_is_the_base_the_qp_started_from():
+    # kinematic world, free base: row 0's root stands the a1 on the plane, i.e. the bottom of
+    # its lowest toe sphere at z = 0 (from the URDF's own spheres), and row 1 follows on
+    import pinocchio as pin
+
+    from bodymap.control.balance import foot_contact_candidates
+
+    opt = RunOptions(controller="qp", extra={"free_base": True})
+    r = retarget(WALK, "a1", options=opt)
+    base = r.base[0]  # x y z, quaternion w x y z
+    robot = r.imitator.model
+    q = robot.to_q(r.joints[0], np.r_[base[:3], base[4:7], base[3]])
+    data = robot.model.createData()
+    pin.framesForwardKinematics(robot.model, data, q)
+    bottoms = []
+    for leg in ("FR", "FL", "RR", "RL"):
+        pts, reach = foot_contact_candidates(robot.path, f"{leg}_toe")
+        M = data.oMf[robot.frame_id(f"{leg}_toe")]
+        bottoms += [(M.act(p))[2] - rr for p, rr in zip(pts, reach)]
+    assert min(bottoms) == pytest.approx(0.0, abs=1e-9)
+    assert np.linalg.norm(r.base[1, :3] - r.base[0, :3]) < 0.02  # no jump into the run
+
+
 def test_a_subgoal_memory_runs_until_it_is_done():
     from bodymap.subgoals import SubgoalMemory
 

@@ -901,29 +901,11 @@ def _base_poses(job: _Prepared, world: _RecordingWorld, controller: Any,
         xyzw = world.base_array()
     elif "base_position" in a and im.floating_base:  # the QP's own free-flyer motion
         xyzw = np.column_stack([a["base_position"], a["base_orientation"]])
-        xyzw[0] = _qp_first_base(controller, im) if K > 1 else _standing_base(im, im.standing)
+        start = getattr(controller, "start_base", None)
+        xyzw[0] = start if start is not None else _standing_base(im, im.standing)
     else:
         xyzw = np.tile(_standing_base(im, im.standing), (K, 1))
     return np.column_stack([xyzw[:, :3], xyzw[:, 6:7], xyzw[:, 3:6]])
-
-
-def _qp_first_base(controller: Any, im: Imitator) -> np.ndarray:
-    """The base pose the QP started from in the kinematic world (row 0): identity
-    orientation, its lowest contact frame on the plane, at the start state."""
-    try:
-        import pinocchio as pin
-
-        robot = controller.robot
-        model = robot.model
-        data = model.createData()
-        q = robot.to_q(im.standing, np.array([0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 1.0]))
-        pin.framesForwardKinematics(model, data, q)
-        z = [data.oMf[k].translation[2] for k, f in enumerate(model.frames)
-             if "__contact" in f.name]
-        base = np.array([0.0, 0.0, -min(z), 0.0, 0.0, 0.0, 1.0])
-        return base
-    except (AttributeError, ValueError, ImportError):
-        return _standing_base(im, im.standing)
 
 
 def _summary(job: _Prepared, r: Retargeting, world: _RecordingWorld, loop_time: float,

@@ -700,6 +700,7 @@ class QPController:
         self._dq = np.zeros(self.n_dofs)
         self._diff = np.zeros(self.n_dofs)
         self.base_pose = None
+        self.start_base = None  # the base pose (7,) of the run's first step, set then
         self._ready = False
         self.info = {}
 
@@ -880,6 +881,7 @@ class QPController:
                                      for foot in self._feet for f, r in foot.candidates
                                      if f in foot.contact_frames))
         self.base_pose = base
+        self.start_base = None if base is None else np.array(base, dtype=float)
         if self._hold_state is None:
             self._hold_state = state.copy()
         self._ctx = StepKinematics(self.nv, np.zeros(self.n_dofs), margin=self.margin,
