@@ -627,6 +627,7 @@ class QPController:
         self._contact_M = [data.oMf[f] for f in self._contact_frames]
         self._hold_M = [data.oMf[f.hold_frame] for f in self._feet]
         counts = [len(f.contact_frames) for f in self._feet]
+        self._one_point_feet = all(c == 1 for c in counts)
         self._contact_starts = np.concatenate([[0], np.cumsum(counts)[:-1]]).astype(np.intp)
 
     def _pin_contiguous(self) -> bool:
@@ -1316,8 +1317,11 @@ class QPController:
                       subgoal: np.ndarray, com_xy: np.ndarray) -> None:
         """Feet, phases, polygon and the recorded margins of one step (a rig with feet)."""
         pts = np.array([M.translation for M in self._contact_M])
-        lift = np.minimum.reduceat(pts[:, 2], self._contact_starts)
-        lift -= self._foot_ground
+        if self._one_point_feet:
+            lift = pts[:, 2] - self._foot_ground
+        else:
+            lift = np.minimum.reduceat(pts[:, 2], self._contact_starts)
+            lift -= self._foot_ground
         ctx.contact_z = pts[:, 2]
         touching = lift <= self.contact_tol
         if self.balance:
