@@ -1,7 +1,9 @@
-"""Atomic file writing: a file either appears complete or not at all."""
+"""Atomic file writing (a file either appears complete or not at all), and reading a file
+once per version (:func:`parsed`)."""
 
 from __future__ import annotations
 
+import functools
 import json
 import os
 import tempfile
@@ -80,3 +82,22 @@ def write_with(path: str | os.PathLike[str], writer: Callable[[IO[Any]], None], 
     """Call ``writer(fh)`` on a temporary file and rename it onto ``path`` when it returns."""
     with atomic_open(path, "wb" if binary else "w") as fh:
         writer(fh)
+
+
+def parsed(path: str | os.PathLike[str], parse: Callable[..., Any], *args: Any) -> Any:
+    """``parse(Path(path), *args)``, computed once per version of the file (its path,
+    modification time and size) and argument values; later calls return the same object,
+    which callers must not change (copy what they modify). Errors are not kept: a failing
+    parse runs again next time.
+
+    Raises:
+        OSError: the file cannot be stat'ed; whatever ``parse`` raises.
+    """
+    st = os.stat(path)
+    return _parsed(parse, os.fspath(path), st.st_mtime_ns, st.st_size, args)
+
+
+@functools.lru_cache(maxsize=32)
+def _parsed(parse: Callable[..., Any], path: str, mtime_ns: int, size: int,
+            args: tuple[Any, ...]) -> Any:
+    return parse(Path(path), *args)

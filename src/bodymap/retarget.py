@@ -63,7 +63,6 @@ from __future__ import annotations
 
 import copy
 import dataclasses
-import functools
 import json
 import math
 import os
@@ -87,7 +86,7 @@ from bodymap.errors import (
     MotionFileError,
     UnknownNameError,
 )
-from bodymap.fileio import write_json, write_text
+from bodymap.fileio import parsed, write_json, write_text
 from bodymap.motion.perception import (
     ClipPerception,
     Marker,
@@ -101,6 +100,11 @@ from bodymap.report import RunOptions
 from bodymap.robots import Imitator, load_imitator
 from bodymap.session import RunResult, run_imitation
 from bodymap.subgoals import SubgoalSource
+
+if sys.version_info >= (3, 11):
+    import tomllib
+else:  # pragma: no cover
+    import tomli as tomllib
 
 __all__ = [
     "BALANCE_SPEED",
@@ -375,27 +379,16 @@ def _map_file(spec: str | os.PathLike[str] | Correspondence) -> Path:
 def _toml(p: Path) -> dict[str, Any]:
     """The map file's table (a fresh copy: callers fill in defaults), parsed once per file
     version (a run reads the declared demonstrator first, then the map)."""
-    if sys.version_info >= (3, 11):
-        import tomllib
-    else:  # pragma: no cover
-        import tomli as tomllib
-
     try:
-        st = p.stat()
-        return copy.deepcopy(_parsed_toml(str(p), st.st_mtime_ns, st.st_size))
+        return copy.deepcopy(parsed(p, _parse_toml))
     except OSError as e:
         raise CorrespondenceError(f"{p}: cannot read correspondence file: {e.strerror}") from None
     except (tomllib.TOMLDecodeError, UnicodeDecodeError) as e:
         raise CorrespondenceError(f"{p}: not valid TOML: {e}") from None
 
 
-@functools.lru_cache(maxsize=16)
-def _parsed_toml(path: str, mtime_ns: int, size: int) -> dict[str, Any]:
-    if sys.version_info >= (3, 11):
-        import tomllib
-    else:  # pragma: no cover
-        import tomli as tomllib
-    return tomllib.loads(Path(path).read_text())
+def _parse_toml(p: Path) -> dict[str, Any]:
+    return tomllib.loads(p.read_text())
 
 
 def _declared_demonstrator(spec: str | os.PathLike[str] | Correspondence) -> str | None:

@@ -27,7 +27,6 @@ Kinematics is computed once per state by :meth:`Robot.update`; the queries after
 
 from __future__ import annotations
 
-import functools
 import logging
 import math
 import os
@@ -43,6 +42,7 @@ import numpy as np
 import pinocchio as pin
 
 from bodymap.errors import ConfigError, RobotLoadError, ShapeError, UnknownNameError
+from bodymap.fileio import parsed
 
 __all__ = [
     "DEFAULT_EFFORT_LIMIT",
@@ -249,12 +249,12 @@ def _limit_or_default(values: np.ndarray, default: float) -> tuple[np.ndarray, n
 
 # ---------------------------------------------------------------------------- Robot
 
-@functools.lru_cache(maxsize=16)
-def _parsed(path: str, floating_base: bool, mtime_ns: int, size: int) -> tuple[pin.Model, UrdfTree]:
+def _model_and_tree(p: Path, floating_base: bool) -> tuple[pin.Model, UrdfTree]:
     """Pinocchio's model (built first, so that its reasons are reported) and the kinematic
-    tree of a URDF file version; callers take a copy of the model (frames get added)."""
-    p = Path(path)
+    tree of a URDF file; read once per file version (:func:`bodymap.fileio.parsed`), so
+    callers take a copy of the model (frames get added)."""
     return _build_model(p, floating_base), read_urdf_tree(p)
+
 
 class Robot:
     """A URDF robot: Pinocchio kinematics with bodymap's DOF names, order and limits.
@@ -427,8 +427,7 @@ class Robot:
         if not p.is_file():
             raise RobotLoadError(f"URDF file {p} does not exist" if not p.exists()
                                  else f"URDF path {p} is not a file")
-        st = p.stat()
-        model, tree = _parsed(str(p), bool(floating_base), st.st_mtime_ns, st.st_size)
+        model, tree = parsed(p, _model_and_tree, bool(floating_base))
         return cls(p, pin.Model(model), tree, floating_base, dof_names, name, feet, up,
                    float(default_velocity_limit), float(default_effort_limit))
 

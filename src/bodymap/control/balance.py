@@ -24,9 +24,7 @@ lifts the other foot).
 
 from __future__ import annotations
 
-import functools
 import math
-import os
 import xml.etree.ElementTree as ET
 from collections.abc import Sequence
 from pathlib import Path
@@ -35,6 +33,7 @@ from typing import Any
 import numpy as np
 
 from bodymap.errors import ConfigError, RobotLoadError, ShapeError
+from bodymap.fileio import parsed
 
 __all__ = [
     "SupportPolygon",
@@ -305,11 +304,10 @@ def _rpy_matrix(rpy: np.ndarray) -> np.ndarray:
     ])
 
 
-@functools.lru_cache(maxsize=8)
-def _urdf_links(path: str, mtime_ns: int, size: int) -> dict[str, ET.Element]:
-    """The ``<link>`` elements of a URDF by name, parsed once per file version (a rig's feet
-    ask for several links of the same file; the elements are only read)."""
-    root = ET.fromstring(Path(path).read_bytes().replace(b"\x00", b""))
+def _urdf_links(path: Path) -> dict[str, ET.Element]:
+    """The ``<link>`` elements of a URDF by name (a rig's feet ask for several links of the
+    same file; parsed once per file version through :func:`bodymap.fileio.parsed`)."""
+    root = ET.fromstring(path.read_bytes().replace(b"\x00", b""))
     out: dict[str, ET.Element] = {}
     for e in root.findall("link"):
         out.setdefault(e.get("name", ""), e)  # the first of a duplicated name, as before
@@ -344,8 +342,7 @@ def foot_contact_candidates(urdf: str | Path, link: str,
         RobotLoadError: unreadable file or no such link.
     """
     try:
-        st = os.stat(urdf)
-        links = _urdf_links(os.fspath(urdf), st.st_mtime_ns, st.st_size)
+        links = parsed(urdf, _urdf_links)
     except (OSError, ET.ParseError) as exc:
         raise RobotLoadError(f"cannot read URDF {urdf}: {exc}") from exc
     el = links.get(link)

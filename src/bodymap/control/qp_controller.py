@@ -948,7 +948,7 @@ class QPController:
         c = self._phase_cache.get(phases)
         if c is None:
             c = self._phase_cache[phases] = self._phase_layout(phases)
-        (self._held, self._stance, self._stance_points, self._stance_mask, self._held_mask,
+        (self._held, self._stance, self._stance_points, self._held_mask,
          self._air_points, self._held_M, self._held_flat, self._held_frames,
          self._held_pt_rows, self._unloading, self._stance_bytes, self._phase_array) = c[:-1]
         self._drift_buffers = c[-1]
@@ -967,10 +967,9 @@ class QPController:
         held = tuple(i for i in range(n) if phases[i] != SWING)
         stance = tuple(i for i in range(n) if phases[i] == STANCE)
         owner = self._contact_owner
-        stance_mask = np.isin(np.arange(n), stance)
+        stance_mask = np.isin(np.arange(n), stance)  # kept as bytes: compared every step
         held_mask = np.isin(np.arange(n), held)
-        for a in (stance_mask, held_mask):
-            a.setflags(write=False)
+        held_mask.setflags(write=False)
         # point feet hold their contact point: its position is a row of pts
         pos = {f: k for k, f in enumerate(self._contact_frames)}
         pt_rows = (np.array([pos[feet[i].hold_frame] for i in held], dtype=np.intp)
@@ -989,8 +988,8 @@ class QPController:
             out[i] = packed[j]  # views: point feet's answers are written all at once
         drift = (np.zeros((a, self.nv)), np.zeros(a), np.zeros((a, a)),
                  _PROJECTION_DAMPING * np.eye(a), out, rows,
-                 packed if all(feet[i].rows == 3 for i in held) else None)
-        return (held, stance, np.flatnonzero(np.isin(owner, stance)), stance_mask, held_mask,
+                 packed if pt_rows is not None else None)
+        return (held, stance, np.flatnonzero(np.isin(owner, stance)), held_mask,
                 tuple(int(k) for k in np.flatnonzero(~np.isin(owner, held))),
                 [self._hold_M[i] for i in held],
                 [(j, i) for j, i in enumerate(held) if feet[i].rows == 6],
@@ -1097,14 +1096,14 @@ class QPController:
             # the feet left on the ground still support a CoM with the margin
             self._lift_key = key
             chosen: list[int] = []
-            cap = 0.0
+            cap, line = 0.0, False
             h = self._want_height
             for i in sorted(key[1], key=lambda i: -h[i]):
-                c = self._capacity(tuple(j for j in ground if j != i and j not in chosen), pts,
-                                   com_xy)
+                c, on_line = self._capacity(
+                    tuple(j for j in ground if j != i and j not in chosen), pts, com_xy)
                 if c > self.margin:
                     chosen.append(i)
-                    cap = c
+                    cap, line = c, on_line
             for i in ground:
                 phase = UNLOADING if i in chosen else STANCE
                 changed |= feet[i].phase != phase
@@ -1113,8 +1112,6 @@ class QPController:
                 # shift the weight well inside a smaller polygon, not just to its edge: the
                 # lifted legs' swing then has room either way (a line support is dynamic:
                 # anywhere in its band is as good)
-                rest = tuple(j for j in ground if j not in chosen)
-                line = self._is_line(rest, pts)
                 self._unload_margin = (self.margin if line
                                        else max(self.margin, self.unload_depth * cap))
             return changed
@@ -1149,22 +1146,20 @@ class QPController:
                     changed = True
         return changed
 
-    def _capacity(self, feet: tuple[int, ...], pts: np.ndarray, com_xy: np.ndarray) -> float:
-        """Inradius [m] of the support the feet on the ground ``feet`` would give; 0 for a
-        line support the CoM is not over already (a weight shift onto a line is a shift to
-        the edge of the polygon of all feet: the diagonal of a trot passes through the
-        middle, the line of the two front feet does not)."""
+    def _capacity(self, feet: tuple[int, ...], pts: np.ndarray,
+                  com_xy: np.ndarray) -> tuple[float, bool]:
+        """``(inradius [m], is a line)`` of the support the feet on the ground ``feet`` would
+        give; the inradius is 0 for a line support the CoM is not over already (a weight
+        shift onto a line is a shift to the edge of the polygon of all feet: the diagonal of
+        a trot passes through the middle, the line of the two front feet does not)."""
         if not feet:
-            return 0.0
+            return 0.0, True
         poly = SupportPolygon(line_width=self._line_width(feet))
         poly.set_points(self._points_of(feet, pts))
-        if poly.line_width > 0.0 and len(poly.index) == 2 and poly.signed_distance(com_xy) < 0:
-            return 0.0
-        return poly.inradius()
-
-    def _is_line(self, feet: tuple[int, ...], pts: np.ndarray) -> bool:
-        """True if the contact points of ``feet`` lie on one line (or are one point)."""
-        return len(convex_hull(self._points_of(feet, pts))) < 3
+        line = len(poly.index) < 3
+        if line and poly.line_width > 0.0 and poly.signed_distance(com_xy) < 0:
+            return 0.0, line
+        return poly.inradius(), line
 
     def _line_width(self, feet: Sequence[int]) -> float:
         """Half-width [m] of the band a line support of these feet stands for (0: none)."""
