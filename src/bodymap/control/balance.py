@@ -230,7 +230,7 @@ class SupportPolygon:
             nx, ny = ey / L, -ex / L
             N.append((nx, ny))
             b.append(nx * x + ny * y)
-        self._V, self._edges = P, E
+        self._V, self._edges, self._rows = P, E, [(nx, ny, c) for (nx, ny), c in zip(N, b)]
         self.normals = np.array(N)
         self.offsets = np.array(b)
 
@@ -273,11 +273,12 @@ class SupportPolygon:
     def signed_distance(self, point: np.ndarray) -> float:
         """Signed distance [m] of ``point`` (2,) to the polygon's edge, positive inside."""
         if self.n_edges:
-            p = np.asarray(point, dtype=float)[:2]
-            s = float((self.offsets - self.normals @ p).min())
+            # plain floats (a few edges: numpy's per-call cost would dominate)
+            px, py = float(point[0]), float(point[1])
+            s = min([c - (nx * px + ny * py) for nx, ny, c in self._rows])
             if s >= 0.0:
                 return s
-            return -_segments_distance(p, self._V, self._edges)
+            return -_segments_distance((px, py), self._V, self._edges)
         return signed_distance(point, self.vertices)
 
     def __repr__(self) -> str:

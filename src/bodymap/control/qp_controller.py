@@ -110,7 +110,7 @@ from bodymap.control.constraints import (
     StepKinematics,
 )
 from bodymap.control.qp import Objective, QPProblem, QPTask, Residual
-from bodymap.control.solvers import daqp_model
+from bodymap.control.solvers import daqp_model, daqp_senses
 from bodymap.errors import ConfigError, UnknownNameError
 from bodymap.robot import match_dofs
 
@@ -271,6 +271,8 @@ class _Layout:
         self.slack_cols = np.arange(n, problem.n_var)
         self.n_eq = int(problem.equality.sum())
         self.model: Any = None  # daqp.Model, set up on first use
+        self.sense: np.ndarray | None = None  # its constraint senses at set-up
+        self.cold = False  # the next solve starts from an empty working set
         self.zz = np.zeros(problem.n_var + problem.m)  # [z; A z] of the answer check
         self.w1 = np.zeros_like(self.zz)
         self.w2 = np.zeros_like(self.zz)
@@ -695,8 +697,9 @@ class QPController:
         for lay in self._layouts.values():
             # but not their solvers' warm active sets: with bounds active in a tie, where a
             # solve starts can decide the last bits of its answer, and a run must not depend
-            # on the one before
-            lay.model = None
+            # on the one before (the set-up is kept; the first update of the run hands daqp
+            # the starting constraint senses, which clears its working set)
+            lay.cold = True
         self._joint_q = np.zeros(self.n_dofs)
         self._dq = np.zeros(self.n_dofs)
         self._diff = np.zeros(self.n_dofs)
@@ -1383,8 +1386,15 @@ class QPController:
         """Signed distance of the CoM to the hull of the feet on the ground (positive inside)."""
         if not self._base_from_world:
             # no contact forces in the kinematic world: only the held feet carry the robot
-            # (a swinging foot skimming the ground does not)
+            # (a swinging foot skimming the ground does not); held feet stay where they were
+            # put down, so a set of them keeps its hull until a phase changes
             touching = touching & self._held_mask
+            key = touching.tobytes()
+            poly = self._contact_polys.get(key)
+            if poly is None:
+                poly = self._contact_polys[key] = SupportPolygon(
+                    pts[touching[self._contact_owner], :2])
+            return poly.signed_distance(com_xy)
         key = touching.tobytes()
         xy = pts[touching[self._contact_owner], :2]
         if (touching & ~self._held_mask).any():
@@ -1393,7 +1403,7 @@ class QPController:
         poly = self._contact_polys.get(key)
         if poly is None:
             poly = self._contact_polys[key] = SupportPolygon(xy)
-        elif self._base_from_world:
+        else:
             # held feet slide a little in physics: the hull's cyclic order is kept (as for
             # the stance polygon), their positions refreshed
             poly.move_points(xy)
@@ -1455,6 +1465,9 @@ class QPController:
     def _daqp_setup(self, lay: _Layout) -> bool:
         model, flag = daqp_model(self._daqp, lay.problem, self.solver_settings)
         lay.model = model if flag >= 0 else None
+        lay.cold = False
+        if lay.sense is None:
+            lay.sense = daqp_senses(lay.problem)
         return flag >= 0
 
     def _solve_daqp(self, lay: _Layout) -> StepResult:
@@ -1465,6 +1478,12 @@ class QPController:
         if not warm:
             if not self._daqp_setup(lay):
                 return StepResult(np.zeros(p.n), "failed", math.nan, 0, time.perf_counter() - t0)
+        elif lay.cold:  # the first solve of a run: from an empty working set
+            lay.cold = False
+            if p.m:
+                lay.model.update(f=p.q, A=p.A, bupper=p.hi, blower=p.lo, sense=lay.sense)
+            else:
+                lay.model.update(f=p.q, bupper=p.hi, blower=p.lo, sense=lay.sense)
         elif p.m:
             lay.model.update(f=p.q, A=p.A, bupper=p.hi, blower=p.lo)
         else:

@@ -259,16 +259,24 @@ def daqp_model(daqp: Any, problem: QPProblem, settings: dict[str, Any] | None) -
 
     Returns ``(model, exitflag)``; a negative flag means the set-up failed.
     """
-    N = problem.n_var
     model = daqp.Model()
     if settings:
         s = model.settings
         s.update(settings)
         model.settings = s
+    flag, _ = model.setup(problem.P, problem.q, problem.A, problem.hi, problem.lo,
+                          daqp_senses(problem))
+    return model, int(flag)
+
+
+def daqp_senses(problem: QPProblem) -> np.ndarray:
+    """daqp's constraint senses of a problem before any solve: 5 (equality, always active)
+    for rows flagged equality, 0 (inactive inequality) for the bounds and the other rows.
+    Handed to ``Model.update`` they also clear the working set of the solves before."""
+    N = problem.n_var
     sense = np.zeros(N + problem.m, dtype=np.intc)
     sense[N:][problem.equality] = 5
-    flag, _ = model.setup(problem.P, problem.q, problem.A, problem.hi, problem.lo, sense)
-    return model, int(flag)
+    return sense
 
 
 class DAQPSolver(QPSolver):
