@@ -520,13 +520,17 @@ def test_see_clip_is_the_rigid_clip_perception():
     assert got.info.fk == "rigid"
 
 
-@pytest.mark.parametrize("controller", ["paper", "qp"])
+@pytest.mark.parametrize("controller", ["paper", "qp", "qp-balance"])
 def test_retargeter_reuses_its_controller_with_the_same_results(controller):
+    # the QP's layouts (and their daqp set-ups) are kept from run to run, their working sets
+    # are not: a run must not depend on the one before
     from bodymap.retarget import Retargeter
 
-    if controller == "qp" and not _qp_available():
+    if controller != "paper" and not _qp_available():
         pytest.skip("needs bodymap.control.qp_controller")
-    opt = RunOptions(controller=controller, extra={"free_base": True} if controller == "qp" else {})
+    extra = {"free_base": True, "balance": True} if controller == "qp-balance" else (
+        {"free_base": True} if controller == "qp" else {})
+    opt = RunOptions(controller=controller.split("-")[0], extra=extra)
     rt = Retargeter("a1", options=opt)
     first = rt.run(WALK)
     again = rt.run(WALK)
@@ -535,6 +539,34 @@ def test_retargeter_reuses_its_controller_with_the_same_results(controller):
         assert np.array_equal(first.run.arrays[key], again.run.arrays[key]), key
         assert np.array_equal(first.run.arrays[key], fresh.run.arrays[key]), key
     assert np.array_equal(first.base, again.base)
+
+
+@pytest.mark.skipif(not _qp_available(), reason="needs bodymap.control.qp_controller")
+def test_settle_ends_once_the_final_pose_comes_no_closer(monkeypatch):
+    # after the walk the last frame wants RL up: the a1 first shifts its weight away from
+    # that pose; the settle stops SETTLE_PATIENCE after its closest approach instead of
+    # ending the motion 1 s later in the middle of the shift
+    import bodymap.retarget as rt
+
+    opt = RunOptions(controller="qp", extra={"free_base": True, "balance": True})
+    r = retarget(WALK, "a1", options=opt)
+    a, s = r.run.arrays, r.summary
+    T, dt = s["demonstration_steps"], s["dt"]
+    eps = r.run.correspondence.eps
+    patience = math.ceil(rt.SETTLE_PATIENCE / dt - 1e-9)
+    d = np.abs(a["subgoal_state"] - a["imitator_state"]) @ eps  # to the pursued subgoal
+    after = d[T - 1:]  # from the clip's last frame on (the subgoal is the final pose)
+    assert s["settled"] and "patience" in s["note"]
+    assert len(a["t"]) - 1 < T - 1 + math.ceil(rt.DEFAULT_SETTLE / dt)  # before the cap
+    assert len(after) > patience
+    assert after[-patience:].min() >= after[:-patience].min() - 1e-6  # no progress at the end
+    # with a patience longer than the settle, the run goes on to the 1 s cap and ends
+    # further from the final pose
+    monkeypatch.setattr(rt, "SETTLE_PATIENCE", 10.0)
+    long = retarget(WALK, "a1", options=opt)
+    assert len(long.run.arrays["t"]) - 1 == T - 1 + math.ceil(rt.DEFAULT_SETTLE / dt)
+    assert long.summary["metrics"]["relative_state"]["final"] > 2 * s["metrics"][
+        "relative_state"]["final"]
 
 
 @pytest.mark.skipif(not _qp_available(), reason="needs bodymap.control.qp_controller")

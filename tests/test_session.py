@@ -143,6 +143,8 @@ def test_run_checks_its_inputs():
     w = KinematicWorld(h.lower, h.upper, demo.dt)
     with pytest.raises(ConfigError, match="tol"):
         run_imitation(demo, C, h, PaperController(), w, tol=0)
+    with pytest.raises(ConfigError, match="patience=0; expected an integer >= 1"):
+        run_imitation(demo, C, h, PaperController(), w, patience=0)
     q = get_body("quadruped")
     with pytest.raises(Exception, match="quadruped"):
         run_imitation(demo, C, q, PaperController(), w)

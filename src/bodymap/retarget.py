@@ -43,8 +43,9 @@ The written joint trajectory has one row per recorded step of the run (row 0 = t
   mount) when nothing moves it.
 
 A run plays the clip's frames, then goes on at most ``settle`` seconds until the final pose
-is reached within ``tol`` (default: 1 s with reactive subgoals; with a subgoal memory, until
-the memory is done or ``max_steps``). ``summary.json`` gains a
+is reached within ``tol`` or has come no closer for ``SETTLE_PATIENCE`` (0.2 s) (default:
+1 s with reactive subgoals; with a subgoal memory, until the memory is done or
+``max_steps``). ``summary.json`` gains a
 ``"retarget"`` section: perception (clipped frames, largest residual), robot (joint names,
 standing pose), map (file, affine or not, mapped joints), tracking (the induced
 relative-state metric during the clip and at the end, RMS and largest joint error over the
@@ -112,6 +113,7 @@ __all__ = [
     "FALL_TILT",
     "MOTION_LAYOUT",
     "PHYSICS_LIMIT_MARGIN",
+    "SETTLE_PATIENCE",
     "Retargeter",
     "Retargeting",
     "bvh_marker_map",
@@ -128,6 +130,13 @@ __all__ = [
 
 #: Seconds the run may go on after the clip's last frame to reach its final pose.
 DEFAULT_SETTLE = 1.0
+
+#: Seconds after the clip's last frame without coming closer to the final pose that end a
+#: run's settle early (with a finite settle): a balance controller that must first shift its
+#: weight away from that pose to lift a foot for it would otherwise end the motion in the
+#: middle of the shift (the a1 walk: the relative-state metric 0.19 rad at the clip's end,
+#: 1.5 after 1 s of settle).
+SETTLE_PATIENCE = 0.2
 
 #: Default joint speed cap [rad/s] of a free-standing robot retargeted with the QP and balance
 #: (``rate_limit`` None). The balance is quasi-static (the centre of mass over the support,
@@ -695,7 +704,8 @@ class Retargeter:
             ``extra`` holds ``free_base``, ``balance``, ``margin``, ``video``, ...). The rate
             limit defaults to each joint's velocity limit times the step; the FK to ``"rigid"``.
         settle: A run stops this long [s] after the clip's last frame at the latest (or at
-            ``options.max_steps``), or earlier once the final pose is reached within tol.
+            ``options.max_steps``), or earlier once the final pose is reached within tol
+            or has come no closer for :data:`SETTLE_PATIENCE`.
             Default (None): :data:`DEFAULT_SETTLE` with reactive subgoals; no limit but
             ``max_steps`` with a subgoal memory (which pursues its subgoals after the clip).
 
@@ -864,6 +874,8 @@ def run_prepared(job: _Prepared, subgoals: SubgoalSource | None = None, *,
         t0 = time.perf_counter()
         res = run_imitation(demo, job.C, im.model, controller, world, subgoals, tol=opt.tol,
                             max_steps=max_steps, start=im.standing, name=demo.name, fk=job.fk,
+                            patience=None if math.isinf(settle) else max(
+                                1, math.ceil(SETTLE_PATIENCE / dt - 1e-9)),
                             progress=progress, on_step=world.on_step)
         loop_time = time.perf_counter() - t0
         res.extras.update(world.finish())

@@ -132,6 +132,7 @@ def run_imitation(
     fk: str = "paper",
     reach_tol: float = 0.1,
     settle_steps: int = 50,
+    patience: int | None = None,
     progress: Callable[[int, int], None] | None = None,
     on_step: Callable[[int, np.ndarray, np.ndarray], None] | None = None,
 ) -> RunResult:
@@ -153,6 +154,11 @@ def run_imitation(
         settle_steps: After the demonstration, a run whose imitator has not moved (every DOF
             by at most ``1e-3 tol`` per step) for this many steps ends as settled, not
             converged, instead of running on to ``max_steps``.
+        patience: After the demonstration, a run that has come no closer to the subgoal it
+            pursues (the induced L1 distance, eq. 5, below its best by more than
+            ``1e-3 tol``) for this many steps ends as settled too (default None: never);
+            e.g. a balance controller that would first shift its weight away from the final
+            pose to lift a foot for it.
         progress: Called as ``progress(step, max_steps)`` every 200 steps.
         on_step: Called as ``on_step(step, demonstrator_state, imitator_state)`` (video, ghost).
     """
@@ -194,8 +200,11 @@ def run_imitation(
     rec_cmd[0] = s
     if on_step:
         on_step(0, S_a[0], s)
+    if patience is not None and int(patience) < 1:
+        raise ConfigError(f"patience={patience!r}; expected an integer >= 1 or None")
     converged = settled = False
     still = 0
+    stale, best, pursued = 0, math.inf, -1
     settle_tol = 1e-3 * tol
     zero_action = np.zeros(m)
     k = 0
@@ -237,6 +246,15 @@ def run_imitation(
             if still >= settle_steps:
                 settled = True
                 break
+            if patience is not None:
+                d = float(np.dot(eps, np.abs(goal - s)))
+                if subgoals.subgoal_step != pursued or d < best - settle_tol:
+                    pursued, best, stale = subgoals.subgoal_step, d, 0
+                else:
+                    stale += 1
+                    if stale >= patience:
+                        settled = True
+                        break
     wall = time.perf_counter() - t0
     n = k + 1
     idx = np.minimum(np.arange(n), T - 1)
@@ -287,7 +305,11 @@ def run_imitation(
         "wall_time_s": wall,
     }
     summary["settled"] = settled
-    if settled:
+    if settled and stale >= (patience or 0) > 0:
+        summary["note"] = (f"not converged: the imitator came no closer to the final subgoal "
+                           f"for {patience} steps (patience) with the relative-state metric at "
+                           f"{float(metrics['relative_state'][-1]):.4g}")
+    elif settled:
         summary["note"] = (f"not converged: the imitator came to rest {settle_steps} steps "
                            "short of the final subgoal (the controller's objective or a "
                            "constraint holds it) with the relative-state metric at "
