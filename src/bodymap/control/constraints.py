@@ -221,6 +221,7 @@ class CoMPolygon(InequalityConstraint):
 
     def __init__(self, size: int, *, soft: bool = True, **kwargs: Any) -> None:
         super().__init__(size, soft=soft, **kwargs)
+        self._tail: tuple[np.ndarray, int] | None = None  # the rows last disabled
 
     def compute_qp_inequalities(self, context: StepKinematics) -> Constraint:
         G, h = np.empty((self.size, context.n)), np.empty(self.size)
@@ -242,9 +243,14 @@ class CoMPolygon(InequalityConstraint):
             np.subtract(poly.offsets, N @ context.com[:2], out=h)
             h -= context.margin
         np.maximum(h, -context.com_step, out=h)
-        if k < self.size:
+        tail = self._tail
+        if k < self.size and (tail is None or tail[0] is not G_out or tail[1] != k):
+            # the unused rows stay disabled until the edge count or the arrays change
             G_out[k:] = 0.0
             h_out[k:] = np.inf
+            self._tail = (G_out, k)
+        elif k == self.size:
+            self._tail = None
 
 
 class GroundClearance(InequalityConstraint):

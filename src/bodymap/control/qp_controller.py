@@ -237,10 +237,10 @@ class _Layout:
         # tasks' targets being views into one stacked vector
         k = sum(t.size for t in self.l2)
         self.t_all = np.zeros(k)
-        self.WJT_all = np.zeros((n, k))
+        self.neg_WJT_all = np.zeros((n, k))  # negated: c in one matmul (negation is exact)
         a = 0
         for task in self.l2:
-            self.WJT_all[:, a:a + task.size] = task._WJT
+            np.negative(task._WJT, out=self.neg_WJT_all[:, a:a + task.size])
             task.t = self.t_all[a:a + task.size]
             a += task.size
         self.l1 = []
@@ -282,8 +282,7 @@ class _Layout:
         """Write this step's numbers (the Hessian is constant; see QPProblem.update)."""
         qx = self.qx
         if self.l2:
-            np.matmul(self.WJT_all, self.t_all, out=qx)
-            np.negative(qx, out=qx)
+            np.matmul(self.neg_WJT_all, self.t_all, out=qx)
         else:
             qx[...] = 0.0
         for t, hi, lo in self.l1:
@@ -654,6 +653,7 @@ class QPController:
         self.dt = dt
         self._world = context.get("world")
         self._eps_idx = np.flatnonzero(eps != 0)
+        self._lower_eps, self._upper_eps = self.lower[self._eps_idx], self.upper[self._eps_idx]
         self._eps = (eps != 0).astype(float)
         if isinstance(self.rate_limit, Mapping):
             unknown = set(self.rate_limit) - set(self.dof_names)
@@ -892,7 +892,7 @@ class QPController:
                                    com_step=self.com_speed * self.dt)
         self._ground = 0.0
         n_feet = len(self._feet)
-        self._want = np.zeros(n_feet, dtype=bool)
+        self._want = [False] * n_feet
         self._want_height = [0.0] * n_feet
         self._lift_key: Any = None
         self._key_stale = True
@@ -911,7 +911,7 @@ class QPController:
                 self._com_accel = 9.81 * max(self.margin, 0.005) / h
             else:
                 self._com_accel = self._com_accel_opt
-            self._grounded = np.zeros(len(self._feet), dtype=bool)
+            self._grounded = [False] * len(self._feet)
             self._pred_s = state.copy()  # the reference pose, set to each new subgoal
             self._pred_q = self._q.copy()
             self._ref_z = z.copy()
@@ -1029,7 +1029,7 @@ class QPController:
                 if k is not None and k in pos:
                     self._rest_foot[pos[k]] = i
                 j = model.parents[j]
-        self._affected_mask = np.array([f.affected for f in self._feet], dtype=bool)
+        self._affected_list = [f.affected for f in self._feet]
 
     # ------------------------------------------------------------------ balance logic
     def _predicted_heights(self, subgoal: np.ndarray) -> np.ndarray:
@@ -1042,7 +1042,7 @@ class QPController:
         """
         k = self._eps_idx
         s = self._pred_s
-        s[k] = np.minimum(np.maximum(subgoal[k], self.lower[k]), self.upper[k])
+        s[k] = np.minimum(np.maximum(subgoal[k], self._lower_eps), self._upper_eps)
         q = self._pred_q
         self._fill_q(s, None, q)
         model, data = self.robot.model, self._data_pred
@@ -1073,16 +1073,22 @@ class QPController:
         sub = subgoal[self._eps_idx].tobytes()
         if sub != self._last_sub:
             self._last_sub = sub
-            z = self._predicted_heights(subgoal)
-            above = z - z.min()
-            # wanted up above lift_height, down again below half of it (no chatter)
-            thr = np.where(self._want, 0.5 * self.lift_height, self.lift_height)
-            want = (above > thr) & self._affected_mask
+            z = self._predicted_heights(subgoal).tolist()
+            low = min(z)
+            above = [h - low for h in z]
+            # wanted up above lift_height, down again below half of it (no chatter); plain
+            # floats and bools: a few feet, numpy's per-call cost would dominate
+            up, down = self.lift_height, 0.5 * self.lift_height
+            want = [a and h > (down if w else up)
+                    for a, h, w in zip(self._affected_list, above, self._want)]
             if self._track_moves:
-                want |= (self._moved > self.move_threshold) & self._affected_mask
-            self._grounded &= want  # a foot put down early may go again once unwanted
+                thr = self.move_threshold
+                want = [w or (a and m > thr)
+                        for w, a, m in zip(want, self._affected_list, self._moved.tolist())]
+            # a foot put down early may go again once unwanted
+            self._grounded = [g and w for g, w in zip(self._grounded, want)]
             self._want = want
-            self._want_height = above.tolist()
+            self._want_height = above
             wanted = tuple(i for i in self._held if want[i])
             changed = wanted != self._quiet
             self._key_stale = True
