@@ -544,8 +544,8 @@ def test_retargeter_reuses_its_controller_with_the_same_results(controller):
 @pytest.mark.skipif(not _qp_available(), reason="needs bodymap.control.qp_controller")
 def test_settle_ends_once_the_final_pose_comes_no_closer(monkeypatch):
     # after the walk the last frame wants RL up: the a1 first shifts its weight away from
-    # that pose; the settle stops SETTLE_PATIENCE after its closest approach instead of
-    # ending the motion 1 s later in the middle of the shift
+    # that pose; in the kinematic world the settle stops SETTLE_PATIENCE after its closest
+    # approach instead of ending the motion 1 s later in the middle of the shift
     import bodymap.retarget as rt
 
     opt = RunOptions(controller="qp", extra={"free_base": True, "balance": True})
@@ -567,6 +567,11 @@ def test_settle_ends_once_the_final_pose_comes_no_closer(monkeypatch):
     assert len(long.run.arrays["t"]) - 1 == T - 1 + math.ceil(rt.DEFAULT_SETTLE / dt)
     assert long.summary["metrics"]["relative_state"]["final"] > 2 * s["metrics"][
         "relative_state"]["final"]
+    # with physics the settle runs on (a robot tipping over after the clip is seen to fall)
+    monkeypatch.setattr(rt, "SETTLE_PATIENCE", 0.2)
+    pb = retarget(WALK, "a1", options=RunOptions(world="pybullet", controller="qp",
+                                                 extra={"free_base": True, "balance": True}))
+    assert pb.summary["steps"] == T - 1 + math.ceil(rt.DEFAULT_SETTLE / pb.summary["dt"] - 1e-9)
 
 
 @pytest.mark.skipif(not _qp_available(), reason="needs bodymap.control.qp_controller")

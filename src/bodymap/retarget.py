@@ -43,9 +43,9 @@ The written joint trajectory has one row per recorded step of the run (row 0 = t
   mount) when nothing moves it.
 
 A run plays the clip's frames, then goes on at most ``settle`` seconds until the final pose
-is reached within ``tol`` or has come no closer for ``SETTLE_PATIENCE`` (0.2 s) (default:
-1 s with reactive subgoals; with a subgoal memory, until the memory is done or
-``max_steps``). ``summary.json`` gains a
+is reached within ``tol`` or, in the kinematic world, has come no closer for
+``SETTLE_PATIENCE`` (0.2 s) (default: 1 s with reactive subgoals; with a subgoal memory,
+until the memory is done or ``max_steps``). ``summary.json`` gains a
 ``"retarget"`` section: perception (clipped frames, largest residual), robot (joint names,
 standing pose), map (file, affine or not, mapped joints), tracking (the induced
 relative-state metric during the clip and at the end, RMS and largest joint error over the
@@ -132,10 +132,11 @@ __all__ = [
 DEFAULT_SETTLE = 1.0
 
 #: Seconds after the clip's last frame without coming closer to the final pose that end a
-#: run's settle early (with a finite settle): a balance controller that must first shift its
-#: weight away from that pose to lift a foot for it would otherwise end the motion in the
-#: middle of the shift (the a1 walk: the relative-state metric 0.19 rad at the clip's end,
-#: 1.5 after 1 s of settle).
+#: run's settle early (kinematic world, finite settle): a balance controller that must first
+#: shift its weight away from that pose to lift a foot for it would otherwise end the motion
+#: in the middle of the shift (the a1 walk: the relative-state metric 0.19 rad at the clip's
+#: end, 1.6 after 1 s of settle). With physics the settle runs on: a robot that tips over
+#: after the clip (the a1 after ``humanoid3d_dance_a``) is then seen to fall.
 SETTLE_PATIENCE = 0.2
 
 #: Default joint speed cap [rad/s] of a free-standing robot retargeted with the QP and balance
@@ -705,7 +706,7 @@ class Retargeter:
             limit defaults to each joint's velocity limit times the step; the FK to ``"rigid"``.
         settle: A run stops this long [s] after the clip's last frame at the latest (or at
             ``options.max_steps``), or earlier once the final pose is reached within tol
-            or has come no closer for :data:`SETTLE_PATIENCE`.
+            or (kinematic world) has come no closer for :data:`SETTLE_PATIENCE`.
             Default (None): :data:`DEFAULT_SETTLE` with reactive subgoals; no limit but
             ``max_steps`` with a subgoal memory (which pursues its subgoals after the clip).
 
@@ -874,8 +875,8 @@ def run_prepared(job: _Prepared, subgoals: SubgoalSource | None = None, *,
         t0 = time.perf_counter()
         res = run_imitation(demo, job.C, im.model, controller, world, subgoals, tol=opt.tol,
                             max_steps=max_steps, start=im.standing, name=demo.name, fk=job.fk,
-                            patience=None if math.isinf(settle) else max(
-                                1, math.ceil(SETTLE_PATIENCE / dt - 1e-9)),
+                            patience=None if math.isinf(settle) or opt.world == "pybullet"
+                            else max(1, math.ceil(SETTLE_PATIENCE / dt - 1e-9)),
                             progress=progress, on_step=world.on_step)
         loop_time = time.perf_counter() - t0
         res.extras.update(world.finish())
