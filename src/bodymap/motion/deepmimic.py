@@ -24,6 +24,7 @@ import xml.etree.ElementTree as ET
 from dataclasses import dataclass, field
 from functools import lru_cache
 from pathlib import Path
+from typing import NamedTuple
 
 import numpy as np
 
@@ -225,6 +226,24 @@ def load_deepmimic(
             out-of-range norm (frame, field, norm), an unknown ``Loop`` value.
     """
     path = path if isinstance(path, Path) else Path(path)
+    arr, unit, norm, loop = _load(path, quat_norm_range)
+    return DeepMimicPoses(
+        durations=arr[:, 0].copy(),
+        root_position=arr[:, 1:4].copy(),
+        rotations={name: unit[:, f] for f, (name, _) in enumerate(_QUAT_FIELDS)},
+        angles={name: arr[:, start].copy() for name, start in _ANGLE_FIELDS},
+        loop=loop,
+        source=str(path),
+        max_quat_norm_error=float(np.abs(norm - 1.0).max()),
+    )
+
+
+def _load(
+    path: Path, quat_norm_range: tuple[float, float]
+) -> tuple[np.ndarray, np.ndarray, np.ndarray, bool]:
+    """:func:`load_deepmimic`'s reading and checks: the (T, 44) numbers, the (T, 9, 4) unit
+    quaternions (``_QUAT_FIELDS`` order), their (T, 9) norms before normalising, and the
+    loop flag. Raises as :func:`load_deepmimic` does."""
     try:
         text = _read_text(path)
     except (OSError, UnicodeDecodeError) as exc:
@@ -288,19 +307,7 @@ def load_deepmimic(
             f"{norm[i, f]:.6g} is {'zero' if norm[i, f] == 0 else 'not close to 1'}; "
             f"accepted norms: {lo}..{hi}"
         )
-    worst = float(np.abs(norm - 1.0).max())
-    unit = q / norm[..., None]
-    rotations = {name: unit[:, f] for f, (name, _) in enumerate(_QUAT_FIELDS)}
-    angles = {name: arr[:, start].copy() for name, start in _ANGLE_FIELDS}
-    return DeepMimicPoses(
-        durations=arr[:, 0].copy(),
-        root_position=arr[:, 1:4].copy(),
-        rotations=rotations,
-        angles=angles,
-        loop=loop_value == "wrap",
-        source=str(path),
-        max_quat_norm_error=worst,
-    )
+    return arr, q / norm[..., None], norm, loop_value == "wrap"
 
 
 # --------------------------------------------------------------------------- skeleton
@@ -487,6 +494,60 @@ def _positions(poses: DeepMimicPoses, urdf: Path, model: _HumanoidModel) -> np.n
     return sk.forward(poses.root_position, rot)
 
 
+class _RotationPlan(NamedTuple):
+    """Where :func:`_positions`' (T, J, 4) local rotations come from for a clip read by
+    :func:`_load`: joints with a quaternion field, joints with an angle field, and their axes."""
+
+    missing: list[str]  # spherical or revolute joints of the model the clip has no field for
+    quat_joints: list[int]  # joints whose name is a quaternion field (the root included) ...
+    quat_fields: list[int]  # ... and that field's index in _QUAT_FIELDS order
+    angle_joints: list[int]  # the others with an axis ...
+    angle_columns: list[int]  # ... and their angle's column in a frame
+    axes: np.ndarray | None  # (r, 3) their unit axes; None if one is zero
+
+
+@lru_cache(maxsize=8)
+def _rotation_plan(model: _HumanoidModel) -> _RotationPlan:
+    quats = {name: f for f, (name, _) in enumerate(_QUAT_FIELDS)}
+    angles = dict(_ANGLE_FIELDS)
+    names = model.skeleton.joint_names
+    missing = [n for n in model.spherical if n not in quats]
+    missing += [n for n in model.axes if n not in angles]
+    revolute = [(j, n) for j, n in enumerate(names) if n not in quats and n in model.axes]
+    unit = [model.unit_axes[n] for _, n in revolute]
+    return _RotationPlan(
+        missing=missing,
+        quat_joints=[j for j, n in enumerate(names) if n in quats],
+        quat_fields=[quats[n] for n in names if n in quats],
+        angle_joints=[j for j, _ in revolute],
+        angle_columns=[angles[n] for _, n in revolute],
+        axes=None if any(u is None for u in unit) else np.array(unit).reshape(-1, 3),
+    )
+
+
+def _clip_positions(
+    model: _HumanoidModel, urdf: Path, source: str, arr: np.ndarray, unit: np.ndarray
+) -> np.ndarray:
+    """:func:`_positions` of the poses :func:`load_deepmimic` would make of :func:`_load`'s
+    ``arr`` and ``unit``, taken from those arrays directly (no dicts of per-joint copies
+    on the way); the same rotations, so the same numbers."""
+    plan = _rotation_plan(model)
+    if plan.missing:
+        raise MotionFileError(f"{source}: no rotation for joints {plan.missing} of {urdf}")
+    sk = model.skeleton
+    rot = np.zeros((arr.shape[0], len(sk.joint_names), 4))  # (T, J, 4), identity by default
+    rot[..., 0] = 1.0
+    if plan.quat_joints:
+        rot[:, plan.quat_joints] = unit[:, plan.quat_fields]
+    if plan.angle_joints:  # quat_from_axis_angle for all of them at once
+        if plan.axes is None:
+            raise ConfigError("rotation axis must be non-zero")
+        half = 0.5 * arr[:, plan.angle_columns]
+        rot[:, plan.angle_joints, 0] = np.cos(half)
+        rot[:, plan.angle_joints, 1:] = np.sin(half)[..., None] * plan.axes
+    return sk.forward(arr[:, 1:4], rot)
+
+
 def read_deepmimic(
     path: str | os.PathLike[str],
     *,
@@ -505,11 +566,12 @@ def read_deepmimic(
     Frame times are the cumulative durations; ``frame_time`` is the median duration of all
     but the last frame (whose duration is 0 in most shipped clips).
     """
-    poses = load_deepmimic(path, quat_norm_range=quat_norm_range)
+    path = path if isinstance(path, Path) else Path(path)
+    arr, unit, _, loop = _load(path, quat_norm_range)
     urdf = Path(urdf_path) if urdf_path is not None else humanoid_urdf_path()
     model = _humanoid_model(urdf, float(scale))
-    pos = _positions(poses, urdf, model) @ Y_UP_TO_Z_UP.T
-    durations = poses.durations[:-1] if poses.frames > 1 else poses.durations
+    pos = _clip_positions(model, urdf, str(path), arr, unit) @ Y_UP_TO_Z_UP.T
+    durations = arr[:-1, 0] if arr.shape[0] > 1 else arr[:, 0]
     positive = np.sort(durations[durations > 0.0])
     mid = positive.size // 2  # the median, as np.median computes it
     if positive.size % 2:
@@ -521,8 +583,8 @@ def read_deepmimic(
         joint_names=sk.joint_names,
         parents=sk.parents,
         positions=pos,
-        times=poses.times,
+        times=np.concatenate(([0.0], arr[:-1, 0].cumsum())),  # DeepMimicPoses.times
         frame_time=frame_time,
         source=str(path),
-        loop=poses.loop,
+        loop=loop,
     )

@@ -1084,30 +1084,76 @@ def heading_yaw(right: np.ndarray, left: np.ndarray) -> np.ndarray:
     return yaw
 
 
-def _marker_array(clip: MotionClip, marker_map: MarkerMap) -> np.ndarray:
-    """(T, k, 3) :func:`marker_directions`, segments in ``marker_map`` order."""
-    pos = clip.positions
-    n = pos.shape[1]
-    slot: dict[str, int] = {}  # joint -> its index; weighted markers get indices n, n + 1, ...
-    extra: list[np.ndarray] = []
+class _MarkerPlan(NamedTuple):
+    """Which rows of a clip's positions :func:`_marker_array` reads, for one marker map and
+    one clip joint tree: joints by index; a weighted marker becomes an extra row
+    ``n + e`` (``n`` joints), the mean of its ``(joint, weight)`` pairs."""
+
+    weighted: tuple[tuple[tuple[int, float], ...], ...]  # per extra row: its pairs, in order
+    tips: list[int]  # (k,) row of each segment's "to" marker, in marker map order
+    bases: list[int]  # (k,) row of its "from" marker
+    heading: tuple[int, int] | None  # rows of the right and left heading markers
+
+
+def _build_marker_plan(clip: MotionClip, marker_map: MarkerMap) -> _MarkerPlan:
+    """The :class:`_MarkerPlan`, checking the markers in the order :func:`_marker_array`
+    always has (each segment's "to" marker, then its "from" marker; then the heading), so
+    that a bad map raises the same error."""
+    n = len(clip.joint_names)
+    slot: dict[str, int] = {}  # joint -> its index
+    weighted: list[tuple[tuple[int, float], ...]] = []
 
     def index(marker: Marker) -> int:
         if isinstance(marker, str):
             if marker not in slot:
                 slot[marker] = clip.joint_index(marker)
             return slot[marker]
-        extra.append(_marker_points(clip, marker))
-        return n + len(extra) - 1
+        weights = dict(marker)
+        total = sum(weights.values())
+        if not weights or abs(total - 1.0) > 1e-9:
+            raise ConfigError(f"marker weights {weights} must sum to 1 (got {total})")
+        weighted.append(tuple((clip.joint_index(j), w) for j, w in weights.items()))
+        return n + len(weighted) - 1
 
     ends = [(index(b), index(a)) for a, b in marker_map.segments.values()]  # b first, as b - a
     heading = None
     if marker_map.heading is not None:
-        heading = [index(m) for m in marker_map.heading]
-    if extra:
-        pos = np.concatenate((pos, np.array(extra).transpose(1, 0, 2)), axis=1)
-    dirs = pos[:, [b for b, _ in ends]] - pos[:, [a for _, a in ends]]  # (T, k, 3)
-    if heading is not None:
-        yaw = heading_yaw(pos[:, heading[0]], pos[:, heading[1]])
+        right, left = (index(m) for m in marker_map.heading)
+        heading = (right, left)
+    return _MarkerPlan(tuple(weighted), [b for b, _ in ends], [a for _, a in ends], heading)
+
+
+def _marker_array(
+    clip: MotionClip,
+    marker_map: MarkerMap,
+    plan: _MarkerPlan | None = None,
+    columns: Sequence[int] | None = None,
+) -> np.ndarray:
+    """(T, k, 3) :func:`marker_directions`, segments in ``marker_map`` order, or the map's
+    segments ``columns`` (indices in map order) in that order; ``plan``: the map's
+    :class:`_MarkerPlan` for this clip, if known."""
+    if plan is None:
+        plan = _build_marker_plan(clip, marker_map)
+    pos = clip.positions
+    if plan.weighted:
+        # sum(w * joint for each pair), as _marker_points computes it (from 0, pair by pair),
+        # for all weighted markers at once when they have as many pairs each
+        if len({len(pairs) for pairs in plan.weighted}) == 1:
+            extra = 0
+            for pairs in zip(*plan.weighted):  # the k-th pair of every weighted marker
+                weights = np.array([w for _, w in pairs])[:, None]
+                extra = extra + weights * pos[:, [j for j, _ in pairs]]
+        else:
+            extra = np.array(
+                [sum(w * pos[:, j] for j, w in pairs) for pairs in plan.weighted]
+            ).transpose(1, 0, 2)
+        pos = np.concatenate((pos, extra), axis=1)
+    tips, bases = plan.tips, plan.bases
+    if columns is not None:
+        tips, bases = [tips[c] for c in columns], [bases[c] for c in columns]
+    dirs = pos[:, tips] - pos[:, bases]  # (T, k, 3)
+    if plan.heading is not None:
+        yaw = heading_yaw(pos[:, plan.heading[0]], pos[:, plan.heading[1]])
         c, s = np.cos(yaw)[:, None], np.sin(yaw)[:, None]
         d0, d1 = dirs[..., 0], dirs[..., 1]
         out = np.empty_like(dirs)  # Rz(-yaw) @ d
@@ -1194,6 +1240,74 @@ def deepmimic_v_map() -> MarkerMap:
 # --------------------------------------------------------------------------- clips
 
 
+class _SeePlan(NamedTuple):
+    """What :func:`clip_to_demonstration` needs of a marker map, a body and a clip's joint
+    tree, none of which depends on the clip's motion."""
+
+    markers: _MarkerPlan | None  # None: a weighted marker's weights do not sum to 1
+    perceived: tuple[int, ...]  # the map's segments in body order (their body indices)
+    columns: list[int]  # their places in the map (the order _marker_array reads them in)
+    dirs: tuple[tuple[str, int], ...]  # (segment, column of the array) in map order
+    movable: bool  # every perceived segment has a DOF
+
+
+#: ``body -> {(clip joint names, marker map contents): plan}``; keyed by the map's contents,
+#: not the map (a new map is made for every clip, and a map's ``segments`` is a dict).
+_SEE_PLANS: weakref.WeakKeyDictionary[Body, dict[tuple, _SeePlan]] = weakref.WeakKeyDictionary()
+
+
+def _frozen(marker: Marker) -> str | tuple:
+    return marker if isinstance(marker, str) else tuple(marker.items())
+
+
+def _see_plan(clip: MotionClip, body: Body, marker_map: MarkerMap) -> _SeePlan:
+    """The :class:`_SeePlan` (checked once: unknown segments or joints raise as they would
+    in :func:`clip_to_demonstration`)."""
+    try:
+        key: tuple | None = (
+            clip.joint_names,
+            tuple((s, _frozen(a), _frozen(b)) for s, (a, b) in marker_map.segments.items()),
+            None if marker_map.heading is None else tuple(map(_frozen, marker_map.heading)),
+        )
+        plans = _SEE_PLANS.setdefault(body, {})
+        plan = plans.get(key)  # type: ignore[arg-type]
+    except TypeError:  # an unhashable weight: no cache
+        key, plans, plan = None, {}, None
+    if plan is not None:
+        return plan
+    for s in marker_map.segments:
+        body.segment_index(s)
+    joints = marker_map.joints()
+    if not set(joints) <= set(clip.joint_names):
+        for j in joints:
+            clip.joint_index(j)  # raises for the first the clip does not have
+    try:
+        markers: _MarkerPlan | None = _build_marker_plan(clip, marker_map)
+    except ConfigError:  # raised by _marker_array, after the clip is resampled, as always
+        markers, key = None, None
+    index = {body.segment_index(s): m for m, s in enumerate(marker_map.segments)}
+    perceived = tuple(i for i in body.order if i in index)
+    columns = [index[i] for i in perceived]
+    where = {m: c for c, m in enumerate(columns)}
+    plan = _SeePlan(
+        markers=markers,
+        perceived=perceived,
+        columns=columns,
+        dirs=tuple((s, where[m]) for m, s in enumerate(marker_map.segments)),
+        movable=bool(perceived)
+        and all(
+            body.segments[i].is_movable("theta") or body.segments[i].is_movable("phi")
+            for i in perceived
+        ),
+    )
+    if key is not None:
+        if len(plans) > 32:
+            plans.clear()
+        plans[key] = plan
+    return plan
+
+
+
 def clip_to_demonstration(
     clip: MotionClip,
     body: Body,
@@ -1218,34 +1332,24 @@ def clip_to_demonstration(
         :class:`ClipPerception` ``(demonstration, info, directions)``.
     """
     _check_fk(fk)
-    for s in marker_map.segments:
-        body.segment_index(s)
-    joints = marker_map.joints()
-    if not set(joints) <= set(clip.joint_names):
-        for j in joints:
-            clip.joint_index(j)  # raises for the first the clip does not have
+    plan = _see_plan(clip, body, marker_map)
     step = clip.frame_time if dt is None else float(dt)
     times = clip.times
     even = clip.frames < 2 or bool((np.abs((times[1:] - times[:-1]) - step) <= 1e-9).all())
     if dt is not None or not even:
         clip = clip.resample(step)
-    array = _marker_array(clip, marker_map)  # (T, k, 3)
-    dirs = {s: array[:, m] for m, s in enumerate(marker_map.segments)}
-    index = {body.segment_index(s): m for m, s in enumerate(marker_map.segments)}
-    perceived = tuple(i for i in body.order if i in index)
-    movable = all(
-        body.segments[i].is_movable("theta") or body.segments[i].is_movable("phi")
-        for i in perceived
-    )
-    if not (perceived and movable and np.isfinite(array).all()):
+    # the directions in perceived order (body order), read straight in that order
+    array = _marker_array(clip, marker_map, plan.markers, plan.columns)  # (T, k, 3)
+    dirs = {s: array[:, c] for s, c in plan.dirs}  # in marker map order
+    perceived = plan.perceived
+    if not (plan.movable and np.isfinite(array).all()):
         perceived, unit = _directions_array(body, dirs)  # raises the error that explains it
     else:  # _directions_array's result, without its checks of each direction
-        stack = array[:, [index[i] for i in perceived]]
-        norm = np.sqrt(np.add.reduce(stack * stack, axis=-1, keepdims=True))  # np.linalg.norm
+        norm = np.sqrt(np.add.reduce(array * array, axis=-1, keepdims=True))  # np.linalg.norm
         if (norm > 0.0).all():
-            unit = stack / norm
+            unit = array / norm
         else:
-            unit = np.divide(stack, norm, out=np.zeros_like(stack), where=norm > 0.0)
+            unit = np.divide(array, norm, out=np.zeros_like(array), where=norm > 0.0)
     states, info = _perceive_unit(body, perceived, unit, fk, body.rest_state())
     label = name if name is not None else (_stem(clip.source) if clip.source else "clip")
     return ClipPerception(Demonstration(body, states, step, label), info, dirs)
