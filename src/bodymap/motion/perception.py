@@ -192,8 +192,8 @@ def _in_range(x: float, lo: float, hi: float, prev: float) -> float | None:
     """The 2π-equivalent of ``x`` inside ``[lo, hi]`` nearest ``prev``, or None."""
     k0 = math.ceil((lo - RANGE_TOL - x) / TWO_PI)
     k1 = math.floor((hi + RANGE_TOL - x) / TWO_PI)
-    if k1 < k0:
-        return None
+    if k1 <= k0:  # one equivalent in range (the usual case), or none
+        return min(max(x + k0 * TWO_PI, lo), hi) if k1 == k0 else None
     best = None
     for k in range(k0, k1 + 1):
         y = min(max(x + k * TWO_PI, lo), hi)
@@ -470,6 +470,9 @@ def _perceive_frames(
     held = np.zeros((n_frames, body.n_dofs), dtype=bool)
     achieved = np.zeros((n_frames, k, 3))
     paper = fk == "paper"
+    # the directions as Python floats (the same values): far faster to read one by one than
+    # numpy's elements; the rigid chain's matrix products still take unit's numpy rows
+    unit_list = unit.tolist()
     # Only subtrees holding a perceived segment need visiting; the rest stay at rest.
     pos_of = {seg.index: q for q, seg in enumerate(table)}
     live = [False] * len(table)
@@ -497,14 +500,13 @@ def _perceive_frames(
             jt, jp = seg.dof
             tp = cur[jt] if jt >= 0 else seg.const[0]
             pp = cur[jp] if jp >= 0 else seg.const[1]
-            d = unit[f, seg.column]
+            d = unit_list[f][seg.column]
             if paper:
                 off = ctx  # type: ignore[assignment]
-                v = (float(d[0]), float(d[1]), float(d[2]))
+                v = tuple(d)
             else:
                 off = (0.0, 0.0)
-                loc = ctx.T @ d  # type: ignore[union-attr]
-                v = (float(loc[0]), float(loc[1]), float(loc[2]))
+                v = tuple((ctx.T @ unit[f, seg.column]).tolist())  # type: ignore[union-attr]
             opts = _options(v, off, seg, (tp, pp))  # type: ignore[arg-type]
         best: tuple[float, float, list] | None = None
         for opt in opts:
@@ -517,11 +519,11 @@ def _perceive_frames(
             else:
                 rot = seg.fixed_rot if seg.kind < 2 else _rotation(t, p)
                 cctx = ctx @ rot  # type: ignore[operator]
-                ach = (float(cctx[0, 0]), float(cctx[1, 0]), float(cctx[2, 0]))
+                ach = tuple(cctx[:, 0].tolist())
             if d is None:
                 res, dist, picks = 0.0, 0.0, []
             else:
-                dx, dy, dz = float(d[0]), float(d[1]), float(d[2])
+                dx, dy, dz = d
                 cx = ach[1] * dz - ach[2] * dy
                 cy = ach[2] * dx - ach[0] * dz
                 cz = ach[0] * dy - ach[1] * dx
@@ -558,7 +560,7 @@ def _perceive_frames(
                     cur[jt], held[f, jt], clipped[f, jt] = t, h_t, c_t
                 if jp >= 0:
                     cur[jp], clipped[f, jp] = p, c_p
-                    held[f, jp] = not unit[f, seg.column].any()
+                    held[f, jp] = not any(unit_list[f][seg.column])
                 achieved[f, seg.column] = ach
         states[f] = cur
         prev = cur
