@@ -37,6 +37,7 @@ from typing import Any
 
 import numpy as np
 
+from bodymap.control import _kernels
 from bodymap.control.balance import SupportPolygon
 from bodymap.control.qp import (
     Box,
@@ -123,7 +124,6 @@ class JointBox(BoxConstraint):
         if not np.all(self.cap > 0):
             raise ConfigError(f"velocity caps must be > 0 [rad/step], got {self.cap}")
         self.first = int(first)
-        self._neg_cap = -self.cap
         self._view_cache: tuple[np.ndarray, ...] | None = None
 
     def compute_qp_box(self, context: StepKinematics) -> Box:
@@ -136,15 +136,8 @@ class JointBox(BoxConstraint):
         if f and lb_out[0] != -np.inf:  # the base's entries stay unbounded once written
             lb_out[:f] = -np.inf
             ub_out[:f] = np.inf
-        q = context.joint_q
         lo, hi = self._views(lb_out, ub_out)
-        # clip(limit - q, -cap, cap) with ufuncs (np.clip costs several times more here)
-        np.subtract(self.lower, q, out=lo)
-        np.maximum(lo, self._neg_cap, out=lo)
-        np.minimum(lo, self.cap, out=lo)
-        np.subtract(self.upper, q, out=hi)
-        np.minimum(hi, self.cap, out=hi)
-        np.maximum(hi, self._neg_cap, out=hi)
+        _kernels.joint_box(self.lower, self.upper, self.cap, context.joint_q, lo, hi)
 
     def _views(self, lb_out: np.ndarray, ub_out: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """The joint parts of the output arrays (cached: the same arrays come every step)."""
@@ -235,14 +228,11 @@ class CoMPolygon(InequalityConstraint):
             raise ShapeError(f"{self.name}: polygon has {k} edges, room for {self.size}")
         N = poly.normals
         assert context.com_jacobian is not None
-        np.matmul(N, context.com_jacobian[:2], out=G_out[:k])
-        h = h_out[:k]
-        if context.polygon_depth is not None:
-            np.subtract(context.polygon_depth, context.margin, out=h)
-        else:
-            np.subtract(poly.offsets, N @ context.com[:2], out=h)
-            h -= context.margin
-        np.maximum(h, -context.com_step, out=h)
+        depth = context.polygon_depth
+        if depth is None:
+            depth = poly.offsets - N @ context.com[:2]
+        _kernels.polygon_rows(N, context.com_jacobian, depth, context.margin,
+                              context.com_step, G_out, h_out)
         tail = self._tail
         if k < self.size and (tail is None or tail[0] is not G_out or tail[1] != k):
             # the unused rows stay disabled until the edge count or the arrays change

@@ -96,6 +96,7 @@ import numpy as np
 import pinocchio as pin
 from scipy.linalg.lapack import dposv as _posv
 
+from bodymap.control import _kernels
 from bodymap.control.balance import (
     SupportPolygon,
     convex_hull,
@@ -141,6 +142,11 @@ _DAQP_STATUS = {1: "solved", 2: "solved", -1: "infeasible", -3: "unbounded", -4:
 _ZERO6 = ZERO_TARGET
 _DRIFT_DEADBAND = 5e-4  # [m] / [rad]: held feet are corrected once they drift this far
 _DRIFT_EVERY = 4  # steps between drift checks while nothing drifts
+_TASK_CODES = {"relative_state": _kernels.RELATIVE, "absolute_state": _kernels.ABSOLUTE,
+               "action": _kernels.ACTION, "level": _kernels.LEVEL,
+               "posture": _kernels.POSTURE}
+_NO_R = np.zeros((3, 3))  # a layout without the level term reads no base rotation
+_NO_TARGET = np.zeros(0)
 _PROJECTION_DAMPING = 1e-4  # [m^2]: row directions weaker than ~1 cm per unit of x are left out
 
 # foot phases (recorded per step as ``foot_phase``)
@@ -233,16 +239,22 @@ class _Layout:
         self.polygon = polygon
         n = problem.n
         self.l2 = [t for t in tasks if t.norm == "l2"]
-        # every L2 task's linear term at once: c = -[W1 J1; W2 J2; ...]^T [t1; t2; ...], the
-        # tasks' targets being views into one stacked vector
-        k = sum(t.size for t in self.l2)
-        self.t_all = np.zeros(k)
-        self.neg_WJT_all = np.zeros((n, k))  # negated: c in one matmul (negation is exact)
+        # the tasks' targets are views into one stacked vector (the L2 ones first), written
+        # by one kernel call (_kernels.task_targets, following ``program``), which also
+        # gives every L2 task's linear term at once: c = -[W1 J1; W2 J2; ...]^T [t1; t2; ...]
+        ordered = self.l2 + [t for t in tasks if t.norm != "l2"]
+        self.n_l2 = sum(t.size for t in self.l2)
+        self.t_all = np.zeros(sum(t.size for t in ordered))
+        self.neg_WJT_all = np.zeros((n, self.n_l2))  # negated once (negation is exact)
+        self.program = np.zeros((len(ordered), 3), dtype=np.int64)
         a = 0
-        for task in self.l2:
-            np.negative(task._WJT, out=self.neg_WJT_all[:, a:a + task.size])
+        for p, task in enumerate(ordered):
+            if task.norm == "l2":
+                np.negative(task._WJT, out=self.neg_WJT_all[:, a:a + task.size])
             task.t = self.t_all[a:a + task.size]
+            self.program[p] = (_TASK_CODES[task.name], a, task.size)
             a += task.size
+        self.has_level = any(t.name == "level" for t in tasks)
         self.l1 = []
         for t in tasks:
             if t.norm == "l1":
@@ -273,18 +285,11 @@ class _Layout:
         self.model: Any = None  # daqp.Model, set up on first use
         self.sense: np.ndarray | None = None  # its constraint senses at set-up
         self.cold = False  # the next solve starts from an empty working set
-        self.zz = np.zeros(problem.n_var + problem.m)  # [z; A z] of the answer check
-        self.w1 = np.zeros_like(self.zz)
-        self.w2 = np.zeros_like(self.zz)
         self.relaxed: _Layout | None = None
 
     def refill(self, ctx: StepKinematics) -> None:
-        """Write this step's numbers (the Hessian is constant; see QPProblem.update)."""
-        qx = self.qx
-        if self.l2:
-            np.matmul(self.neg_WJT_all, self.t_all, out=qx)
-        else:
-            qx[...] = 0.0
+        """Write this step's bounds and rows (the Hessian is constant, the linear term
+        written with the targets; see QPProblem.update)."""
         for t, hi, lo in self.l1:
             hi[...] = t.t
             lo[...] = t.t
@@ -654,6 +659,9 @@ class QPController:
         self._world = context.get("world")
         self._eps_idx = np.flatnonzero(eps != 0)
         self._lower_eps, self._upper_eps = self.lower[self._eps_idx], self.upper[self._eps_idx]
+        # the absolute metric's rows of the mapped DOFs (the absolute cost term's targets)
+        self._abs_T = np.ascontiguousarray(self.absolute_matrix[self._eps_idx])
+        self._abs_c = self.absolute_offset[self._eps_idx].copy()
         self._eps = (eps != 0).astype(float)
         if isinstance(self.rate_limit, Mapping):
             unknown = set(self.rate_limit) - set(self.dof_names)
@@ -1417,41 +1425,14 @@ class QPController:
 
     def _write_targets(self, lay: _Layout, state: np.ndarray, subgoal: np.ndarray,
                        target_action: np.ndarray, absolute_target: np.ndarray | None) -> None:
-        """This step's targets ``t`` of the layout's cost terms."""
-        k = self._eps_idx
-        gain = self.gain
-        all_mapped = self._all_mapped
-        for task in lay.tasks:
-            name = task.name
-            if name == "relative_state":
-                if all_mapped and self._pin_ok:
-                    np.subtract(subgoal, state, out=task.t)
-                    task.t *= gain
-                else:
-                    d = np.subtract(subgoal, state, out=self._diff)
-                    d *= gain
-                    np.take(d, k, out=task.t)
-            elif name == "level":
-                # the base's z axis back onto the world's: rotation (z_b x e_z) in the base
-                # frame, R^T (R[1, 2], -R[0, 2], 0)
-                R = self._data.oMi[1].rotation
-                v = self._level_v
-                v[0] = gain * R[1, 2]
-                v[1] = -gain * R[0, 2]
-                np.matmul(v, R[:2], out=task.t)
-            elif name == "posture":
-                r = self._rest_idx
-                np.subtract(self._hold_state[r], state[r], out=task.t)
-            elif name == "absolute_state":
-                d = np.subtract(subgoal, state, out=self._diff)
-                if absolute_target is None:
-                    d *= gain
-                    np.matmul(self.absolute_matrix[k], d, out=task.t)
-                else:
-                    cur = self.absolute_matrix[k] @ state + self.absolute_offset[k]
-                    task.t[...] = gain * (np.asarray(absolute_target)[k] - cur)
-            else:
-                np.take(np.asarray(target_action, dtype=float), k, out=task.t)
+        """This step's targets ``t`` of the layout's cost terms (and the L2 linear term)."""
+        _kernels.task_targets(
+            lay.program, lay.t_all, state, np.asarray(subgoal, dtype=float),
+            np.asarray(target_action, dtype=float), self._hold_state, self._eps_idx,
+            self._rest_idx, self.gain, self._data.oMi[1].rotation if lay.has_level else _NO_R,
+            self._abs_T, self._abs_c,
+            _NO_TARGET if absolute_target is None else np.asarray(absolute_target, dtype=float),
+            absolute_target is not None, lay.neg_WJT_all, lay.n_l2, lay.qx)
 
     def _solve(self, lay: _Layout, ctx: StepKinematics) -> StepResult:
         if self.solver_name == "daqp":
@@ -1478,7 +1459,6 @@ class QPController:
 
     def _solve_daqp(self, lay: _Layout) -> StepResult:
         p = lay.problem
-        N = p.n_var
         t0 = time.perf_counter()
         warm = lay.model is not None
         if not warm:
@@ -1506,29 +1486,17 @@ class QPController:
             lay.model = None  # a failed solve's active set is no warm start
             return StepResult(np.zeros(p.n), status, math.nan, 0, solve_time)
         z = np.asarray(z)
+        n = p.n
+        # the answer's largest violation; active: bounds and rows in the optimal working set
+        # (the slacks' own bounds left out)
+        viol, active, slack = _kernels.answer_check(p.A, z, p.lo, p.hi, info["lam"], n)
         if self.check == "primal":
-            zz, w1, w2 = lay.zz, lay.w1, lay.w2
-            zz[:N] = z
-            np.matmul(p.A, z, out=zz[N:])
-            np.subtract(p.lo, zz, out=w1)
-            np.subtract(zz, p.hi, out=w2)
-            np.maximum(w1, w2, out=w1)
-            viol = float(w1.max())
             scale = self._check_scale  # steps are at most a few caps large
             if not viol <= 1e-6 * scale:  # nan fails too
                 lay.model = None
                 if not viol <= 1e-3 * scale:
                     return StepResult(np.zeros(p.n), "rejected", math.nan, 0, solve_time)
                 status = "solved_inaccurate"
-        n = p.n
-        lam = info["lam"]
-        # active: bounds and rows in the optimal working set (the slacks' own bounds left out)
-        active = int(np.count_nonzero(lam))
-        if N > n:
-            active -= int(np.count_nonzero(lam[n:N]))
-            slack = float(z[n:].max())
-        else:
-            slack = 0.0
         return StepResult(z[:n], status, slack, active, solve_time,
                           int(info["iterations"]), z)
 

@@ -1,0 +1,180 @@
+"""Compiled inner loops of a control step (numba; compiled on first use, cached on disk).
+
+A step's arrays are small (tens of entries): a numpy call on them costs ~0.3-1 us of
+dispatch for nanoseconds of arithmetic, and a step made of ~100 such calls spends most of
+its time on dispatch. Each kernel here does what several numpy calls did, in one call of
+~0.3-0.8 us. They are plain loops over float64 arrays, with numpy's NaN semantics where a
+bound is clipped (a NaN stays a NaN, so a broken state still reaches the solver's checks).
+
+``BODYMAP_NO_JIT=1`` in the environment runs the same functions as plain Python (slow;
+for debugging and for checking the compiled ones against their source).
+"""
+
+from __future__ import annotations
+
+import os
+from collections.abc import Callable
+from typing import Any
+
+import numpy as np
+
+if os.environ.get("BODYMAP_NO_JIT"):
+    def _jit(fn: Callable[..., Any]) -> Callable[..., Any]:
+        return fn
+else:
+    import numba
+
+    _jit = numba.njit(cache=True, nogil=True)
+
+__all__ = ["answer_check", "ground_rows", "joint_box", "polygon_rows", "task_targets"]
+
+
+@_jit
+def joint_box(lower: np.ndarray, upper: np.ndarray, cap: np.ndarray, q: np.ndarray,
+              lo: np.ndarray, hi: np.ndarray) -> None:
+    """``lo = clip(lower - q, -cap, cap)``, ``hi = clip(upper - q, -cap, cap)`` (clip in
+    the order max then min for ``lo``, min then max for ``hi``: the box is never empty)."""
+    for i in range(q.shape[0]):
+        c = cap[i]
+        a = lower[i] - q[i]
+        if a < -c:
+            a = -c
+        if a > c:
+            a = c
+        lo[i] = a
+        b = upper[i] - q[i]
+        if b > c:
+            b = c
+        if b < -c:
+            b = -c
+        hi[i] = b
+
+
+@_jit
+def polygon_rows(normals: np.ndarray, com_jacobian: np.ndarray, depth: np.ndarray,
+                 margin: float, com_step: float, G: np.ndarray, h: np.ndarray) -> None:
+    """The CoM polygon's rows ``G[i] = N_i J_xy``, ``h[i] = max(depth_i - margin,
+    -com_step)`` for the polygon's ``len(normals)`` edges (the rows after them untouched)."""
+    n = com_jacobian.shape[1]
+    for i in range(normals.shape[0]):
+        nx, ny = normals[i, 0], normals[i, 1]
+        for j in range(n):
+            G[i, j] = nx * com_jacobian[0, j] + ny * com_jacobian[1, j]
+        d = depth[i] - margin
+        if d < -com_step:
+            d = -com_step
+        h[i] = d
+
+
+@_jit
+def ground_rows(jacobians: np.ndarray, points: np.ndarray, z: np.ndarray, ground: float,
+                G: np.ndarray, h: np.ndarray) -> None:
+    """Ground clearance rows: ``G[r] = -J_z`` of contact point ``points[r]`` (its Jacobian
+    ``jacobians[r]``, (6, n)), ``h[r] = z[points[r]] - ground``."""
+    n = G.shape[1]
+    for r in range(points.shape[0]):
+        for j in range(n):
+            G[r, j] = -jacobians[r, 2, j]
+        h[r] = z[points[r]] - ground
+
+
+@_jit
+def answer_check(A: np.ndarray, z: np.ndarray, lo: np.ndarray, hi: np.ndarray,
+                 lam: np.ndarray, n: int) -> tuple[float, int, float]:
+    """Of a solver's answer ``z`` (N,) to ``lo <= [z; A z] <= hi``: the largest violation of
+    a bound or row, the number of active bounds and rows (nonzero multipliers ``lam``,
+    the slacks' own bounds ``z[n:] >= 0`` left out) and the largest slack ``max z[n:]``
+    (0 without slacks)."""
+    N = z.shape[0]
+    viol = -np.inf
+    for i in range(N):
+        v = z[i]
+        w = lo[i] - v
+        e = v - hi[i]
+        if e > w or e != e:
+            w = e
+        if w > viol or w != w:
+            viol = w
+    for r in range(A.shape[0]):
+        s = 0.0
+        for j in range(N):
+            s += A[r, j] * z[j]
+        w = lo[N + r] - s
+        e = s - hi[N + r]
+        if e > w or e != e:
+            w = e
+        if w > viol or w != w:
+            viol = w
+    active = 0
+    for i in range(lam.shape[0]):
+        if lam[i] != 0.0 and not (n <= i < N):
+            active += 1
+    slack = 0.0
+    if N > n:
+        slack = -np.inf
+        for i in range(n, N):
+            if z[i] > slack:
+                slack = z[i]
+    return viol, active, slack
+
+
+#: Task codes of :func:`task_targets` (one row ``(code, start, size)`` per cost term).
+RELATIVE, ABSOLUTE, ACTION, LEVEL, POSTURE = 0, 1, 2, 3, 4
+
+
+@_jit
+def task_targets(program: np.ndarray, t: np.ndarray, state: np.ndarray, subgoal: np.ndarray,
+                 action: np.ndarray, hold: np.ndarray, mapped: np.ndarray, rest: np.ndarray,
+                 gain: float, R: np.ndarray, T: np.ndarray, c: np.ndarray,
+                 absolute_target: np.ndarray, to_target: bool, neg_WJT: np.ndarray,
+                 n_l2: int, qx: np.ndarray) -> None:
+    """This step's targets of a layout's cost terms, and the L2 terms' linear cost.
+
+    ``program`` rows ``(code, start, size)`` write ``t[start:start + size]``:
+
+    * RELATIVE: ``gain (subgoal - state)`` at the mapped DOFs;
+    * ABSOLUTE: ``T_k gain (subgoal - state)`` (``T_k`` the mapped rows ``T`` (k, m)), or
+      with ``to_target`` ``gain (absolute_target_k - (T_k state + c))`` (``c`` (k,));
+    * ACTION: ``action`` at the mapped DOFs;
+    * LEVEL: the base's z axis back onto the world's, ``R^T (g R[1, 2], -g R[0, 2], 0)``
+      in the base frame (``R`` the base's rotation);
+    * POSTURE: ``hold - state`` at the unmapped DOFs ``rest``.
+
+    Then ``qx = neg_WJT @ t[:n_l2]`` (the L2 terms come first in ``t``).
+    """
+    m = state.shape[0]
+    for p in range(program.shape[0]):
+        code, a, size = program[p, 0], program[p, 1], program[p, 2]
+        if code == RELATIVE:
+            for i in range(size):
+                k = mapped[i]
+                t[a + i] = (subgoal[k] - state[k]) * gain
+        elif code == ABSOLUTE and not to_target:
+            for i in range(size):
+                s = 0.0
+                for j in range(m):
+                    s += T[i, j] * ((subgoal[j] - state[j]) * gain)
+                t[a + i] = s
+        elif code == ABSOLUTE:
+            for i in range(size):
+                s = 0.0
+                for j in range(m):
+                    s += T[i, j] * state[j]
+                t[a + i] = gain * (absolute_target[mapped[i]] - (s + c[i]))
+        elif code == ACTION:
+            for i in range(size):
+                t[a + i] = action[mapped[i]]
+        elif code == LEVEL:
+            v0 = gain * R[1, 2]
+            v1 = -gain * R[0, 2]
+            for j in range(3):
+                t[a + j] = v0 * R[0, j] + v1 * R[1, j]
+        elif code == POSTURE:
+            for i in range(size):
+                k = rest[i]
+                t[a + i] = hold[k] - state[k]
+    for i in range(qx.shape[0]):
+        s = 0.0
+        for j in range(n_l2):
+            s += neg_WJT[i, j] * t[j]
+        qx[i] = s

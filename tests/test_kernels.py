@@ -1,0 +1,87 @@
+"""The compiled step kernels against the numpy formulas they replace (random inputs)."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from bodymap.control import _kernels as K
+
+RNG = np.random.default_rng(7)
+
+
+def test_joint_box_is_the_clipped_distance_to_the_limits():
+    for _ in range(50):
+        n = 12
+        lower, upper = -RNG.uniform(0, 2, n), RNG.uniform(0, 2, n)
+        cap = RNG.uniform(0.01, 0.5, n)
+        q = RNG.uniform(-3, 3, n)  # some outside the limits
+        lo, hi = np.empty(n), np.empty(n)
+        K.joint_box(lower, upper, cap, q, lo, hi)
+        assert np.array_equal(lo, np.minimum(np.maximum(lower - q, -cap), cap))
+        assert np.array_equal(hi, np.maximum(np.minimum(upper - q, cap), -cap))
+        assert np.all(lo <= hi)  # never empty, even outside the limits
+    q[3] = np.nan  # a broken state stays broken
+    K.joint_box(lower, upper, cap, q, lo, hi)
+    assert np.isnan(lo[3]) and np.isnan(hi[3]) and np.isfinite(np.delete(lo, 3)).all()
+
+
+def test_polygon_rows_are_the_edge_normals_times_the_com_jacobian():
+    N = RNG.normal(size=(4, 2))
+    J = np.asfortranarray(RNG.normal(size=(3, 18)))  # Pinocchio hands out Fortran order
+    depth = RNG.normal(size=4)
+    A = np.full((6, 22), 7.0)  # a view into a wider matrix, as in the QP
+    h = np.full(6, 7.0)
+    K.polygon_rows(N, J, depth, 0.02, 0.003, A[:, :18], h)
+    assert np.allclose(A[:4, :18], N @ J[:2], rtol=0, atol=1e-15)
+    assert np.array_equal(h[:4], np.maximum(depth - 0.02, -0.003))
+    assert np.all(A[4:] == 7.0) and np.all(A[:, 18:] == 7.0) and np.all(h[4:] == 7.0)
+
+
+def test_answer_check_finds_the_worst_violation_active_set_and_slack():
+    n, N, m = 5, 7, 4
+    A = RNG.normal(size=(m, N))
+    z = RNG.normal(size=N)
+    lo = np.r_[RNG.normal(size=N) - 1, RNG.normal(size=m) - 1]
+    hi = lo + RNG.uniform(0, 2, N + m)
+    lam = np.where(RNG.uniform(size=N + m) < 0.5, 0.0, RNG.normal(size=N + m))
+    viol, active, slack = K.answer_check(A, z, lo, hi, lam, n)
+    zz = np.r_[z, A @ z]
+    assert viol == pytest.approx(float(np.maximum(lo - zz, zz - hi).max()), abs=1e-14)
+    assert active == np.count_nonzero(lam) - np.count_nonzero(lam[n:N])
+    assert slack == z[n:].max()
+    assert K.answer_check(A, z, lo, hi, lam, N)[2] == 0.0  # no slacks
+    z[2] = np.nan
+    assert np.isnan(K.answer_check(A, z, lo, hi, lam, n)[0])  # a NaN answer fails the check
+
+
+def test_task_targets_follow_their_formulas():
+    m, n = 8, 14
+    mapped, rest = np.array([0, 2, 3, 5, 7]), np.array([1, 4, 6])
+    k = len(mapped)
+    state, subgoal, action, hold = (RNG.normal(size=m) for _ in range(4))
+    T = RNG.normal(size=(k, m))
+    c = RNG.normal(size=k)
+    target = RNG.normal(size=m)
+    R = np.linalg.qr(RNG.normal(size=(3, 3)))[0]
+    sizes = [(K.RELATIVE, k), (K.ABSOLUTE, k), (K.ACTION, k), (K.LEVEL, 3), (K.POSTURE, 3)]
+    program = np.array([(code, sum(s for _, s in sizes[:i]), size)
+                        for i, (code, size) in enumerate(sizes)], dtype=np.int64)
+    total = sum(s for _, s in sizes)
+    neg_WJT = RNG.normal(size=(n, total))
+    g = 0.7
+    for to_target in (False, True):
+        t, qx = np.zeros(total), np.zeros(n)
+        K.task_targets(program, t, state, subgoal, action, hold, mapped, rest, g, R, T, c,
+                       target, to_target, neg_WJT, total, qx)
+        d = g * (subgoal - state)
+        absolute = g * (target[mapped] - (T @ state + c)) if to_target else T @ d
+        level = np.array([g * R[1, 2], -g * R[0, 2]]) @ R[:2]
+        want = np.r_[d[mapped], absolute, action[mapped], level, hold[rest] - state[rest]]
+        assert np.allclose(t, want, rtol=0, atol=1e-14)
+        assert np.array_equal(t[:k], d[mapped])  # elementwise: the same to the bit
+        assert np.allclose(qx, neg_WJT @ t, rtol=0, atol=1e-13)
+    qx[:] = 1.0
+    K.task_targets(program[:1], t, state, subgoal, action, hold, mapped, rest, g, R, T, c,
+                   target, False, neg_WJT[:, :0], 0, qx)
+    assert np.all(qx == 0.0)  # no L2 term: no linear cost
