@@ -85,3 +85,34 @@ def test_task_targets_follow_their_formulas():
     K.task_targets(program[:1], t, state, subgoal, action, hold, mapped, rest, g, R, T, c,
                    target, False, neg_WJT[:, :0], 0, qx)
     assert np.all(qx == 0.0)  # no L2 term: no linear cost
+
+
+def test_hull_distance_and_inradius_against_scipy():
+    from scipy.optimize import linprog
+    from scipy.spatial import ConvexHull
+
+    from bodymap.control.balance import SupportPolygon, convex_hull
+
+    for _ in range(40):
+        P = RNG.uniform(-0.3, 0.3, size=(RNG.integers(3, 9), 2))
+        idx = convex_hull(P)
+        assert set(idx) == set(ConvexHull(P).vertices)
+        poly = SupportPolygon(P)
+        V = poly.vertices
+        area = 0.5 * np.sum(V[:, 0] * np.roll(V[:, 1], -1) - np.roll(V[:, 0], -1) * V[:, 1])
+        assert area == pytest.approx(ConvexHull(P).volume)  # counter-clockwise: positive
+        # the Chebyshev centre by linear programming: max t, N c + t <= b
+        N, b = poly.normals, poly.offsets
+        lp = linprog([0, 0, -1], A_ub=np.c_[N, np.ones(len(N))], b_ub=b,
+                     bounds=[(None, None)] * 3)
+        assert poly.inradius() == pytest.approx(-lp.fun, abs=1e-12)
+        # signed distance: inside, the depth to the nearest edge line; outside, minus the
+        # distance to the nearest point of the boundary (sampled densely)
+        for q in RNG.uniform(-0.5, 0.5, size=(5, 2)):
+            d = poly.signed_distance(q)
+            edges = np.linspace(0, 1, 2001)[:, None, None]
+            pts = (V + edges * (np.roll(V, -1, axis=0) - V)).reshape(-1, 2)
+            nearest = np.min(np.hypot(*(pts - q).T))
+            if d >= 0:
+                assert d == pytest.approx(float(np.min(b - N @ q)))
+            assert abs(d) == pytest.approx(nearest, abs=2e-4)

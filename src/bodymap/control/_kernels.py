@@ -26,7 +26,8 @@ else:
 
     _jit = numba.njit(cache=True, nogil=True)
 
-__all__ = ["answer_check", "ground_rows", "joint_box", "polygon_rows", "task_targets"]
+__all__ = ["answer_check", "convex_hull", "ground_rows", "inradius", "joint_box", "polygon_depths",
+           "polygon_distance", "polygon_edges", "polygon_rows", "task_targets"]
 
 
 @_jit
@@ -178,3 +179,145 @@ def task_targets(program: np.ndarray, t: np.ndarray, state: np.ndarray, subgoal:
         for j in range(n_l2):
             s += neg_WJT[i, j] * t[j]
         qx[i] = s
+
+
+# ---------------------------------------------------------------------------- support polygons
+# The geometry of bodymap.control.balance.SupportPolygon: a few vertices, built at every
+# change of the feet on the ground and measured against every step.
+
+@_jit
+def convex_hull(P: np.ndarray, tol: float) -> np.ndarray:
+    """Indices of the convex hull of 2-D points P (k, 2), counter-clockwise (Andrew's
+    monotone chain, from the lowest point in (x, y) order; ties keep the input order;
+    cross products <= tol drop the middle point); one index for coincident points."""
+    k = P.shape[0]
+    if k == 0:
+        return np.zeros(0, dtype=np.int64)
+    order = np.arange(k)
+    for i in range(1, k):  # insertion sort on (x, y): stable, and k is a handful
+        j = i
+        while j > 0:
+            a, b = order[j - 1], order[j]
+            if P[a, 0] > P[b, 0] or (P[a, 0] == P[b, 0] and P[a, 1] > P[b, 1]):
+                order[j - 1], order[j] = b, a
+                j -= 1
+            else:
+                break
+    hull = np.empty(2 * k, dtype=np.int64)
+    n = 0
+    for p in range(k):  # lower chain
+        i = order[p]
+        while n >= 2 and _cross(P, hull[n - 2], hull[n - 1], i) <= tol:
+            n -= 1
+        hull[n] = i
+        n += 1
+    n_lower = n
+    m = 0
+    upper = np.empty(k, dtype=np.int64)
+    for p in range(k - 1, -1, -1):  # upper chain
+        i = order[p]
+        while m >= 2 and _cross(P, upper[m - 2], upper[m - 1], i) <= tol:
+            m -= 1
+        upper[m] = i
+        m += 1
+    out = np.empty(n_lower - 1 + m - 1, dtype=np.int64)
+    out[:n_lower - 1] = hull[:n_lower - 1]
+    out[n_lower - 1:] = upper[:m - 1]
+    if out.shape[0] == 0:  # one point, or all points coincide
+        return order[:1].copy()
+    if out.shape[0] == 2:  # coincident points give a two-point "hull" of one point twice
+        dx = P[out[0], 0] - P[out[1], 0]
+        dy = P[out[0], 1] - P[out[1], 1]
+        if np.hypot(dx, dy) <= np.sqrt(tol):
+            return out[:1].copy()
+    return out
+
+
+@_jit
+def _cross(P: np.ndarray, o: int, a: int, b: int) -> float:
+    return ((P[a, 0] - P[o, 0]) * (P[b, 1] - P[o, 1])
+            - (P[a, 1] - P[o, 1]) * (P[b, 0] - P[o, 0]))
+
+
+@_jit
+def polygon_edges(V: np.ndarray, normals: np.ndarray, offsets: np.ndarray) -> None:
+    """Outward unit normals (h, 2) and offsets (h,) of the edges of a counter-clockwise
+    polygon V (h, 2), edge i from vertex i to vertex i + 1: ``normals @ p <= offsets``
+    inside."""
+    h = V.shape[0]
+    for i in range(h):
+        j = i + 1 if i + 1 < h else 0
+        ex, ey = V[j, 0] - V[i, 0], V[j, 1] - V[i, 1]
+        L = np.sqrt(ex * ex + ey * ey)
+        nx, ny = ey / L, -ex / L
+        normals[i, 0], normals[i, 1] = nx, ny
+        offsets[i] = nx * V[i, 0] + ny * V[i, 1]
+
+
+@_jit
+def polygon_distance(V: np.ndarray, normals: np.ndarray, offsets: np.ndarray,
+                     px: float, py: float) -> float:
+    """Signed distance of (px, py) to the boundary of a polygon of h >= 3 vertices (positive
+    inside): the smallest depth inside the edges' lines, or outside minus the distance to
+    the nearest edge."""
+    h = V.shape[0]
+    s = np.inf
+    for i in range(h):
+        s = min(s, offsets[i] - (normals[i, 0] * px + normals[i, 1] * py))
+    if s >= 0.0:
+        return s
+    best = np.inf
+    for i in range(h):
+        j = i + 1 if i + 1 < h else 0
+        vx, vy = V[i, 0], V[i, 1]
+        ex, ey = V[j, 0] - vx, V[j, 1] - vy
+        L2 = ex * ex + ey * ey
+        t = 0.0
+        if L2 != 0.0:
+            t = min(1.0, max(0.0, ((px - vx) * ex + (py - vy) * ey) / L2))
+        dx, dy = px - vx - t * ex, py - vy - t * ey
+        best = min(best, dx * dx + dy * dy)
+    return -np.sqrt(best)
+
+
+@_jit
+def polygon_depths(normals: np.ndarray, offsets: np.ndarray, px: float, py: float,
+                   out: np.ndarray) -> float:
+    """``out = offsets - normals @ (px, py)`` (how far inside each edge's line) and its min."""
+    s = np.inf
+    for i in range(normals.shape[0]):
+        d = offsets[i] - (normals[i, 0] * px + normals[i, 1] * py)
+        out[i] = d
+        s = min(s, d)
+    return s
+
+
+@_jit
+def inradius(normals: np.ndarray, offsets: np.ndarray) -> float:
+    """Largest margin any point can keep from every edge of a polygon (its Chebyshev
+    centre's radius): the optimum touches three edges, and a support polygon has few, so
+    every triple is solved (Cramer's rule) and the feasible ones compared; 0 for none."""
+    h = normals.shape[0]
+    best = 0.0
+    for p in range(h):
+        for q in range(p + 1, h):
+            for r in range(q + 1, h):
+                a1, b1, c1 = normals[p, 0], normals[p, 1], offsets[p]
+                a2, b2, c2 = normals[q, 0], normals[q, 1], offsets[q]
+                a3, b3, c3 = normals[r, 0], normals[r, 1], offsets[r]
+                det = a1 * (b2 - b3) - b1 * (a2 - a3) + (a2 * b3 - a3 * b2)
+                if abs(det) < 1e-12:
+                    continue
+                x = (c1 * (b2 - b3) - b1 * (c2 - c3) + (c2 * b3 - c3 * b2)) / det
+                y = (a1 * (c2 - c3) - c1 * (a2 - a3) + (a2 * c3 - a3 * c2)) / det
+                t = (a1 * (b2 * c3 - b3 * c2) - b1 * (a2 * c3 - a3 * c2)
+                     + c1 * (a2 * b3 - a3 * b2)) / det
+                if t > best:
+                    ok = True
+                    for e in range(h):
+                        if not normals[e, 0] * x + normals[e, 1] * y + t <= offsets[e] + 1e-12:
+                            ok = False
+                            break
+                    if ok:
+                        best = t
+    return best

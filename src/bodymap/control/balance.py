@@ -28,10 +28,10 @@ import math
 import xml.etree.ElementTree as ET
 from collections.abc import Sequence
 from pathlib import Path
-from typing import Any
 
 import numpy as np
 
+from bodymap.control import _kernels
 from bodymap.errors import ConfigError, RobotLoadError, ShapeError
 from bodymap.fileio import parsed
 
@@ -59,36 +59,10 @@ def convex_hull(points: np.ndarray, tol: float = 1e-9) -> np.ndarray:
     pts = np.asarray(points, dtype=float)
     if pts.ndim != 2 or pts.shape[1] != 2:
         raise ShapeError(f"points have shape {pts.shape}; expected (k, 2)")
-    k = len(pts)
-    if k == 0:
-        return np.zeros(0, dtype=int)
     # on a grid of 1 nm: points a rounding error apart in x (the corners of a sole along one
     # edge) then tie and are ordered by y, as the monotone chain needs; otherwise an order
     # decided by those errors can drop a true corner as "collinear"
-    P = [(x, y) for x, y in pts.round(9).tolist()]
-    order = sorted(range(k), key=lambda i: P[i])
-
-    def cross(o: int, a: int, b: int) -> float:
-        return ((P[a][0] - P[o][0]) * (P[b][1] - P[o][1])
-                - (P[a][1] - P[o][1]) * (P[b][0] - P[o][0]))
-
-    lower: list[int] = []
-    for i in order:
-        while len(lower) >= 2 and cross(lower[-2], lower[-1], i) <= tol:
-            lower.pop()
-        lower.append(i)
-    upper: list[int] = []
-    for i in reversed(order):
-        while len(upper) >= 2 and cross(upper[-2], upper[-1], i) <= tol:
-            upper.pop()
-        upper.append(i)
-    hull = lower[:-1] + upper[:-1]
-    if not hull:  # one point, or all points coincide
-        return np.array([order[0]], dtype=int)
-    # coincident points give a two-point "hull" of the same point twice
-    if len(hull) == 2 and math.dist(P[hull[0]], P[hull[1]]) <= math.sqrt(tol):
-        return np.array([hull[0]], dtype=int)
-    return np.array(hull, dtype=int)
+    return _kernels.convex_hull(np.ascontiguousarray(pts.round(9)), float(tol))
 
 
 def _segment_distance(p: np.ndarray, a: np.ndarray, b: np.ndarray) -> float:
@@ -115,13 +89,10 @@ def signed_distance(point: np.ndarray, vertices: np.ndarray) -> float:
         return -float(np.hypot(*(p - V[0])))
     if h == 2:
         return -_segment_distance(p, V[0], V[1])
-    E = V[_next(h)] - V  # edge i runs from vertex i to vertex i + 1
-    L = np.hypot(E[:, 0], E[:, 1])
-    N = np.column_stack([E[:, 1], -E[:, 0]]) / L[:, None]
-    s = float(np.min(np.sum(N * V, axis=1) - N @ p))
-    if s >= 0.0:
-        return s
-    return -_segments_distance(p, V, E)
+    V = np.ascontiguousarray(V)
+    normals, offsets = np.empty((h, 2)), np.empty(h)
+    _kernels.polygon_edges(V, normals, offsets)
+    return _kernels.polygon_distance(V, normals, offsets, float(p[0]), float(p[1]))
 
 
 _NEXT: dict[int, np.ndarray] = {}
@@ -137,24 +108,6 @@ def _next(h: int) -> np.ndarray:
     if a is None:
         a = _NEXT[h] = (np.arange(h) + 1) % h
     return a
-
-
-def _segments_distance(p: np.ndarray, V: Any, E: Any) -> float:
-    """Distance [m] from p (2,) to the closed polyline with vertices V (h, 2), E = edges
-    (arrays or lists of pairs).
-
-    Plain floats: for the few vertices of a support polygon a loop is several times
-    faster than numpy's per-call overhead."""
-    px, py = float(p[0]), float(p[1])
-    best = math.inf
-    if isinstance(V, np.ndarray):
-        V, E = V.tolist(), E.tolist()
-    for (vx, vy), (ex, ey) in zip(V, E):
-        L2 = ex * ex + ey * ey
-        t = 0.0 if L2 == 0.0 else min(1.0, max(0.0, ((px - vx) * ex + (py - vy) * ey) / L2))
-        dx, dy = px - vx - t * ex, py - vy - t * ey
-        best = min(best, dx * dx + dy * dy)
-    return math.sqrt(best)
 
 
 def _band(a: np.ndarray, b: np.ndarray, w: float) -> np.ndarray:
@@ -217,22 +170,9 @@ class SupportPolygon:
             self.normals = _NO_NORMALS
             self.offsets = _NO_OFFSETS
             return
-        # plain floats: a support polygon has a few vertices, numpy's per-call cost dominates
-        P = V.tolist()
-        E, N, b = [], [], []
-        x0, y0 = P[-1]
-        for x1, y1 in P:
-            E.append((x1 - x0, y1 - y0))
-            x0, y0 = x1, y1
-        E = E[1:] + E[:1]  # edge i runs from vertex i to vertex i + 1
-        for (x, y), (ex, ey) in zip(P, E):
-            L = math.sqrt(ex * ex + ey * ey)
-            nx, ny = ey / L, -ex / L
-            N.append((nx, ny))
-            b.append(nx * x + ny * y)
-        self._V, self._edges, self._rows = P, E, [(nx, ny, c) for (nx, ny), c in zip(N, b)]
-        self.normals = np.array(N)
-        self.offsets = np.array(b)
+        self.normals = np.empty((h, 2))
+        self.offsets = np.empty(h)
+        _kernels.polygon_edges(V, self.normals, self.offsets)
 
     @property
     def n_edges(self) -> int:
@@ -250,35 +190,13 @@ class SupportPolygon:
 
     def inradius(self) -> float:
         """Largest margin [m] any point can keep from every edge (0 without area)."""
-        if self.n_edges == 0:
-            return 0.0
-        # the Chebyshev centre: max t s.t. N c + t <= b; its optimum touches three edges, and
-        # a support polygon has few, so every triple is tried (Cramer's rule, plain floats)
-        from itertools import combinations
-
-        rows = [(nx, ny, b) for (nx, ny), b in zip(self.normals.tolist(), self.offsets.tolist())]
-        best = 0.0
-        for r1, r2, r3 in combinations(rows, 3):
-            (a1, b1, c1), (a2, b2, c2), (a3, b3, c3) = r1, r2, r3
-            det = a1 * (b2 - b3) - b1 * (a2 - a3) + (a2 * b3 - a3 * b2)
-            if abs(det) < 1e-12:
-                continue
-            x = (c1 * (b2 - b3) - b1 * (c2 - c3) + (c2 * b3 - c3 * b2)) / det
-            y = (a1 * (c2 - c3) - c1 * (a2 - a3) + (a2 * c3 - a3 * c2)) / det
-            t = (a1 * (b2 * c3 - b3 * c2) - b1 * (a2 * c3 - a3 * c2) + c1 * (a2 * b3 - a3 * b2)) / det
-            if t > best and all(nx * x + ny * y + t <= b + 1e-12 for nx, ny, b in rows):
-                best = t
-        return best
+        return _kernels.inradius(self.normals, self.offsets) if self.n_edges else 0.0
 
     def signed_distance(self, point: np.ndarray) -> float:
         """Signed distance [m] of ``point`` (2,) to the polygon's edge, positive inside."""
         if self.n_edges:
-            # plain floats (a few edges: numpy's per-call cost would dominate)
-            px, py = float(point[0]), float(point[1])
-            s = min([c - (nx * px + ny * py) for nx, ny, c in self._rows])
-            if s >= 0.0:
-                return s
-            return -_segments_distance((px, py), self._V, self._edges)
+            return _kernels.polygon_distance(self.vertices, self.normals, self.offsets,
+                                             float(point[0]), float(point[1]))
         return signed_distance(point, self.vertices)
 
     def __repr__(self) -> str:
