@@ -116,3 +116,34 @@ def test_hull_distance_and_inradius_against_scipy():
             if d >= 0:
                 assert d == pytest.approx(float(np.min(b - N @ q)))
             assert abs(d) == pytest.approx(nearest, abs=2e-4)
+
+
+def test_stance_rows_and_the_drift_projection():
+    n_feet, n = 4, 18
+    J = RNG.normal(size=(n_feet, 6, n))
+    targets = RNG.normal(size=(n_feet, 6))
+    feet, rows = np.array([0, 2, 3]), np.array([3, 6, 3])
+    A, b = np.full((12, 22), 9.0), np.zeros(12)
+    K.stance_rows(J, feet, rows, targets, A[:, :n], b)
+    assert np.array_equal(A[:, :n], np.vstack([J[0, :3], J[2], J[3, :3]]))
+    assert np.array_equal(b, np.r_[targets[0, :3], targets[2], targets[3, :3]])
+    assert np.all(A[:, n:] == 9.0)
+    K.stance_rows(J, feet, rows, np.zeros((0, 6)), A[:, :n], b)
+    assert not b.any()  # no targets: the feet stay where they are
+    # drift of point feet, then its damped least-squares projection
+    pts = RNG.normal(size=(4, 3))
+    anchors = RNG.normal(size=(3, 3))
+    E = np.zeros((3, 3))
+    worst = K.point_drift(pts, np.array([0, 2, 3]), anchors, False, E)
+    assert np.array_equal(E, pts[[0, 2, 3]] - anchors) and worst == np.abs(E).max()
+    K.point_drift(pts, np.array([0, 2, 3]), anchors, True, E)
+    assert not E[:, :2].any() and np.array_equal(E[:, 2], pts[[0, 2, 3], 2] - anchors[:, 2])
+    rhs = RNG.normal(size=12)
+    out = np.zeros((n_feet, 6))
+    K.drift_projection(J, feet, rows, rhs, 1e-3, out)
+    Js = np.vstack([J[0, :3], J[2], J[3, :3]])
+    JJ = Js @ Js.T
+    want = JJ @ np.linalg.solve(JJ + 1e-3 * np.eye(12), rhs)
+    got = np.r_[out[0, :3], out[2], out[3, :3]]
+    assert np.allclose(got, want, rtol=0, atol=1e-12)
+    assert not out[1].any() and not out[0, 3:].any()  # only the held rows are written

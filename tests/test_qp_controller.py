@@ -185,7 +185,7 @@ def test_constraints_speak_one_interface():
     assert lb[6] == ub[6] == pytest.approx(0.1)
     assert box.excess(ctx.joint_q) == pytest.approx(0.5)
     J = np.arange(6 * n, dtype=float).reshape(6, n)
-    ctx.foot_jacobians = [J, 2 * J]
+    ctx.foot_jacobians = np.stack([J, 2 * J])
     feet = StanceFeet((0, 1), (3, 6))
     A, b = feet.compute_qp_equalities(ctx)
     np.testing.assert_array_equal(A, np.vstack([J[:3], 2 * J]))

@@ -26,8 +26,9 @@ else:
 
     _jit = numba.njit(cache=True, nogil=True)
 
-__all__ = ["answer_check", "convex_hull", "ground_rows", "inradius", "joint_box", "polygon_depths",
-           "polygon_distance", "polygon_edges", "polygon_rows", "task_targets"]
+__all__ = ["answer_check", "convex_hull", "drift_projection", "ground_rows", "inradius",
+           "joint_box", "point_drift", "polygon_depths", "polygon_distance", "polygon_edges",
+           "polygon_rows", "stance_rows", "task_targets"]
 
 
 @_jit
@@ -321,3 +322,62 @@ def inradius(normals: np.ndarray, offsets: np.ndarray) -> float:
                     if ok:
                         best = t
     return best
+
+
+# ---------------------------------------------------------------------------- feet
+@_jit
+def stance_rows(J: np.ndarray, feet: np.ndarray, rows: np.ndarray, targets: np.ndarray,
+                A: np.ndarray, b: np.ndarray) -> None:
+    """The held feet's rows ``J_f x = t_f``: for each held foot ``feet[p]`` its first
+    ``rows[p]`` Jacobian rows (J (n_feet, 6, n)) stacked into A, its targets (targets
+    (n_feet, 6), or (0, 6) for none) into b."""
+    a = 0
+    n = A.shape[1]
+    for p in range(feet.shape[0]):
+        f = feet[p]
+        for r in range(rows[p]):
+            for j in range(n):
+                A[a + r, j] = J[f, r, j]
+            b[a + r] = targets[f, r] if targets.shape[0] else 0.0
+        a += rows[p]
+
+
+@_jit
+def point_drift(pts: np.ndarray, pt_rows: np.ndarray, anchors: np.ndarray, free_xy: bool,
+                E: np.ndarray) -> float:
+    """How far the held point feet are from where they are held: ``E[p] = pts[pt_rows[p]]
+    - anchors[p]`` (xy zeroed with ``free_xy``: in physics the ground decides where a foot
+    stands), and the largest ``|E|``."""
+    worst = 0.0
+    for p in range(pt_rows.shape[0]):
+        for c in range(3):
+            e = 0.0 if free_xy and c < 2 else pts[pt_rows[p], c] - anchors[p, c]
+            E[p, c] = e
+            worst = max(worst, abs(e))
+    return worst
+
+
+@_jit
+def drift_projection(J: np.ndarray, feet: np.ndarray, rows: np.ndarray, b: np.ndarray,
+                     damping: float, out: np.ndarray) -> None:
+    """The held feet's corrections ``b`` (stacked, their rows ``rows[p]`` of foot
+    ``feet[p]``) projected onto what their Jacobian rows can do: ``y = Js Js^T (Js Js^T +
+    damping I)^-1 b`` (damped least squares; Js the stacked rows of J (n_feet, 6, n)),
+    written back per foot into ``out`` (n_feet, 6)."""
+    k = b.shape[0]
+    n = J.shape[2]
+    Js = np.empty((k, n))
+    a = 0
+    for p in range(feet.shape[0]):
+        for r in range(rows[p]):
+            Js[a + r] = J[feet[p], r]
+        a += rows[p]
+    M = Js @ Js.T
+    for i in range(k):
+        M[i, i] += damping
+    y = np.linalg.solve(M, b)
+    a = 0
+    for p in range(feet.shape[0]):
+        for r in range(rows[p]):
+            out[feet[p], r] = b[a + r] - damping * y[a + r]  # (J J^T) y = b - damping y
+        a += rows[p]

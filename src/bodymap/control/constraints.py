@@ -51,12 +51,6 @@ from bodymap.errors import ConfigError, ShapeError
 
 __all__ = ["CoMPolygon", "GroundClearance", "JointBox", "StanceFeet", "StepKinematics"]
 
-#: The "no correction" foot target (6,): :class:`StanceFeet` skips rewriting zeros.
-ZERO_TARGET = np.zeros(6)
-ZERO_TARGET.setflags(write=False)
-_ZERO = ZERO_TARGET
-
-
 @dataclass
 class StepKinematics:
     """What the constraints read in one step (filled by the controller, views where possible).
@@ -67,10 +61,11 @@ class StepKinematics:
             ``x`` after the base's).
         com: (3,) centre of mass in the world [m].
         com_jacobian: (3, n) d com / d x.
-        foot_jacobians: per foot, (6, n) LOCAL_WORLD_ALIGNED Jacobian of its contact frame
-            (linear rows first).
-        foot_targets: per foot, (6,) the motion its held rows ask for (a drift correction
-            towards where the foot is held; zeros keep it exactly where it is).
+        foot_jacobians: (n_feet, 6, n) per foot the LOCAL_WORLD_ALIGNED Jacobian of its
+            contact frame (linear rows first).
+        foot_targets: (n_feet, 6) per foot the motion its held rows ask for (a drift
+            correction towards where the foot is held; zeros, or an empty (0, 6), keep it
+            exactly where it is).
         contact_jacobians: per contact point (its index in the controller's list), (6, n)
             LOCAL_WORLD_ALIGNED Jacobian; filled for the points of feet in the air only.
         contact_z: (k,) height of every contact point [m].
@@ -86,8 +81,8 @@ class StepKinematics:
     joint_q: np.ndarray
     com: np.ndarray = field(default_factory=lambda: np.zeros(3))
     com_jacobian: np.ndarray | None = None
-    foot_jacobians: list[np.ndarray] = field(default_factory=list)
-    foot_targets: list[np.ndarray] = field(default_factory=list)
+    foot_jacobians: np.ndarray = field(default_factory=lambda: np.zeros((0, 6, 0)))
+    foot_targets: np.ndarray = field(default_factory=lambda: np.zeros((0, 6)))
     contact_jacobians: dict[int, np.ndarray] = field(default_factory=dict)
     contact_z: np.ndarray = field(default_factory=lambda: np.zeros(0))
     ground: float = 0.0
@@ -171,11 +166,8 @@ class StanceFeet(EqualityConstraint):
         super().__init__(int(sum(rows)), **kwargs)
         self.feet = tuple(int(f) for f in feet)
         self.rows = tuple(int(r) for r in rows)
-        starts = np.concatenate([[0], np.cumsum(self.rows)])
-        self._slices = [(f, slice(int(a), int(a) + r))
-                        for f, a, r in zip(self.feet, starts, self.rows)]
-        self._b_seen: Any = None
-        self._b_nonzero = True
+        self._feet = np.array(self.feet, dtype=np.int64)
+        self._rows = np.array(self.rows, dtype=np.int64)
 
     def compute_qp_equalities(self, context: StepKinematics) -> Equality:
         A, b = np.empty((self.size, context.n)), np.empty(self.size)
@@ -183,20 +175,8 @@ class StanceFeet(EqualityConstraint):
         return Equality(A, b)
 
     def fill(self, A_out: np.ndarray, b_out: np.ndarray, context: StepKinematics) -> None:
-        J = context.foot_jacobians
-        b = context.foot_targets
-        for f, s in self._slices:
-            A_out[s] = J[f][: s.stop - s.start]
-        if b is self._b_seen and not self._b_nonzero:
-            return  # zeros written the step before, still zeros
-        self._b_seen = b
-        self._b_nonzero = False
-        for f, s in self._slices:
-            if b and b[f] is not _ZERO:
-                b_out[s] = b[f][: s.stop - s.start]
-                self._b_nonzero = True
-            else:
-                b_out[s] = 0.0
+        _kernels.stance_rows(context.foot_jacobians, self._feet, self._rows,
+                             context.foot_targets, A_out, b_out)
 
 
 class CoMPolygon(InequalityConstraint):

@@ -94,7 +94,6 @@ from typing import Any
 
 import numpy as np
 import pinocchio as pin
-from scipy.linalg.lapack import dposv as _posv
 
 from bodymap.control import _kernels
 from bodymap.control.balance import (
@@ -103,7 +102,6 @@ from bodymap.control.balance import (
     foot_contact_candidates,
 )
 from bodymap.control.constraints import (
-    ZERO_TARGET,
     CoMPolygon,
     GroundClearance,
     JointBox,
@@ -139,7 +137,6 @@ STATUS_CODES: dict[str, int] = {
 }
 _DAQP_STATUS = {1: "solved", 2: "solved", -1: "infeasible", -3: "unbounded", -4: "max_iter"}
 
-_ZERO6 = ZERO_TARGET
 _DRIFT_DEADBAND = 5e-4  # [m] / [rad]: held feet are corrected once they drift this far
 _DRIFT_EVERY = 4  # steps between drift checks while nothing drifts
 _TASK_CODES = {"relative_state": _kernels.RELATIVE, "absolute_state": _kernels.ABSOLUTE,
@@ -942,8 +939,9 @@ class QPController:
                 self._foot_ground[st] = z[st]
             self._polygon = SupportPolygon()
             self._contact_polys: dict[bytes, SupportPolygon] = {}
-            self._ctx.foot_jacobians = [np.zeros((6, self.nv))] * len(self._feet)
-            self._zero_targets = [_ZERO6] * len(self._feet)
+            self._ctx.foot_jacobians = np.zeros((n_feet, 6, self.nv))
+            self._zero_targets = np.zeros((n_feet, 6))
+            self._zero_targets.setflags(write=False)
             self._drift_clock = 0
             self._drifting = True  # look at the first step
             self._last_sub = b""
@@ -987,19 +985,12 @@ class QPController:
                    if all(feet[i].rows == 3 for i in held) else None)
         phase_array = np.array(phases, dtype=np.int8)
         phase_array.setflags(write=False)  # recorded every step, never changed
-        # the drift correction's stacked rows and its answers (one vector per held foot; a
-        # list apart from the all-zero one, which the stance rows recognise by identity)
-        rows, a = [], 0
-        for i in held:
-            rows.append((i, feet[i].rows, a))
-            a += feet[i].rows
-        out = list(self._zero_targets)
-        packed = np.zeros((len(held), 6))
-        for j, i in enumerate(held):
-            out[i] = packed[j]  # views: point feet's answers are written all at once
-        drift = (np.zeros((a, self.nv)), np.zeros(a), np.zeros((a, a)),
-                 _PROJECTION_DAMPING * np.eye(a), out, rows,
-                 packed if pt_rows is not None else None)
+        # the drift correction's stacked right-hand side, the held feet and their row
+        # counts (kernel arrays), the corrections per foot, and per point foot its error
+        a = sum(feet[i].rows for i in held)
+        drift = (np.zeros(a), np.array(held, dtype=np.int64),
+                 np.array([feet[i].rows for i in held], dtype=np.int64),
+                 np.zeros((n, 6)), np.zeros((len(held), 3)))
         return (held, stance, np.flatnonzero(np.isin(owner, stance)), held_mask,
                 tuple(int(k) for k in np.flatnonzero(~np.isin(owner, held))),
                 [self._hold_M[i] for i in held],
@@ -1193,8 +1184,8 @@ class QPController:
             R0 = self._ref_hold[i][1]  # level the sole as it was, keep the new heading
             foot.anchor_R = _with_heading(R0, foot.anchor_R)
 
-    def _foot_targets(self, jacobians: list[np.ndarray], pts: np.ndarray) -> list[np.ndarray]:
-        """Per foot, the (6,) motion of its hold frame that brings it back to its anchor,
+    def _foot_targets(self, jacobians: np.ndarray, pts: np.ndarray) -> np.ndarray:
+        """Per foot (n_feet, 6), the motion of its hold frame that brings it back to its anchor,
         times ``foot_gain`` (the right-hand side of its stance rows).
 
         Four straight legs on the ground are a singular, over-determined support: their
@@ -1213,48 +1204,38 @@ class QPController:
         if not self._drifting and self._drift_clock % _DRIFT_EVERY:
             return zero
         free_xy = self._base_from_world  # in physics the ground decides where a foot is
-        if self._held_pt_rows is not None:
-            E = pts[self._held_pt_rows]
+        b, held, rows, out, E = self._drift_buffers
+        if self._held_pt_rows is not None:  # point feet: their contact points are rows of pts
+            worst = _kernels.point_drift(pts, self._held_pt_rows, self._held_anchor_P,
+                                         free_xy, E)
+            if worst > _DRIFT_DEADBAND:
+                np.multiply(E.reshape(-1), -self.foot_gain, out=b)
         else:
             E = np.array([M.translation for M in self._held_M])
-        E -= self._held_anchor_P
-        if free_xy:
-            E[:, :2] = 0.0
-        worst = float(np.abs(E).max())
-        W = {}
-        for j, i in self._held_flat:
-            w = pin.log3(self._held_M[j].rotation @ feet[i].anchor_R.T)
+            E -= self._held_anchor_P
             if free_xy:
-                w[2] = 0.0
-            W[j] = w
-            worst = max(worst, float(np.abs(w).max()))
+                E[:, :2] = 0.0
+            worst = float(np.abs(E).max())
+            W = {}
+            for j, i in self._held_flat:
+                w = pin.log3(self._held_M[j].rotation @ feet[i].anchor_R.T)
+                if free_xy:
+                    w[2] = 0.0
+                W[j] = w
+                worst = max(worst, float(np.abs(w).max()))
+            if worst > _DRIFT_DEADBAND:
+                a = 0
+                for j, i in enumerate(self._held):
+                    b[a:a + 3] = E[j]
+                    if feet[i].rows == 6:
+                        b[a + 3:a + 6] = W[j]
+                    a += feet[i].rows
+                b *= -self.foot_gain
         if worst <= _DRIFT_DEADBAND:
             self._drifting = False
             return zero
         self._drifting = True
-        J, b, JJ, damp, out, rows, packed = self._drift_buffers
-        for i, r, a in rows:
-            J[a:a + r] = jacobians[i][:r]
-        if packed is not None:  # point feet: b is E row by row, the answer fills packed[:, :3]
-            np.multiply(E.reshape(-1), -self.foot_gain, out=b)
-        else:
-            for j, (i, r, a) in enumerate(rows):
-                b[a:a + 3] = E[j]
-                if r == 6:
-                    b[a + 3:a + 6] = W[j]
-            b *= -self.foot_gain
-        np.matmul(J, J.T, out=JJ)
-        JJ += damp
-        _, y, fail = _posv(JJ, b)  # symmetric positive definite: LAPACK's Cholesky solve
-        if fail:
-            y = np.linalg.solve(JJ, b)
-        y *= -_PROJECTION_DAMPING
-        y += b  # (J J^T) y = b - lambda y
-        if packed is not None:
-            packed[:, :3] = y.reshape(-1, 3)
-        else:
-            for i, r, a in rows:
-                out[i][:r] = y[a:a + r]
+        _kernels.drift_projection(jacobians, held, rows, b, _PROJECTION_DAMPING, out)
         return out
 
     def _points_of(self, feet: tuple[int, ...], pts: np.ndarray) -> np.ndarray:
