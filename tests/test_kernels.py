@@ -147,3 +147,40 @@ def test_stance_rows_and_the_drift_projection():
     got = np.r_[out[0, :3], out[2], out[3, :3]]
     assert np.allclose(got, want, rtol=0, atol=1e-12)
     assert not out[1].any() and not out[0, 3:].any()  # only the held rows are written
+
+
+def test_foot_measures_support_and_limit_excess():
+    pts = RNG.normal(size=(6, 3))
+    starts = np.array([0, 1, 4])  # feet of 1, 3 and 2 contact points
+    ground = RNG.normal(size=3)
+    lift, touching = np.empty(3), np.empty(3, dtype=bool)
+    K.foot_lift(pts, starts, ground, 0.01, lift, touching)
+    low = np.minimum.reduceat(pts[:, 2], starts)
+    assert np.array_equal(lift, low - ground) and np.array_equal(touching, lift <= 0.01)
+    out = np.empty(3)
+    ref = RNG.normal(size=3)
+    K.foot_heights(pts, starts, np.array([True, False, True]), ref, out)
+    assert np.array_equal(out, [low[0], ref[1], low[2]])
+    from bodymap.control.balance import SupportPolygon
+
+    poly = SupportPolygon(np.array([[0, 0], [1, 0], [1, 1], [0, 1.0]]))
+    for q, want in (((0.3, 0.5), 0.3), ((1.5, 0.5), -0.5), ((2.0, 2.0), -np.sqrt(2))):
+        depth = np.empty(4)
+        dmin, dist = K.support(poly.vertices, poly.normals, poly.offsets, *q, depth)
+        assert np.allclose(depth, poly.offsets - poly.normals @ q, atol=1e-15)
+        assert dmin == pytest.approx(depth.min()) and dist == pytest.approx(want)
+    lower, upper = -np.ones(4), np.ones(4)
+    q = np.array([0.0, 1.25, -1.5, 0.5])
+    assert K.limit_excess(lower, upper, q) == 0.5
+    assert K.limit_excess(lower, upper, np.zeros(4)) == -1.0
+    q[1] = np.nan
+    assert np.isnan(K.limit_excess(lower, upper, q))
+
+
+def test_ground_rows_keep_the_air_points_above_the_ground():
+    J = RNG.normal(size=(4, 6, 18))
+    z = RNG.normal(size=4)
+    G, h = np.full((2, 22), 5.0), np.zeros(2)
+    K.ground_rows(J, np.array([3, 1]), z, -0.1, G[:, :18], h)
+    assert np.array_equal(G[:, :18], -J[[3, 1], 2]) and np.array_equal(h, z[[3, 1]] + 0.1)
+    assert np.all(G[:, 18:] == 5.0)

@@ -26,9 +26,10 @@ else:
 
     _jit = numba.njit(cache=True, nogil=True)
 
-__all__ = ["answer_check", "convex_hull", "drift_projection", "ground_rows", "inradius",
-           "joint_box", "point_drift", "polygon_depths", "polygon_distance", "polygon_edges",
-           "polygon_rows", "stance_rows", "task_targets"]
+__all__ = ["answer_check", "convex_hull", "drift_projection", "foot_heights", "foot_lift",
+           "ground_rows", "inradius", "joint_box", "limit_excess", "point_drift",
+           "polygon_depths", "polygon_distance", "polygon_edges", "polygon_rows", "stance_rows",
+           "support", "task_targets"]
 
 
 @_jit
@@ -71,13 +72,14 @@ def polygon_rows(normals: np.ndarray, com_jacobian: np.ndarray, depth: np.ndarra
 @_jit
 def ground_rows(jacobians: np.ndarray, points: np.ndarray, z: np.ndarray, ground: float,
                 G: np.ndarray, h: np.ndarray) -> None:
-    """Ground clearance rows: ``G[r] = -J_z`` of contact point ``points[r]`` (its Jacobian
-    ``jacobians[r]``, (6, n)), ``h[r] = z[points[r]] - ground``."""
+    """Ground clearance rows: ``G[r] = -J_z`` of contact point ``i = points[r]`` (its
+    Jacobian ``jacobians[i]``, (6, n)), ``h[r] = z[i] - ground``."""
     n = G.shape[1]
     for r in range(points.shape[0]):
+        i = points[r]
         for j in range(n):
-            G[r, j] = -jacobians[r, 2, j]
-        h[r] = z[points[r]] - ground
+            G[r, j] = -jacobians[i, 2, j]
+        h[r] = z[i] - ground
 
 
 @_jit
@@ -381,3 +383,66 @@ def drift_projection(J: np.ndarray, feet: np.ndarray, rows: np.ndarray, b: np.nd
         for r in range(rows[p]):
             out[feet[p], r] = b[a + r] - damping * y[a + r]  # (J J^T) y = b - damping y
         a += rows[p]
+
+
+@_jit
+def foot_lift(pts: np.ndarray, starts: np.ndarray, ground: np.ndarray, tol: float,
+              lift: np.ndarray, touching: np.ndarray) -> None:
+    """Per foot, the height of its lowest contact point above its ground, ``lift`` (n_feet,)
+    [m], and ``touching = lift <= tol``; the feet's points are the rows ``starts[i]`` up to
+    ``starts[i + 1]`` of pts (k, 3)."""
+    n = starts.shape[0]
+    k = pts.shape[0]
+    for i in range(n):
+        end = starts[i + 1] if i + 1 < n else k
+        z = pts[starts[i], 2]
+        for r in range(starts[i] + 1, end):
+            z = min(z, pts[r, 2])
+        lift[i] = z - ground[i]
+        touching[i] = lift[i] <= tol
+
+
+@_jit
+def support(V: np.ndarray, normals: np.ndarray, offsets: np.ndarray, px: float, py: float,
+            depth: np.ndarray) -> tuple[float, float]:
+    """Of the CoM (px, py) and a polygon of h >= 3 vertices: how far inside each edge's
+    line (``depth`` (h,), written), the least of these, and the signed distance to the
+    boundary (the least depth when inside)."""
+    dmin = polygon_depths(normals, offsets, px, py, depth)
+    if dmin >= 0.0:
+        return dmin, dmin
+    return dmin, polygon_distance(V, normals, offsets, px, py)
+
+
+@_jit
+def foot_heights(pts: np.ndarray, starts: np.ndarray, moved: np.ndarray, ref: np.ndarray,
+                 out: np.ndarray) -> None:
+    """Per foot the height of its lowest contact point (the rows ``starts[i]`` up to
+    ``starts[i + 1]`` of pts (k, 3)) where ``moved[i]``, else ``ref[i]``."""
+    n = starts.shape[0]
+    k = pts.shape[0]
+    for i in range(n):
+        if not moved[i]:
+            out[i] = ref[i]
+            continue
+        end = starts[i + 1] if i + 1 < n else k
+        z = pts[starts[i], 2]
+        for r in range(starts[i] + 1, end):
+            z = min(z, pts[r, 2])
+        out[i] = z
+
+
+@_jit
+def limit_excess(lower: np.ndarray, upper: np.ndarray, q: np.ndarray) -> float:
+    """``max(lower - q, q - upper)`` over the joints (NaN if any is NaN)."""
+    e = -np.inf
+    for i in range(q.shape[0]):
+        a = lower[i] - q[i]
+        b = q[i] - upper[i]
+        if b > a or b != b:
+            a = b
+        if a > e or a != a:
+            e = a
+            if e != e:
+                break
+    return e

@@ -146,6 +146,7 @@ class SupportPolygon:
         self.vertices = np.zeros((0, 2))
         self.normals = np.zeros((0, 2))
         self.offsets = np.zeros(0)
+        self.depth = np.zeros(0)
         self.index = np.zeros(0, dtype=int)
         self.line_width = float(line_width)
         if points is not None:
@@ -169,9 +170,11 @@ class SupportPolygon:
         if h < 3:
             self.normals = _NO_NORMALS
             self.offsets = _NO_OFFSETS
+            self.depth = _NO_OFFSETS
             return
         self.normals = np.empty((h, 2))
         self.offsets = np.empty(h)
+        self.depth = np.empty(h)  # a point's depth inside each edge (the controller's buffer)
         _kernels.polygon_edges(V, self.normals, self.offsets)
 
     @property

@@ -66,8 +66,9 @@ class StepKinematics:
         foot_targets: (n_feet, 6) per foot the motion its held rows ask for (a drift
             correction towards where the foot is held; zeros, or an empty (0, 6), keep it
             exactly where it is).
-        contact_jacobians: per contact point (its index in the controller's list), (6, n)
-            LOCAL_WORLD_ALIGNED Jacobian; filled for the points of feet in the air only.
+        contact_jacobians: (k, 6, n) per contact point (its index in the controller's
+            list) the LOCAL_WORLD_ALIGNED Jacobian; filled for the points of feet in the air
+            only.
         contact_z: (k,) height of every contact point [m].
         ground: height of the ground at the contact points [m].
         polygon: the support polygon the CoM must stay in (stance feet only).
@@ -83,7 +84,7 @@ class StepKinematics:
     com_jacobian: np.ndarray | None = None
     foot_jacobians: np.ndarray = field(default_factory=lambda: np.zeros((0, 6, 0)))
     foot_targets: np.ndarray = field(default_factory=lambda: np.zeros((0, 6)))
-    contact_jacobians: dict[int, np.ndarray] = field(default_factory=dict)
+    contact_jacobians: np.ndarray = field(default_factory=lambda: np.zeros((0, 6, 0)))
     contact_z: np.ndarray = field(default_factory=lambda: np.zeros(0))
     ground: float = 0.0
     polygon: SupportPolygon = field(default_factory=SupportPolygon)
@@ -144,8 +145,7 @@ class JointBox(BoxConstraint):
 
     def excess(self, joint_q: np.ndarray) -> float:
         """How far (max over joints) positions (n_joint,) are outside the limits [rad] / [m]."""
-        e = float(np.maximum(self.lower - joint_q, joint_q - self.upper).max())
-        return max(0.0, e)
+        return max(0.0, _kernels.limit_excess(self.lower, self.upper, joint_q))
 
 
 class StanceFeet(EqualityConstraint):
@@ -236,6 +236,7 @@ class GroundClearance(InequalityConstraint):
             raise ConfigError("GroundClearance needs at least one contact point")
         super().__init__(len(points), **kwargs)
         self.points = tuple(int(i) for i in points)
+        self._points = np.array(self.points, dtype=np.int64)
 
     def compute_qp_inequalities(self, context: StepKinematics) -> Constraint:
         G, h = np.empty((self.size, context.n)), np.empty(self.size)
@@ -243,8 +244,5 @@ class GroundClearance(InequalityConstraint):
         return Constraint(G, h)
 
     def fill(self, G_out: np.ndarray, h_out: np.ndarray, context: StepKinematics) -> None:
-        J = context.contact_jacobians
-        z = context.contact_z
-        for r, i in enumerate(self.points):
-            np.negative(J[i][2], out=G_out[r])
-            h_out[r] = z[i] - context.ground
+        _kernels.ground_rows(context.contact_jacobians, self._points, context.contact_z,
+                             context.ground, G_out, h_out)

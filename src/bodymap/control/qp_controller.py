@@ -628,9 +628,9 @@ class QPController:
                                         for _ in foot.contact_frames], dtype=int)
         # references into the data (Pinocchio updates them in place)
         self._contact_M = [data.oMf[f] for f in self._contact_frames]
+        self._pred_M = [self._data_pred.oMf[f] for f in self._contact_frames]
         self._hold_M = [data.oMf[f.hold_frame] for f in self._feet]
         counts = [len(f.contact_frames) for f in self._feet]
-        self._one_point_feet = all(c == 1 for c in counts)
         self._contact_starts = np.concatenate([[0], np.cumsum(counts)[:-1]]).astype(np.intp)
 
     def _pin_contiguous(self) -> bool:
@@ -940,6 +940,7 @@ class QPController:
             self._polygon = SupportPolygon()
             self._contact_polys: dict[bytes, SupportPolygon] = {}
             self._ctx.foot_jacobians = np.zeros((n_feet, 6, self.nv))
+            self._ctx.contact_jacobians = np.zeros((len(self._contact_frames), 6, self.nv))
             self._zero_targets = np.zeros((n_feet, 6))
             self._zero_targets.setflags(write=False)
             self._drift_clock = 0
@@ -1029,6 +1030,7 @@ class QPController:
                     self._rest_foot[pos[k]] = i
                 j = model.parents[j]
         self._affected_list = [f.affected for f in self._feet]
+        self._affected_mask = np.array(self._affected_list, dtype=bool)
 
     # ------------------------------------------------------------------ balance logic
     def _predicted_heights(self, subgoal: np.ndarray) -> np.ndarray:
@@ -1046,13 +1048,14 @@ class QPController:
         self._fill_q(s, None, q)
         model, data = self.robot.model, self._data_pred
         pin.forwardKinematics(model, data, q)
+        if not self._track_moves:
+            pin.updateFramePlacements(model, data)
+            z = np.empty(len(self._feet))
+            _kernels.foot_heights(np.array([M.translation for M in self._pred_M]),
+                                  self._contact_starts, self._affected_mask, self._ref_z, z)
+            return z
         z = self._ref_z.copy()
         update = pin.updateFramePlacement
-        if not self._track_moves:
-            for i in self._affected:
-                z[i] = min(update(model, data, f).translation[2]
-                           for f in self._feet[i].contact_frames)
-            return z
         moved = self._moved
         ref = self._ref_pts
         for i in self._affected:
@@ -1310,13 +1313,11 @@ class QPController:
                       subgoal: np.ndarray, com_xy: np.ndarray) -> None:
         """Feet, phases, polygon and the recorded margins of one step (a rig with feet)."""
         pts = np.array([M.translation for M in self._contact_M])
-        if self._one_point_feet:
-            lift = pts[:, 2] - self._foot_ground
-        else:
-            lift = np.minimum.reduceat(pts[:, 2], self._contact_starts)
-            lift -= self._foot_ground
+        n_feet = len(self._feet)
+        lift, touching = np.empty(n_feet), np.empty(n_feet, dtype=bool)  # recorded: new
+        _kernels.foot_lift(pts, self._contact_starts, self._foot_ground, self.contact_tol,
+                           lift, touching)
         ctx.contact_z = pts[:, 2]
-        touching = lift <= self.contact_tol
         if self.balance:
             poly = self._polygon
             if self._base_from_world:  # feet slide a little in physics
@@ -1341,10 +1342,9 @@ class QPController:
             for i, f in self._held_frames:
                 J[i] = pin.getFrameJacobian(model, data, f, lwa)
             ctx.foot_targets = self._foot_targets(J, pts)
-            if self._air_points:
-                ctx.contact_jacobians = {
-                    k: pin.getFrameJacobian(model, data, self._contact_frames[k], lwa)
-                    for k in self._air_points}
+            Jc = ctx.contact_jacobians
+            for k in self._air_points:
+                Jc[k] = pin.getFrameJacobian(model, data, self._contact_frames[k], lwa)
             info["support_margin"] = support
             # the margin recorded is to the polygon of the feet on the ground (within
             # contact_tol), whatever the controller holds
@@ -1372,9 +1372,10 @@ class QPController:
         of the CoM to the polygon [m]."""
         if not poly.n_edges:
             return None, -math.inf, poly.signed_distance(com_xy)
-        d = poly.offsets - poly.normals @ com_xy
-        dmin = float(d.min())
-        return d, dmin, dmin if dmin >= 0.0 else poly.signed_distance(com_xy)
+        d = poly.depth
+        dmin, dist = _kernels.support(poly.vertices, poly.normals, poly.offsets,
+                                      float(com_xy[0]), float(com_xy[1]), d)
+        return d, dmin, dist
 
     def _contact_margin(self, touching: np.ndarray, pts: np.ndarray,
                         com_xy: np.ndarray) -> float:
