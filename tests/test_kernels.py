@@ -184,3 +184,20 @@ def test_ground_rows_keep_the_air_points_above_the_ground():
     K.ground_rows(J, np.array([3, 1]), z, -0.1, G[:, :18], h)
     assert np.array_equal(G[:, :18], -J[[3, 1], 2]) and np.array_equal(h, z[[3, 1]] + 0.1)
     assert np.all(G[:, 18:] == 5.0)
+
+
+def test_hull_distance_is_the_support_polygon_of_the_kept_points():
+    from bodymap.control.balance import SupportPolygon
+
+    for k in range(60):
+        P = RNG.uniform(-0.3, 0.3, size=(6, 2))
+        keep = RNG.uniform(size=6) < 0.6
+        if k % 10 == 0:
+            keep[:] = False
+            keep[k % 6] = True  # one point
+        q = RNG.uniform(-0.4, 0.4, size=2)
+        got = K.hull_distance(P, keep, 1e-9, *q)
+        if not keep.any():
+            assert got == -np.inf
+        else:
+            assert got == pytest.approx(SupportPolygon(P[keep]).signed_distance(q), abs=1e-15)

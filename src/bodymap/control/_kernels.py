@@ -26,8 +26,8 @@ else:
 
     _jit = numba.njit(cache=True, nogil=True)
 
-__all__ = ["answer_check", "convex_hull", "drift_projection", "foot_heights", "foot_lift",
-           "ground_rows", "inradius", "joint_box", "limit_excess", "point_drift",
+__all__ = ["answer_check", "band", "convex_hull", "drift_projection", "foot_heights", "foot_lift",
+           "ground_rows", "hull_distance", "inradius", "joint_box", "limit_excess", "point_drift",
            "polygon_depths", "polygon_distance", "polygon_edges", "polygon_rows", "stance_rows",
            "support", "task_targets"]
 
@@ -446,3 +446,56 @@ def limit_excess(lower: np.ndarray, upper: np.ndarray, q: np.ndarray) -> float:
             if e != e:
                 break
     return e
+
+
+@_jit
+def band(V: np.ndarray, w: float) -> np.ndarray:
+    """The rectangle (4, 2), counter-clockwise, of half-width ``w`` around the segment
+    V[0]-V[1] (its ends extended by ``w``) [m]."""
+    ax, ay, bx, by = V[0, 0], V[0, 1], V[1, 0], V[1, 1]
+    dx, dy = bx - ax, by - ay
+    L = np.hypot(dx, dy)
+    ux, uy = (dx / L, dy / L) if L > 0.0 else (1.0, 0.0)
+    nx, ny = -uy * w, ux * w  # left of a -> b
+    ux, uy = ux * w, uy * w
+    out = np.empty((4, 2))
+    out[0, 0], out[0, 1] = ax - ux - nx, ay - uy - ny
+    out[1, 0], out[1, 1] = bx + ux - nx, by + uy - ny
+    out[2, 0], out[2, 1] = bx + ux + nx, by + uy + ny
+    out[3, 0], out[3, 1] = ax - ux + nx, ay - uy + ny
+    return out
+
+
+@_jit
+def hull_distance(P: np.ndarray, keep: np.ndarray, tol: float, px: float, py: float) -> float:
+    """Signed distance of (px, py) to the convex hull of the points ``P[keep]`` (k, 2)
+    (positive inside; a point's or a segment's hull has no inside; -inf for no point)."""
+    m = 0
+    for i in range(keep.shape[0]):
+        if keep[i]:
+            m += 1
+    if m == 0:
+        return -np.inf
+    Q = np.empty((m, 2))
+    r = 0
+    for i in range(keep.shape[0]):
+        if keep[i]:
+            Q[r, 0], Q[r, 1] = P[i, 0], P[i, 1]
+            r += 1
+    idx = convex_hull(np.round(Q, 9), tol)
+    h = idx.shape[0]
+    V = np.empty((h, 2))
+    for i in range(h):
+        V[i, 0], V[i, 1] = Q[idx[i], 0], Q[idx[i], 1]
+    if h == 1:
+        return -np.hypot(px - V[0, 0], py - V[0, 1])
+    if h == 2:
+        ex, ey = V[1, 0] - V[0, 0], V[1, 1] - V[0, 1]
+        L2 = ex * ex + ey * ey
+        t = 0.0
+        if L2 != 0.0:
+            t = min(1.0, max(0.0, ((px - V[0, 0]) * ex + (py - V[0, 1]) * ey) / L2))
+        return -np.hypot(px - (V[0, 0] + t * ex), py - (V[0, 1] + t * ey))
+    normals, offsets = np.empty((h, 2)), np.empty(h)
+    polygon_edges(V, normals, offsets)
+    return polygon_distance(V, normals, offsets, px, py)

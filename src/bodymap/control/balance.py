@@ -110,17 +110,6 @@ def _next(h: int) -> np.ndarray:
     return a
 
 
-def _band(a: np.ndarray, b: np.ndarray, w: float) -> np.ndarray:
-    """The rectangle (4, 2), counter-clockwise, of half-width ``w`` around the segment a-b
-    (its ends extended by ``w``) [m]."""
-    d = b - a
-    L = math.hypot(d[0], d[1])
-    u = d / L if L > 0.0 else np.array([1.0, 0.0])
-    n = np.array([-u[1], u[0]]) * w  # left of a -> b
-    u = u * w
-    return np.array([a - u - n, b + u - n, b + u + n, a - u + n])
-
-
 class SupportPolygon:
     """The convex hull of stance contact points, with its half-planes and distances.
 
@@ -164,7 +153,7 @@ class SupportPolygon:
             points = np.asarray(points, dtype=float).reshape(-1, 2)
         V = points[self.index]
         if len(V) == 2 and self.line_width > 0.0:
-            V = _band(V[0], V[1], self.line_width)
+            V = _kernels.band(V, self.line_width)
         self.vertices = V
         h = len(V)
         if h < 3:

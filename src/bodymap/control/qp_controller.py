@@ -1087,13 +1087,14 @@ class QPController:
                 thr = self.move_threshold
                 want = [w or (a and m > thr)
                         for w, a, m in zip(want, self._affected_list, self._moved.tolist())]
-            # a foot put down early may go again once unwanted
-            self._grounded = [g and w for g, w in zip(self._grounded, want)]
-            self._want = want
             self._want_height = above
-            wanted = tuple(i for i in self._held if want[i])
-            changed = wanted != self._quiet
-            self._key_stale = True
+            if want != self._want:  # (most new subgoals change no foot's want)
+                # a foot put down early may go again once unwanted
+                self._grounded = [g and w for g, w in zip(self._grounded, want)]
+                self._want = want
+                wanted = tuple(i for i in self._held if want[i])
+                changed = wanted != self._quiet
+                self._key_stale = True
         feet, want, grounded = self._feet, self._want, self._grounded
         if self._key_stale:  # the wants or a phase changed since the key was made
             self._key_stale = False
@@ -1391,19 +1392,10 @@ class QPController:
                 poly = self._contact_polys[key] = SupportPolygon(
                     pts[touching[self._contact_owner], :2])
             return poly.signed_distance(com_xy)
-        key = touching.tobytes()
-        xy = pts[touching[self._contact_owner], :2]
-        if (touching & ~self._held_mask).any():
-            # a foot touches that is not held (it may slide along the ground anywhere)
-            return SupportPolygon(xy).signed_distance(com_xy)
-        poly = self._contact_polys.get(key)
-        if poly is None:
-            poly = self._contact_polys[key] = SupportPolygon(xy)
-        else:
-            # held feet slide a little in physics: the hull's cyclic order is kept (as for
-            # the stance polygon), their positions refreshed
-            poly.move_points(xy)
-        return poly.signed_distance(com_xy)
+        # in physics feet slide, and a foot in the air may touch down anywhere: the hull of
+        # the touching points, anew every step (one kernel call)
+        return _kernels.hull_distance(pts, touching[self._contact_owner], 1e-9,
+                                      float(com_xy[0]), float(com_xy[1]))
 
     def _write_targets(self, lay: _Layout, state: np.ndarray, subgoal: np.ndarray,
                        target_action: np.ndarray, absolute_target: np.ndarray | None) -> None:
