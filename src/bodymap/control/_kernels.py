@@ -28,8 +28,8 @@ else:
 
 __all__ = ["answer_check", "band", "convex_hull", "drift_projection", "foot_heights", "foot_lift",
            "ground_rows", "hull_distance", "inradius", "joint_box", "limit_excess", "point_drift",
-           "polygon_depths", "polygon_distance", "polygon_edges", "polygon_rows", "stance_rows",
-           "support", "task_targets"]
+           "polygon_depths", "polygon_distance", "polygon_edges", "polygon_from", "polygon_rows",
+           "stance_rows", "support", "task_targets"]
 
 
 @_jit
@@ -499,3 +499,23 @@ def hull_distance(P: np.ndarray, keep: np.ndarray, tol: float, px: float, py: fl
     normals, offsets = np.empty((h, 2)), np.empty(h)
     polygon_edges(V, normals, offsets)
     return polygon_distance(V, normals, offsets, px, py)
+
+
+@_jit
+def polygon_from(points: np.ndarray, index: np.ndarray, line_width: float
+                 ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """The polygon of ``points[index]`` (its vertices, counter-clockwise): ``(vertices,
+    normals, offsets, depth buffer)``; two vertices with ``line_width`` > 0 stand for the
+    band around them (:func:`band`); fewer than three have no edges (empty normals)."""
+    h = index.shape[0]
+    V = np.empty((h, 2))
+    for i in range(h):
+        V[i, 0], V[i, 1] = points[index[i], 0], points[index[i], 1]
+    if h == 2 and line_width > 0.0:
+        V = band(V, line_width)
+        h = 4
+    if h < 3:
+        return V, np.empty((0, 2)), np.empty(0), np.empty(0)
+    normals, offsets = np.empty((h, 2)), np.empty(h)
+    polygon_edges(V, normals, offsets)
+    return V, normals, offsets, np.empty(h)

@@ -96,10 +96,6 @@ def signed_distance(point: np.ndarray, vertices: np.ndarray) -> float:
 
 
 _NEXT: dict[int, np.ndarray] = {}
-_NO_NORMALS = np.zeros((0, 2))
-_NO_NORMALS.setflags(write=False)
-_NO_OFFSETS = np.zeros(0)
-_NO_OFFSETS.setflags(write=False)
 
 
 def _next(h: int) -> np.ndarray:
@@ -136,7 +132,7 @@ class SupportPolygon:
         self.normals = np.zeros((0, 2))
         self.offsets = np.zeros(0)
         self.depth = np.zeros(0)
-        self.index = np.zeros(0, dtype=int)
+        self.index = np.zeros(0, dtype=np.int64)
         self.line_width = float(line_width)
         if points is not None:
             self.set_points(points)
@@ -151,20 +147,9 @@ class SupportPolygon:
         """Same points as the last :meth:`set_points`, moved (k, 2) [m]; the order is kept."""
         if not (isinstance(points, np.ndarray) and points.ndim == 2):
             points = np.asarray(points, dtype=float).reshape(-1, 2)
-        V = points[self.index]
-        if len(V) == 2 and self.line_width > 0.0:
-            V = _kernels.band(V, self.line_width)
-        self.vertices = V
-        h = len(V)
-        if h < 3:
-            self.normals = _NO_NORMALS
-            self.offsets = _NO_OFFSETS
-            self.depth = _NO_OFFSETS
-            return
-        self.normals = np.empty((h, 2))
-        self.offsets = np.empty(h)
-        self.depth = np.empty(h)  # a point's depth inside each edge (the controller's buffer)
-        _kernels.polygon_edges(V, self.normals, self.offsets)
+        # depth: a point's depth inside each edge (the controller's buffer)
+        self.vertices, self.normals, self.offsets, self.depth = _kernels.polygon_from(
+            points, self.index, self.line_width)
 
     @property
     def n_edges(self) -> int:
