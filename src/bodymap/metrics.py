@@ -112,14 +112,18 @@ class InducedMetrics:
     def relative_state(self, s_a: np.ndarray, s_b: np.ndarray) -> np.ndarray:
         return induced_state_metric(self.C, s_a, s_b, self.p)
 
-    def absolute_state(self, s_a: np.ndarray, s_b: np.ndarray) -> np.ndarray:
+    def absolute_state(self, s_a: np.ndarray, s_b: np.ndarray,
+                       target: np.ndarray | None = None) -> np.ndarray:
         """Eq. (5) on absolute states: C applied to the demonstrator's absolute state.
 
         An affine map's offset ``b`` is a relative pose of the imitator; its absolute image
         ``T_b b`` is added instead of ``b``, so the metric at (demonstrator state, imitator
         state + b) equals the linear map's at (demonstrator state, imitator state).
+        ``target``: :meth:`absolute_target` of ``s_a`` if the caller has it already.
         """
-        target, b = _same_shape(self.absolute_target(s_a), self.imitator.absolute(s_b),
+        if target is None:
+            target = self.absolute_target(s_a)
+        target, b = _same_shape(target, self.imitator.absolute(s_b),
                                 "induced absolute state metric (target vs imitator)")
         return lp_norm(target - b, self.p, self.C.eps)
 
@@ -137,9 +141,11 @@ class InducedMetrics:
     def action(self, a_a: np.ndarray, a_b: np.ndarray) -> np.ndarray:
         return induced_action_metric(self.C, a_a, a_b, self.p)
 
-    def series(self, demonstrator_states: np.ndarray, imitator_states: np.ndarray
-               ) -> dict[str, np.ndarray]:
-        """All three metrics along a run: states (T, n) and (T, m) -> three (T,) arrays.
+    def series(self, demonstrator_states: np.ndarray, imitator_states: np.ndarray,
+               absolute_targets: np.ndarray | None = None) -> dict[str, np.ndarray]:
+        """All three metrics along a run: states (T, n) and (T, m) -> three (T,) arrays
+        (``absolute_targets``: :meth:`absolute_target` of the demonstrator's states, if the
+        caller has them).
 
         Actions are differences of consecutive relative states (the first is 0).
         """
@@ -147,7 +153,7 @@ class InducedMetrics:
         sb = np.asarray(imitator_states, dtype=float)
         return {
             "relative_state": self.relative_state(sa, sb),
-            "absolute_state": self.absolute_state(sa, sb),
+            "absolute_state": self.absolute_state(sa, sb, absolute_targets),
             "action": self.action(actions(sa), actions(sb)),
         }
 

@@ -266,7 +266,8 @@ def run_imitation(
         "subgoal_state": rec_goal[:n].copy(),
         "command": rec_cmd[:n].copy(),
     }
-    metrics = metrics.series(arrays["demonstrator_state"], arrays["imitator_state"])
+    metrics = metrics.series(arrays["demonstrator_state"], arrays["imitator_state"],
+                             absolute_targets[idx])
     for key in METRICS:
         arrays[f"metric_{key}"] = metrics[key]
     for key, vals in _extra_series(step_extras).items():
