@@ -78,6 +78,9 @@ def test_series_and_weighted_combination():
     np.testing.assert_allclose(out["relative_state"], [0, 0.5, 0])
     np.testing.assert_allclose(out["absolute_state"], [0, 1.5, 0])  # a, b, c thetas all +0.5
     np.testing.assert_allclose(out["action"], [0, 0.5, 0.5])
+    # the absolute targets, when the caller has them, give the same series
+    given = m.series(sa, sb, absolute_targets=m.absolute_target(sa))
+    assert all(np.array_equal(given[k], out[k]) for k in out)
     np.testing.assert_allclose(actions(sb)[:, 0], [0, 0.5, -0.5])
     combo = weighted_metric(out, {"relative_state": 1.0, "action": 2.0})
     np.testing.assert_allclose(combo, [0, 1.5, 1.0])
