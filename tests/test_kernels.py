@@ -201,3 +201,18 @@ def test_hull_distance_is_the_support_polygon_of_the_kept_points():
             assert got == -np.inf
         else:
             assert got == pytest.approx(SupportPolygon(P[keep]).signed_distance(q), abs=1e-15)
+
+
+def test_capacity_is_the_inradius_of_the_support_a_line_only_under_the_com():
+    from bodymap.control.balance import SupportPolygon
+
+    for _ in range(30):
+        P = RNG.uniform(-0.3, 0.3, size=(RNG.integers(3, 6), 2))
+        r, line = K.capacity(P, 1e-9, 0.05, 0.0, 0.0)
+        assert not line and r == pytest.approx(SupportPolygon(P).inradius(), abs=1e-15)
+    a, b = np.array([0.2, 0.15]), np.array([-0.2, -0.15])  # a trot's diagonal
+    r, line = K.capacity(np.array([a, b]), 1e-9, 0.05, 0.0, 0.0)  # the CoM on the line
+    assert line and r == pytest.approx(0.05)  # the band's half-width
+    r, line = K.capacity(np.array([a, b]), 1e-9, 0.05, 0.1, -0.1)  # the CoM 0.14 m off it
+    assert line and r == 0.0
+    assert K.capacity(np.array([a, b]), 1e-9, 0.0, 0.0, 0.0) == (0.0, True)  # no band

@@ -26,10 +26,10 @@ else:
 
     _jit = numba.njit(cache=True, nogil=True)
 
-__all__ = ["answer_check", "band", "convex_hull", "drift_projection", "foot_heights", "foot_lift",
-           "ground_rows", "hull_distance", "inradius", "joint_box", "limit_excess", "point_drift",
-           "polygon_depths", "polygon_distance", "polygon_edges", "polygon_from", "polygon_rows",
-           "stance_rows", "support", "task_targets"]
+__all__ = ["answer_check", "band", "capacity", "convex_hull", "drift_projection", "foot_heights",
+           "foot_lift", "ground_rows", "hull_distance", "inradius", "joint_box", "limit_excess",
+           "point_drift", "polygon_depths", "polygon_distance", "polygon_edges", "polygon_from",
+           "polygon_rows", "stance_rows", "support", "task_targets"]
 
 
 @_jit
@@ -519,3 +519,19 @@ def polygon_from(points: np.ndarray, index: np.ndarray, line_width: float
     normals, offsets = np.empty((h, 2)), np.empty(h)
     polygon_edges(V, normals, offsets)
     return V, normals, offsets, np.empty(h)
+
+
+@_jit
+def capacity(P: np.ndarray, tol: float, line_width: float, px: float, py: float
+             ) -> tuple[float, bool]:
+    """Of the support the points P (k, 2) would give: ``(inradius, is a line)``; a line
+    (fewer than three hull vertices) with ``line_width`` > 0 stands for its band, whose
+    inradius counts only if (px, py) is already in it (0 otherwise)."""
+    index = convex_hull(np.round(P, 9), tol)
+    line = index.shape[0] < 3
+    V, normals, offsets, _ = polygon_from(P, index, line_width)
+    if normals.shape[0] == 0:
+        return 0.0, line
+    if line and line_width > 0.0 and polygon_distance(V, normals, offsets, px, py) < 0.0:
+        return 0.0, line
+    return inradius(normals, offsets), line

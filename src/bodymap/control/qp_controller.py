@@ -938,7 +938,6 @@ class QPController:
                 st = np.array([f.phase == STANCE for f in self._feet])
                 self._foot_ground[st] = z[st]
             self._polygon = SupportPolygon()
-            self._contact_polys: dict[bytes, SupportPolygon] = {}
             self._ctx.foot_jacobians = np.zeros((n_feet, 6, self.nv))
             self._ctx.contact_jacobians = np.zeros((len(self._contact_frames), 6, self.nv))
             self._zero_targets = np.zeros((n_feet, 6))
@@ -968,7 +967,6 @@ class QPController:
         self._polygon.set_points(pts[self._stance_points, :2])
         self._layout_key = (self._held, self._quiet)
         self._key_stale = True
-        self._contact_polys.clear()  # a foot was put down or lifted: the hulls change
 
     def _phase_layout(self, phases: tuple[int, ...]) -> tuple[Any, ...]:
         """The index arrays of one combination of foot phases (cached by :meth:`_configure`)."""
@@ -1166,12 +1164,8 @@ class QPController:
         a trot passes through the middle, the line of the two front feet does not)."""
         if not feet:
             return 0.0, True
-        poly = SupportPolygon(line_width=self._line_width(feet))
-        poly.set_points(self._points_of(feet, pts))
-        line = len(poly.index) < 3
-        if line and poly.line_width > 0.0 and poly.signed_distance(com_xy) < 0:
-            return 0.0, line
-        return poly.inradius(), line
+        return _kernels.capacity(np.ascontiguousarray(self._points_of(feet, pts)), 1e-9,
+                                 self._line_width(feet), float(com_xy[0]), float(com_xy[1]))
 
     def _line_width(self, feet: Sequence[int]) -> float:
         """Half-width [m] of the band a line support of these feet stands for (0: none)."""
@@ -1383,17 +1377,9 @@ class QPController:
         """Signed distance of the CoM to the hull of the feet on the ground (positive inside)."""
         if not self._base_from_world:
             # no contact forces in the kinematic world: only the held feet carry the robot
-            # (a swinging foot skimming the ground does not); held feet stay where they were
-            # put down, so a set of them keeps its hull until a phase changes
+            # (a swinging foot skimming the ground does not)
             touching = touching & self._held_mask
-            key = touching.tobytes()
-            poly = self._contact_polys.get(key)
-            if poly is None:
-                poly = self._contact_polys[key] = SupportPolygon(
-                    pts[touching[self._contact_owner], :2])
-            return poly.signed_distance(com_xy)
-        # in physics feet slide, and a foot in the air may touch down anywhere: the hull of
-        # the touching points, anew every step (one kernel call)
+        # the hull of the touching points as they are now (one kernel call)
         return _kernels.hull_distance(pts, touching[self._contact_owner], 1e-9,
                                       float(com_xy[0]), float(com_xy[1]))
 
