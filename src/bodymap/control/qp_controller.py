@@ -276,6 +276,11 @@ class _Layout:
         self.qx = problem.q[:n]
         self.lbx = problem.lb[:n]
         self.ubx = problem.ub[:n]
+        # the joint entries of the box (the base's stay unbounded): written straight by the
+        # box's kernel every step
+        self.lbx[:box.first] = -np.inf
+        self.ubx[:box.first] = np.inf
+        self.lbj, self.ubj = self.lbx[box.first:], self.ubx[box.first:]
         self.soft = [problem.block(c.name) for c in (feet, polygon) if c is not None and c.soft]
         self.slack_cols = np.arange(n, problem.n_var)
         self.n_eq = int(problem.equality.sum())
@@ -290,7 +295,8 @@ class _Layout:
         for t, hi, lo in self.l1:
             hi[...] = t.t
             lo[...] = t.t
-        self.box.fill(self.lbx, self.ubx, ctx)
+        box = self.box  # JointBox.fill without its per-call checks (the views are fixed)
+        _kernels.joint_box(box.lower, box.upper, box.cap, ctx.joint_q, self.lbj, self.ubj)
         for kind, con, A, u, A2, l2 in self.rows:
             con.fill(A, u, ctx)
             if kind == "eq":
