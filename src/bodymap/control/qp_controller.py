@@ -750,7 +750,7 @@ class QPController:
             w = np.full(len(rest), self.posture)
             if self.balance and self._feet:
                 owner = self._rest_foot
-                w[(owner >= 0) & ~np.isin(owner, held)] = self.swing_posture
+                w[(owner >= 0) & ~_member(owner, held)] = self.swing_posture
             tasks.append(InducedTask(P, w, norm="l2", name="posture"))
         return tasks
 
@@ -981,8 +981,8 @@ class QPController:
         held = tuple(i for i in range(n) if phases[i] != SWING)
         stance = tuple(i for i in range(n) if phases[i] == STANCE)
         owner = self._contact_owner
-        stance_mask = np.isin(np.arange(n), stance)  # kept as bytes: compared every step
-        held_mask = np.isin(np.arange(n), held)
+        stance_mask = _member(np.arange(n), stance)  # kept as bytes: compared every step
+        held_mask = _member(np.arange(n), held)
         held_mask.setflags(write=False)
         # point feet hold their contact point: its position is a row of pts
         pos = {f: k for k, f in enumerate(self._contact_frames)}
@@ -996,8 +996,8 @@ class QPController:
         drift = (np.zeros(a), np.array(held, dtype=np.int64),
                  np.array([feet[i].rows for i in held], dtype=np.int64),
                  np.zeros((n, 6)), np.zeros((len(held), 3)))
-        return (held, stance, np.flatnonzero(np.isin(owner, stance)), held_mask,
-                tuple(int(k) for k in np.flatnonzero(~np.isin(owner, held))),
+        return (held, stance, np.flatnonzero(_member(owner, stance)), held_mask,
+                tuple(int(k) for k in np.flatnonzero(~_member(owner, held))),
                 [self._hold_M[i] for i in held],
                 [(j, i) for j, i in enumerate(held) if feet[i].rows == 6],
                 [(i, feet[i].hold_frame) for i in held], pt_rows,
@@ -1246,7 +1246,7 @@ class QPController:
         """The ground-plane positions (k, 2) of the contact points of ``feet`` [m]."""
         rows = self._points_cache.get(feet)
         if rows is None:
-            rows = self._points_cache[feet] = np.flatnonzero(np.isin(self._contact_owner, feet))
+            rows = self._points_cache[feet] = np.flatnonzero(_member(self._contact_owner, feet))
         return pts[rows, :2]
 
     def command(self, state: np.ndarray, subgoal: np.ndarray, target_action: np.ndarray,
@@ -1514,6 +1514,12 @@ class QPController:
 _NAN2 = np.full(2, np.nan)
 _NAN2.setflags(write=False)
 _FAILED = ("infeasible", "failed", "rejected", "max_iter", "unbounded")
+
+
+def _member(a: np.ndarray, values: Sequence[int]) -> np.ndarray:
+    """``np.isin(a, values)`` for a few small integers (np.isin costs ~15 us a call here)."""
+    v = set(values)
+    return np.fromiter((int(x) in v for x in a), dtype=bool, count=len(a))
 
 
 def _with_heading(level: np.ndarray, current: np.ndarray) -> np.ndarray:
