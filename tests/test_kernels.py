@@ -216,3 +216,21 @@ def test_capacity_is_the_inradius_of_the_support_a_line_only_under_the_com():
     r, line = K.capacity(np.array([a, b]), 1e-9, 0.05, 0.1, -0.1)  # the CoM 0.14 m off it
     assert line and r == 0.0
     assert K.capacity(np.array([a, b]), 1e-9, 0.0, 0.0, 0.0) == (0.0, True)  # no band
+
+
+def test_configuration_and_advance_follow_the_dof_orders():
+    m = 5
+    perm_q = np.array([7, 9, 8, 11, 10])  # where each DOF sits in q (after the base)
+    dof_of_vj = np.array([0, 2, 1, 4, 3])  # the DOF of each joint entry, velocity order
+    state, base = RNG.normal(size=m), RNG.normal(size=7)
+    q, jq = np.zeros(12), np.zeros(m)
+    K.set_configuration(state, base, perm_q, dof_of_vj, q, jq)
+    assert np.array_equal(q[:7], base) and np.array_equal(q[perm_q], state)
+    assert np.array_equal(jq, state[dof_of_vj])
+    x = RNG.normal(size=11)
+    v_of_dof = np.array([6, 8, 7, 10, 9])
+    lower, upper = -np.ones(m), np.ones(m)
+    nxt, e = K.advance(state, x, v_of_dof, dof_of_vj, lower, upper)
+    assert np.array_equal(nxt, state + x[v_of_dof])
+    v = nxt[dof_of_vj]
+    assert e == np.maximum(lower - v, v - upper).max()

@@ -26,10 +26,11 @@ else:
 
     _jit = numba.njit(cache=True, nogil=True)
 
-__all__ = ["answer_check", "band", "capacity", "convex_hull", "drift_projection", "foot_heights",
-           "foot_lift", "ground_rows", "hull_distance", "inradius", "joint_box", "limit_excess",
-           "point_drift", "polygon_depths", "polygon_distance", "polygon_edges", "polygon_from",
-           "polygon_rows", "stance_rows", "support", "task_targets"]
+__all__ = ["advance", "answer_check", "band", "capacity", "convex_hull", "drift_projection",
+           "foot_heights", "foot_lift", "ground_rows", "hull_distance", "inradius", "joint_box",
+           "limit_excess", "point_drift", "polygon_depths", "polygon_distance", "polygon_edges",
+           "polygon_from", "polygon_rows", "set_configuration", "stance_rows", "support",
+           "task_targets"]
 
 
 @_jit
@@ -535,3 +536,39 @@ def capacity(P: np.ndarray, tol: float, line_width: float, px: float, py: float
     if line and line_width > 0.0 and polygon_distance(V, normals, offsets, px, py) < 0.0:
         return 0.0, line
     return inradius(normals, offsets), line
+
+
+@_jit
+def set_configuration(state: np.ndarray, base: np.ndarray, q_of_dof: np.ndarray,
+                      dof_of_vj: np.ndarray, q: np.ndarray, joint_q: np.ndarray) -> None:
+    """A free-flyer configuration q: the base pose (7,) first, each DOF ``state[i]`` at
+    ``q[q_of_dof[i]]``; and the joint positions in velocity order, ``joint_q[j] =
+    state[dof_of_vj[j]]``."""
+    for i in range(7):
+        q[i] = base[i]
+    for i in range(state.shape[0]):
+        q[q_of_dof[i]] = state[i]
+        joint_q[i] = state[dof_of_vj[i]]
+
+
+@_jit
+def advance(state: np.ndarray, x: np.ndarray, v_of_dof: np.ndarray, dof_of_vj: np.ndarray,
+            lower: np.ndarray, upper: np.ndarray) -> tuple[np.ndarray, float]:
+    """The next state ``state[i] + x[v_of_dof[i]]`` and how far it leaves the limits
+    (``lower``/``upper`` in velocity order; max over the joints, NaN if any is NaN)."""
+    m = state.shape[0]
+    nxt = np.empty(m)
+    for i in range(m):
+        nxt[i] = state[i] + x[v_of_dof[i]]
+    e = -np.inf
+    for j in range(m):
+        v = nxt[dof_of_vj[j]]
+        a = lower[j] - v
+        b = v - upper[j]
+        if b > a or b != b:
+            a = b
+        if a > e or a != a:
+            e = a
+            if e != e:
+                break
+    return nxt, e

@@ -712,6 +712,7 @@ class QPController:
             # the starting constraint senses, which clears its working set)
             lay.cold = True
         self._joint_q = np.zeros(self.n_dofs)
+        self._joint_q_v = np.zeros(self.n_dofs)  # the joints in velocity order (a step's)
         self._dq = np.zeros(self.n_dofs)
         self._diff = np.zeros(self.n_dofs)
         self.base_pose = None
@@ -822,20 +823,18 @@ class QPController:
     def _kinematics(self, state: np.ndarray, base: np.ndarray | None) -> StepKinematics:
         """Joint entries, and for a floating base Pinocchio's kinematics, CoM and its Jacobian."""
         ctx = self._ctx
-        if self._pin_ok:
+        if self.floating_base and not self._any_continuous:
+            # the base pose and the joints into q, the joints in velocity order (one call)
+            ctx.joint_q = self._joint_q_v
+            _kernels.set_configuration(state, base, self._q_of_dof, self._dof_of_vj, self._q,
+                                       self._joint_q_v)
+        elif self._pin_ok:
             ctx.joint_q = state
         else:
             ctx.joint_q = state[self._dof_of_vj]
         if self.floating_base:
             model, data = self._model, self._data
-            if not self._base_from_world and not self._any_continuous:
-                q = self._q  # the base is ours, already unit
-                if self._pin_ok:
-                    q[7:] = state
-                else:
-                    q[self._q_of_dof] = state
-                q[:7] = base
-            else:
+            if self._any_continuous:
                 self._fill_q(state, base)
             pin.computeJointJacobians(model, data, self._q)
             pin.updateFramePlacements(model, data)
@@ -1294,7 +1293,9 @@ class QPController:
                 relaxed.status = "relaxed"
                 result = relaxed
         x = result.x
-        nxt = state + (x[self._first:] if self._pin_ok else np.take(x, self._v_of_dof))
+        box = self._box
+        nxt, excess = _kernels.advance(state, x, self._v_of_dof, self._dof_of_vj, box.lower,
+                                       box.upper)
         if self.floating_base and not self._base_from_world:
             self._q = pin.integrate(self._model, self._q, x)
             self.base_pose = self._q[:7].copy()
@@ -1302,7 +1303,7 @@ class QPController:
             info["base_orientation"] = self.base_pose[3:]
         info["qp_status"] = STATUS_CODES[result.status]
         info["qp_slack"] = result.slack
-        info["qp_limit_excess"] = self._box.excess(nxt if self._pin_ok else nxt[self._dof_of_vj])
+        info["qp_limit_excess"] = max(0.0, excess)  # (JointBox.excess, in the same call)
         info["qp_active"] = result.active
         info["qp_solve_time"] = result.solve_time
         info["qp_step_time"] = time.perf_counter() - t_start
