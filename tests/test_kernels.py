@@ -234,3 +234,12 @@ def test_configuration_and_advance_follow_the_dof_orders():
     assert np.array_equal(nxt, state + x[v_of_dof])
     v = nxt[dof_of_vj]
     assert e == np.maximum(lower - v, v - upper).max()
+
+
+def test_set_clipped_writes_only_the_given_dofs():
+    q = np.arange(10.0)
+    values = np.array([5.0, -5.0, 0.25, np.nan])
+    K.set_clipped(values, np.array([0, 1, 3]), -np.ones(3), np.ones(3),
+                  np.array([9, 8, 7, 6]), q)
+    assert q[9] == 1.0 and q[8] == -1.0 and np.isnan(q[6])
+    assert np.array_equal(q[:6], np.arange(6.0)) and q[7] == 7.0  # DOF 2 not given

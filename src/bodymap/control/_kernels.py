@@ -29,8 +29,8 @@ else:
 __all__ = ["advance", "answer_check", "band", "capacity", "convex_hull", "drift_projection",
            "foot_heights", "foot_lift", "ground_rows", "hull_distance", "inradius", "joint_box",
            "limit_excess", "point_drift", "polygon_depths", "polygon_distance", "polygon_edges",
-           "polygon_from", "polygon_rows", "set_configuration", "stance_rows", "support",
-           "task_targets"]
+           "polygon_from", "polygon_rows", "set_clipped", "set_configuration", "stance_rows",
+           "support", "task_targets"]
 
 
 @_jit
@@ -572,3 +572,18 @@ def advance(state: np.ndarray, x: np.ndarray, v_of_dof: np.ndarray, dof_of_vj: n
             if e != e:
                 break
     return nxt, e
+
+
+@_jit
+def set_clipped(values: np.ndarray, idx: np.ndarray, lower: np.ndarray, upper: np.ndarray,
+                q_of_dof: np.ndarray, q: np.ndarray) -> None:
+    """``q[q_of_dof[k]] = clip(values[k], lower[i], upper[i])`` for the DOFs ``k = idx[i]``
+    (max then min, as numpy's: a NaN stays a NaN)."""
+    for i in range(idx.shape[0]):
+        k = idx[i]
+        v = values[k]
+        if v < lower[i]:
+            v = lower[i]
+        if v > upper[i]:
+            v = upper[i]
+        q[q_of_dof[k]] = v

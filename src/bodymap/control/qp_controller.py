@@ -1045,10 +1045,14 @@ class QPController:
         joint target the QP meets by moving the body would otherwise never count as lifted.
         """
         k = self._eps_idx
-        s = self._pred_s
-        s[k] = np.minimum(np.maximum(subgoal[k], self._lower_eps), self._upper_eps)
         q = self._pred_q
-        self._fill_q(s, None, q)
+        if self._any_continuous:
+            s = self._pred_s
+            s[k] = np.minimum(np.maximum(subgoal[k], self._lower_eps), self._upper_eps)
+            self._fill_q(s, None, q)
+        else:  # only the imitated DOFs change (q holds the reference pose otherwise)
+            _kernels.set_clipped(subgoal, k, self._lower_eps, self._upper_eps,
+                                 self._q_of_dof, q)
         model, data = self.robot.model, self._data_pred
         pin.forwardKinematics(model, data, q)
         if not self._track_moves:
@@ -1260,6 +1264,7 @@ class QPController:
         """
         t_start = time.perf_counter()
         state = np.asarray(state, dtype=float)
+        subgoal = np.asarray(subgoal, dtype=float)
         if not self._ready:
             self._first_step(state)
         info: dict[str, Any] = {}
@@ -1394,7 +1399,7 @@ class QPController:
                        target_action: np.ndarray, absolute_target: np.ndarray | None) -> None:
         """This step's targets ``t`` of the layout's cost terms (and the L2 linear term)."""
         _kernels.task_targets(
-            lay.program, lay.t_all, state, np.asarray(subgoal, dtype=float),
+            lay.program, lay.t_all, state, subgoal,
             np.asarray(target_action, dtype=float), self._hold_state, self._eps_idx,
             self._rest_idx, self.gain, self._data.oMi[1].rotation if lay.has_level else _NO_R,
             self._abs_T, self._abs_c,
