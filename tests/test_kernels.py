@@ -243,3 +243,22 @@ def test_set_clipped_writes_only_the_given_dofs():
                   np.array([9, 8, 7, 6]), q)
     assert q[9] == 1.0 and q[8] == -1.0 and np.isnan(q[6])
     assert np.array_equal(q[:6], np.arange(6.0)) and q[7] == 7.0  # DOF 2 not given
+
+
+def test_the_first_compile_says_so_once_and_the_cache_is_silent(tmp_path):
+    import os
+    import subprocess
+    import sys
+
+    if os.environ.get("BODYMAP_NO_JIT"):
+        pytest.skip("kernels run as Python")
+    code = ("import numpy as np; from bodymap.control import _kernels as K; "
+            "print(K.limit_excess(-np.ones(2), np.ones(2), np.array([0.0, 1.5])))")
+    env = {**os.environ, "NUMBA_CACHE_DIR": str(tmp_path)}
+    first = subprocess.run([sys.executable, "-c", code], env=env, capture_output=True,
+                           text=True, check=True)
+    again = subprocess.run([sys.executable, "-c", code], env=env, capture_output=True,
+                           text=True, check=True)
+    assert first.stdout.strip() == again.stdout.strip() == "0.5"
+    assert first.stderr.count("compiling the QP step's kernels") == 1
+    assert again.stderr == ""

@@ -13,6 +13,7 @@ for debugging and for checking the compiled ones against their source).
 from __future__ import annotations
 
 import os
+import sys
 from collections.abc import Callable
 from typing import Any
 
@@ -23,8 +24,27 @@ if os.environ.get("BODYMAP_NO_JIT"):
         return fn
 else:
     import numba
+    from numba.core import event as _event
 
     _jit = numba.njit(cache=True, nogil=True)
+
+    class _FirstCompile(_event.Listener):  # type: ignore[misc]
+        """Says once, on stderr, that the kernels are being compiled (numba reports no
+        compile when it loads them from its cache: the first run after an install only)."""
+
+        said = False
+
+        def on_start(self, ev: Any) -> None:
+            fn = getattr(ev.data.get("dispatcher"), "py_func", None)
+            if not _FirstCompile.said and getattr(fn, "__module__", None) == __name__:
+                _FirstCompile.said = True
+                sys.stderr.write("bodymap: compiling the QP step's kernels (once after an "
+                                 "install, about 10 s; cached for later runs)\n")
+
+        def on_end(self, ev: Any) -> None:
+            pass
+
+    _event.register("numba:compile", _FirstCompile())
 
 __all__ = ["advance", "answer_check", "band", "capacity", "convex_hull", "drift_projection",
            "foot_heights", "foot_lift", "ground_rows", "hull_distance", "inradius", "joint_box",
