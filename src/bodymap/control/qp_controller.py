@@ -60,18 +60,23 @@ heights and solve time go into :attr:`QPController.info` (hence ``trace.npz``).
 Solvers. ``"daqp"`` (the default) is a fast path: each layout (a set of held feet; rebuilt
 only when a phase changes) is a :class:`bodymap.control.qp.QPProblem` built once with a
 constant Hessian; each step writes only the linear term, the bounds and the constraint rows
-into its arrays (through the same ``fill`` of every constraint the generic layer calls) and
-calls one ``daqp.Model`` kept alive (warm active set, a cold retry if the warm one fails);
-the answer is checked for primal feasibility. Every other name of
-:func:`bodymap.control.solvers.make_solver` (``"osqp"`` kept alive, ``"daqp-kkt"`` for the
-layer's daqp with its full KKT check, ``"qpsolvers:<backend>"``) goes through the generic
-layer: :meth:`QPProblem.update` and a KKT-checked solve. Why daqp is the default
+into its arrays (through the same kernels as the ``fill`` of every constraint the generic
+layer calls) and calls one ``daqp.Model`` kept alive (warm active set within a run, a cold
+retry if the warm one fails); the answer is checked for primal feasibility. Every other
+name of :func:`bodymap.control.solvers.make_solver` (``"osqp"`` kept alive, ``"daqp-kkt"``
+for the layer's daqp with its full KKT check, ``"qpsolvers:<backend>"``) goes through the
+generic layer: :meth:`QPProblem.update` and a KKT-checked solve. Why daqp is the default
 (``tools/bench_control_step.py``, whole control steps, medians on this machine): it is the
-fastest by 1.4-5x (a1 with balance 60-85 us; OSQP kept alive 210 us, quadprog 310 us) and
-exact (its steps equal a cold daqp's and quadprog's to 1e-13 where those are reliable);
-OSQP, first order, ends "solved_inaccurate" on the humanoid and Talos balance problems
-(errors ~3e-4) and quadprog stops short of the optimum on the nearly dependent stance rows
-of straight legs.
+fastest by 3-6x (a1 with balance 34 us; OSQP kept alive 200 us, quadprog 310 us) and exact
+(its steps equal a cold daqp's and quadprog's to 1e-13 where those are reliable, 7.5e-7 on
+Talos with balance); OSQP, first order, ends "solved_inaccurate" on the Talos balance
+problem (errors ~3e-4) and quadprog stops short of the optimum on the nearly dependent
+stance rows of straight legs.
+
+Speed. The step's arithmetic on its small arrays (the cost terms' targets, the bounds and
+rows, the feet's drift correction, the support polygons) runs in compiled kernels
+(:mod:`bodymap.control._kernels`): a numpy call costs ~0.3-1 us of dispatch on arrays of a
+few dozen entries, a kernel does the work of several in one call.
 
 Absolute target. The paper's absolute metric compares the imitator's absolute state with
 ``C`` applied to the demonstrator's *absolute* state, ``(T_a S^a + c_a) C``, which differs
