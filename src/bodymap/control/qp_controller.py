@@ -716,10 +716,7 @@ class QPController:
             # on the one before (the set-up is kept; the first update of the run hands daqp
             # the starting constraint senses, which clears its working set)
             lay.cold = True
-        self._joint_q = np.zeros(self.n_dofs)
         self._joint_q_v = np.zeros(self.n_dofs)  # the joints in velocity order (a step's)
-        self._dq = np.zeros(self.n_dofs)
-        self._diff = np.zeros(self.n_dofs)
         self.base_pose = None
         self.start_base = None  # the base pose (7,) of the run's first step, set then
         self._ready = False
