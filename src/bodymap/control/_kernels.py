@@ -54,6 +54,20 @@ __all__ = ["advance", "answer_check", "band", "capacity", "convex_hull", "drift_
 
 
 @_jit
+def _violation(lo: float, v: float, hi: float) -> float:
+    """How far v is outside [lo, hi], ``max(lo - v, v - hi)`` (NaN if either is NaN)."""
+    w = lo - v
+    e = v - hi
+    return e if e > w or e != e else w
+
+
+@_jit
+def _worst(a: float, b: float) -> float:
+    """The running maximum of a and b; a NaN stays (in either place)."""
+    return b if b > a or b != b else a
+
+
+@_jit
 def joint_box(lower: np.ndarray, upper: np.ndarray, cap: np.ndarray, q: np.ndarray,
               lo: np.ndarray, hi: np.ndarray) -> None:
     """``lo = clip(lower - q, -cap, cap)``, ``hi = clip(upper - q, -cap, cap)`` (clip in
@@ -113,23 +127,12 @@ def answer_check(A: np.ndarray, z: np.ndarray, lo: np.ndarray, hi: np.ndarray,
     N = z.shape[0]
     viol = -np.inf
     for i in range(N):
-        v = z[i]
-        w = lo[i] - v
-        e = v - hi[i]
-        if e > w or e != e:
-            w = e
-        if w > viol or w != w:
-            viol = w
+        viol = _worst(viol, _violation(lo[i], z[i], hi[i]))
     for r in range(A.shape[0]):
         s = 0.0
         for j in range(N):
             s += A[r, j] * z[j]
-        w = lo[N + r] - s
-        e = s - hi[N + r]
-        if e > w or e != e:
-            w = e
-        if w > viol or w != w:
-            viol = w
+        viol = _worst(viol, _violation(lo[N + r], s, hi[N + r]))
     active = 0
     for i in range(lam.shape[0]):
         if lam[i] != 0.0 and not (n <= i < N):
@@ -458,14 +461,7 @@ def limit_excess(lower: np.ndarray, upper: np.ndarray, q: np.ndarray) -> float:
     """``max(lower - q, q - upper)`` over the joints (NaN if any is NaN)."""
     e = -np.inf
     for i in range(q.shape[0]):
-        a = lower[i] - q[i]
-        b = q[i] - upper[i]
-        if b > a or b != b:
-            a = b
-        if a > e or a != a:
-            e = a
-            if e != e:
-                break
+        e = _worst(e, _violation(lower[i], q[i], upper[i]))
     return e
 
 
@@ -582,15 +578,7 @@ def advance(state: np.ndarray, x: np.ndarray, v_of_dof: np.ndarray, dof_of_vj: n
         nxt[i] = state[i] + x[v_of_dof[i]]
     e = -np.inf
     for j in range(m):
-        v = nxt[dof_of_vj[j]]
-        a = lower[j] - v
-        b = v - upper[j]
-        if b > a or b != b:
-            a = b
-        if a > e or a != a:
-            e = a
-            if e != e:
-                break
+        e = _worst(e, _violation(lower[j], nxt[dof_of_vj[j]], upper[j]))
     return nxt, e
 
 
