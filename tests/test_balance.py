@@ -25,6 +25,7 @@ from bodymap.control.balance import (
     signed_distance,
 )
 from bodymap.control.qp_controller import STANCE, SWING, UNLOADING, QPController
+from bodymap.errors import ShapeError
 
 SQUARE = np.array([[0.0, 0.0], [1.0, 0.0], [1.0, 1.0], [0.0, 1.0]])
 
@@ -61,6 +62,35 @@ def test_moved_points_keep_the_hull_order():
     poly = SupportPolygon(SQUARE)
     poly.move_points(SQUARE + [0.1, -0.2])
     assert poly.signed_distance([0.6, 0.3]) == pytest.approx(0.5)
+
+
+@pytest.mark.parametrize("line_width", [0.0, 0.05])
+def test_moving_rows_of_points_in_place_equals_a_new_polygon(line_width):
+    rng = np.random.default_rng(3)
+    P = rng.uniform(-1, 1, (7, 3))
+    for rows in (np.array([6, 0, 2, 4, 1]), np.array([5, 2])):  # a polygon, a band
+        poly = SupportPolygon(P[rows, :2], line_width=line_width)
+        arrays = (poly.vertices, poly.normals, poly.offsets)
+        Q = P + rng.normal(0, 0.01, P.shape)  # slid a little: the hull order holds
+        poly.move_points(Q, rows)
+        fresh = SupportPolygon(P[rows, :2], line_width=line_width)
+        fresh.move_points(Q[rows, :2])
+        assert all(a is b for a, b in zip(arrays, (poly.vertices, poly.normals, poly.offsets)))
+        # the same numbers as the polygon set up from the moved points in the same order
+        V = Q[rows][poly.index, :2]
+        if len(rows) == 2 and line_width:
+            d = (V[1] - V[0]) / np.linalg.norm(V[1] - V[0])
+            n = np.array([-d[1], d[0]]) * line_width
+            u = d * line_width
+            V = np.array([V[0] - u - n, V[1] + u - n, V[1] + u + n, V[0] - u + n])
+        np.testing.assert_allclose(poly.vertices, V, atol=1e-15)
+        np.testing.assert_array_equal(poly.vertices, fresh.vertices)
+        np.testing.assert_array_equal(poly.normals, fresh.normals)
+        if len(poly.normals):
+            inside = V.mean(0)
+            assert np.all(poly.normals @ inside <= poly.offsets)
+    with pytest.raises(ShapeError, match="3 points; the polygon was set up with 2"):
+        poly.move_points(P, np.array([0, 1, 2]))
 
 
 def _humanoid_urdf():

@@ -49,7 +49,7 @@ else:
 __all__ = ["advance", "answer_check", "band", "capacity", "convex_hull", "drift_projection",
            "foot_heights", "foot_lift", "ground_rows", "hull_distance", "inradius", "joint_box",
            "limit_excess", "point_drift", "polygon_depths", "polygon_distance", "polygon_edges",
-           "polygon_from", "polygon_rows", "set_clipped", "set_configuration", "stance_rows",
+           "polygon_from", "polygon_move", "polygon_rows", "set_clipped", "set_configuration", "stance_rows",
            "support", "task_targets"]
 
 
@@ -536,6 +536,25 @@ def polygon_from(points: np.ndarray, index: np.ndarray, line_width: float
     normals, offsets = np.empty((h, 2)), np.empty(h)
     polygon_edges(V, normals, offsets)
     return V, normals, offsets, np.empty(h)
+
+
+@_jit
+def polygon_move(points: np.ndarray, rows: np.ndarray, index: np.ndarray, line_width: float,
+                 V: np.ndarray, normals: np.ndarray, offsets: np.ndarray) -> None:
+    """:func:`polygon_from` in place, for the points ``points[rows]`` (the first two columns)
+    of the same polygon moved: V (h, 2), normals and offsets keep their shapes (set up by
+    :func:`polygon_from` on ``points[rows][index]`` with the same ``line_width``)."""
+    h = index.shape[0]
+    if h == 2 and line_width > 0.0:
+        W = np.empty((2, 2))
+        for i in range(2):
+            W[i, 0], W[i, 1] = points[rows[index[i]], 0], points[rows[index[i]], 1]
+        V[:, :] = band(W, line_width)
+    else:
+        for i in range(h):
+            V[i, 0], V[i, 1] = points[rows[index[i]], 0], points[rows[index[i]], 1]
+    if normals.shape[0]:
+        polygon_edges(V, normals, offsets)
 
 
 @_jit

@@ -134,22 +134,36 @@ class SupportPolygon:
         self.depth = np.zeros(0)
         self.index = np.zeros(0, dtype=np.int64)
         self.line_width = float(line_width)
+        self._rows = np.zeros(0, dtype=np.intp)  # the point rows of set-up
+        self._line = self.line_width
         if points is not None:
             self.set_points(points)
 
     def set_points(self, points: np.ndarray) -> None:
-        """New points (k, 2) [m]: the hull is recomputed."""
+        """New points (k, 2) [m]: the hull is recomputed (new arrays)."""
         pts = np.asarray(points, dtype=float).reshape(-1, 2)
         self.index = convex_hull(pts)
-        self.move_points(pts)
-
-    def move_points(self, points: np.ndarray) -> None:
-        """Same points as the last :meth:`set_points`, moved (k, 2) [m]; the order is kept."""
-        if not (isinstance(points, np.ndarray) and points.ndim == 2):
-            points = np.asarray(points, dtype=float).reshape(-1, 2)
         # depth: a point's depth inside each edge (the controller's buffer)
         self.vertices, self.normals, self.offsets, self.depth = _kernels.polygon_from(
-            points, self.index, self.line_width)
+            pts, self.index, self.line_width)
+        self._rows = np.arange(len(pts))
+        self._line = self.line_width
+
+    def move_points(self, points: np.ndarray, rows: np.ndarray | None = None) -> None:
+        """Same points as the last :meth:`set_points`, moved: ``points`` (k, 2) [m], or the
+        rows ``rows`` (k,) of ``points`` (K, >= 2) (their first two columns). The order is
+        kept and the arrays are written in place (their shapes do not change)."""
+        if rows is None:
+            points = np.asarray(points, dtype=float).reshape(-1, 2)
+            rows = self._rows
+        if len(rows) != len(self._rows):
+            raise ShapeError(f"{len(rows)} points; the polygon was set up with "
+                             f"{len(self._rows)} (set_points for new ones)")
+        if self.line_width != self._line:  # the band's shape is that of set-up
+            self.set_points(points[rows, :2])
+            return
+        _kernels.polygon_move(points, rows, self.index, self.line_width, self.vertices,
+                              self.normals, self.offsets)
 
     @property
     def n_edges(self) -> int:

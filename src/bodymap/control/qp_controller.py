@@ -1330,7 +1330,7 @@ class QPController:
         if self.balance:
             poly = self._polygon
             if self._base_from_world:  # feet slide a little in physics
-                poly.move_points(pts[self._stance_points, :2])
+                poly.move_points(pts, self._stance_points)
             d, dmin, support = self._support(poly, com_xy)
             if self.lift_feet and self._affected and self._phases_changed(
                     state, subgoal, support, com_xy, pts, lift):
@@ -1370,7 +1370,7 @@ class QPController:
             # (the base stays where it is): the margin is to the polygon of the feet that
             # stood at the start, wherever they are now
             poly = self._polygon
-            poly.move_points(pts[self._stance_points, :2])
+            poly.move_points(pts, self._stance_points)
             info["com_margin"] = poly.signed_distance(com_xy)
             info["foot_phase"] = self._phase_array
         info["foot_lift"] = lift
