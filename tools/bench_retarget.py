@@ -15,9 +15,10 @@ Two measurements, medians over ``--repeat`` runs (garbage collection off during 
    For reference, GMR
    (general motion retargeting) reports 35-70 fps for its own task-space problem.
 2. **PyBullet physics**, the a1 standing free, QP with balance (and the paper controller for
-   comparison): per control step, the time inside ``pybullet.stepSimulation`` (all physics
-   substeps) against the rest of the loop (controller, subgoals, the rig's motor and state
-   calls, recording): the framework's overhead in percent of PyBullet's stepping.
+   comparison): per control step, the time of the physics substeps (the world's loop of
+   ``pybullet.stepSimulation`` calls, timed as a whole inside ``PyBulletWorld.apply``)
+   against the rest of the loop (controller, subgoals, the rig's motor and state calls,
+   recording): the framework's overhead in percent of PyBullet's stepping.
 
 Run: ``python tools/bench_retarget.py [--clip humanoid3d_walk.txt] [--repeat 15]``.
 """
@@ -30,7 +31,6 @@ import statistics
 import time
 from pathlib import Path
 
-import pybullet
 import pybullet_data
 
 import bodymap.retarget as rt
@@ -87,40 +87,31 @@ def kinematic(clip: Path, repeat: int, controller: str = "qp") -> dict[str, floa
             "fps_cold": frames / _median(cold), "fps_warm": frames / _median(warm)}
 
 
-class _StepClock:
-    """Adds up the time spent in ``pybullet.stepSimulation`` during the control loop (the
-    calls made inside the world's ``apply``; the rig's set-down before the loop is left out)."""
+class _PhysicsClock:
+    """Reads the time the run's PyBullet world spent stepping physics during the control loop
+    (``PyBulletWorld.physics_time``: the substep loop of each ``apply``, timed as a whole;
+    the rig's set-down before the loop is left out). Keeps the world each run builds
+    (``bodymap.retarget._world``) to read it after the run."""
 
     def __init__(self) -> None:
-        self.real = pybullet.stepSimulation
-        self.real_apply = rt._RecordingWorld.apply
-        self.total = 0.0
-        self.armed = False
+        self.real = rt._world
+        self.worlds: list = []
 
-    def step(self, *args, **kwargs):  # type: ignore[no-untyped-def]
-        if not self.armed:
-            return self.real(*args, **kwargs)
-        t0 = time.perf_counter()
-        out = self.real(*args, **kwargs)
-        self.total += time.perf_counter() - t0
-        return out
+    @property
+    def total(self) -> float:
+        return sum(rig.world.physics_time for rig in self.worlds)
 
-    def apply(self, world, command):  # type: ignore[no-untyped-def]
-        self.armed = True
-        try:
-            return self.real_apply(world, command)
-        finally:
-            self.armed = False
+    def _world(self, job, dt):  # type: ignore[no-untyped-def]
+        world = self.real(job, dt)
+        self.worlds.append(world)
+        return world
 
     def __enter__(self):  # type: ignore[no-untyped-def]
-        pybullet.stepSimulation = self.step
-        clock = self
-        rt._RecordingWorld.apply = lambda world, command: clock.apply(world, command)
+        rt._world = self._world
         return self
 
     def __exit__(self, *exc: object) -> None:
-        pybullet.stepSimulation = self.real
-        rt._RecordingWorld.apply = self.real_apply
+        rt._world = self.real
 
 
 def physics(clip: Path, repeat: int, controller: str) -> dict[str, float]:
@@ -134,7 +125,7 @@ def physics(clip: Path, repeat: int, controller: str) -> dict[str, float]:
     run_prepared(job, controller=ctrl)  # warm-up
     rows: list[dict[str, float]] = []
     for _ in range(repeat):
-        with _StepClock() as clock:
+        with _PhysicsClock() as clock:
             r, _ = _timed(lambda: run_prepared(job, controller=ctrl))
         s = r.summary["retarget"]
         tm = s["timing"]

@@ -26,6 +26,7 @@ import os
 from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
+from time import perf_counter
 
 import numpy as np
 import pybullet as p
@@ -228,6 +229,9 @@ class PyBulletWorld:
             :data:`~bodymap.robot.DEFAULT_VELOCITY_LIMIT` / ``DEFAULT_EFFORT_LIMIT`` (the
             same rule as :class:`~bodymap.robot.Robot`).
         substeps: Physics steps per control step.
+        physics_time: Time [s] spent stepping physics in :meth:`apply` (and :meth:`step`)
+            since set-up: the substep loop, timed as a whole (``tools/bench_retarget.py``
+            sets the framework's own time per step against it).
 
     Raises:
         ConfigError: GUI without a display, rates that do not divide, bad names or shapes.
@@ -352,6 +356,7 @@ class PyBulletWorld:
             self._rig.set_base((pos[0], pos[1], pos[2] + lift), orn)
         self._ghosts: list[Ghost] = []
         self.step_count = 0
+        self.physics_time = 0.0
 
     # ------------------------------------------------------------------ helpers
     def _check(self, values: Sequence[float], what: str) -> np.ndarray:
@@ -392,8 +397,11 @@ class PyBulletWorld:
         p.setJointMotorControlArray(self.robot_id, self._joint_ids, p.POSITION_CONTROL,
                                     targetPositions=out.tolist(), forces=self._forces,
                                     physicsClientId=cid, **self._gains)
+        step = p.stepSimulation
+        t0 = perf_counter()
         for _ in range(self.substeps):
-            p.stepSimulation(cid)
+            step(cid)
+        self.physics_time += perf_counter() - t0
         self.step_count += 1
 
     def step(self, n: int = 1) -> None:
