@@ -70,6 +70,10 @@ def test_moving_rows_of_points_in_place_equals_a_new_polygon(line_width):
     P = rng.uniform(-1, 1, (7, 3))
     for rows in (np.array([6, 0, 2, 4, 1]), np.array([5, 2])):  # a polygon, a band
         poly = SupportPolygon(P[rows, :2], line_width=line_width)
+        of_rows = SupportPolygon(line_width=line_width)
+        of_rows.set_points(P, rows)  # the rows of a (K, 3) array: the same polygon
+        for a in ("index", "vertices", "normals", "offsets"):
+            np.testing.assert_array_equal(getattr(of_rows, a), getattr(poly, a))
         arrays = (poly.vertices, poly.normals, poly.offsets)
         Q = P + rng.normal(0, 0.01, P.shape)  # slid a little: the hull order holds
         poly.move_points(Q, rows)

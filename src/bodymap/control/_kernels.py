@@ -46,11 +46,12 @@ else:
 
     _event.register("numba:compile", _FirstCompile())
 
-__all__ = ["advance", "answer_check", "band", "capacity", "convex_hull", "drift_projection",
-           "foot_heights", "foot_lift", "ground_rows", "hull_distance", "inradius", "joint_box",
-           "limit_excess", "point_drift", "polygon_depths", "polygon_distance", "polygon_edges",
-           "polygon_from", "polygon_move", "polygon_rows", "set_clipped", "set_configuration", "stance_rows",
-           "support", "task_targets"]
+__all__ = ["advance", "answer_check", "band", "capacity", "convex_hull",
+           "drift_projection", "foot_heights", "foot_lift", "ground_rows", "hull_distance",
+           "inradius", "joint_box", "limit_excess", "point_drift", "polygon_depths",
+           "polygon_distance", "polygon_edges", "polygon_from", "polygon_move",
+           "polygon_rows", "polygon_setup", "set_clipped", "set_configuration",
+           "stance_rows", "support", "task_targets"]
 
 
 @_jit
@@ -536,6 +537,22 @@ def polygon_from(points: np.ndarray, index: np.ndarray, line_width: float
     normals, offsets = np.empty((h, 2)), np.empty(h)
     polygon_edges(V, normals, offsets)
     return V, normals, offsets, np.empty(h)
+
+
+@_jit
+def polygon_setup(points: np.ndarray, rows: np.ndarray, tol: float, line_width: float
+                  ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """The polygon of the points ``points[rows]`` (their first two columns): the hull's
+    order (:func:`convex_hull` on the points rounded to 1 nm, as
+    :func:`bodymap.control.balance.convex_hull`), then :func:`polygon_from`:
+    ``(index, vertices, normals, offsets, depth buffer)``."""
+    k = rows.shape[0]
+    Q = np.empty((k, 2))
+    for i in range(k):
+        Q[i, 0], Q[i, 1] = points[rows[i], 0], points[rows[i], 1]
+    index = convex_hull(np.round(Q, 9), tol)
+    V, normals, offsets, depth = polygon_from(Q, index, line_width)
+    return index, V, normals, offsets, depth
 
 
 @_jit

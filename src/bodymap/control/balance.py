@@ -139,14 +139,18 @@ class SupportPolygon:
         if points is not None:
             self.set_points(points)
 
-    def set_points(self, points: np.ndarray) -> None:
-        """New points (k, 2) [m]: the hull is recomputed (new arrays)."""
-        pts = np.asarray(points, dtype=float).reshape(-1, 2)
-        self.index = convex_hull(pts)
+    def set_points(self, points: np.ndarray, rows: np.ndarray | None = None) -> None:
+        """New points: ``points`` (k, 2) [m], or the rows ``rows`` (k,) of ``points``
+        (K, >= 2) (their first two columns); the hull is recomputed (new arrays)."""
+        if rows is None:
+            points = np.asarray(points, dtype=float).reshape(-1, 2)
+            rows = np.arange(len(points))
+        elif points.ndim != 2 or points.shape[1] < 2:
+            raise ShapeError(f"points have shape {points.shape}; expected (K, >= 2) with rows")
         # depth: a point's depth inside each edge (the controller's buffer)
-        self.vertices, self.normals, self.offsets, self.depth = _kernels.polygon_from(
-            pts, self.index, self.line_width)
-        self._rows = np.arange(len(pts))
+        (self.index, self.vertices, self.normals, self.offsets,
+         self.depth) = _kernels.polygon_setup(points, rows, 1e-9, self.line_width)
+        self._rows = rows
         self._line = self.line_width
 
     def move_points(self, points: np.ndarray, rows: np.ndarray | None = None) -> None:
@@ -160,7 +164,7 @@ class SupportPolygon:
             raise ShapeError(f"{len(rows)} points; the polygon was set up with "
                              f"{len(self._rows)} (set_points for new ones)")
         if self.line_width != self._line:  # the band's shape is that of set-up
-            self.set_points(points[rows, :2])
+            self.set_points(points, rows)
             return
         _kernels.polygon_move(points, rows, self.index, self.line_width, self.vertices,
                               self.normals, self.offsets)

@@ -637,6 +637,9 @@ class QPController:
         self._contact_frames = [f for foot in self._feet for f in foot.contact_frames]
         self._contact_owner = np.array([i for i, foot in enumerate(self._feet)
                                         for _ in foot.contact_frames], dtype=int)
+        # how far below each contact point its shape reaches (a sphere's radius) [m]
+        self._contact_reach = np.array([dict(foot.candidates)[f] for foot in self._feet
+                                        for f in foot.contact_frames])
         # references into the data (Pinocchio updates them in place)
         self._contact_M = [data.oMf[f] for f in self._contact_frames]
         self._pred_M = [self._data_pred.oMf[f] for f in self._contact_frames]
@@ -892,10 +895,8 @@ class QPController:
                 self._mark_affected()
         if self.floating_base and base is None:
             base = np.array([0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 1.0])
-            if self._feet:
-                base[2] = -float(min(self._data.oMf[f].translation[2] - r
-                                     for foot in self._feet for f, r in foot.candidates
-                                     if f in foot.contact_frames))
+            if self._feet:  # the lowest contact shape on the ground
+                base[2] = -float((self._contacts_world()[:, 2] - self._contact_reach).min())
         self.base_pose = base
         self.start_base = None if base is None else np.array(base, dtype=float)
         if self._hold_state is None:
@@ -971,7 +972,7 @@ class QPController:
         self._quiet = tuple(i for i in self._held if self._want[i])
         self._held_anchor_P = np.array([feet[i].anchor_p for i in self._held]).reshape(-1, 3)
         self._polygon.line_width = self._line_width(self._stance)
-        self._polygon.set_points(pts[self._stance_points, :2])
+        self._polygon.set_points(pts, self._stance_points)
         self._layout_key = (self._held, self._quiet)
         self._key_stale = True
 
