@@ -1057,13 +1057,13 @@ class QPController:
             _kernels.set_clipped(subgoal, k, self._lower_eps, self._upper_eps,
                                  self._q_of_dof, q)
         model, data = self.robot.model, self._data_pred
-        pin.forwardKinematics(model, data, q)
         if not self._track_moves:
-            pin.updateFramePlacements(model, data)
+            pin.framesForwardKinematics(model, data, q)
             z = np.empty(len(self._feet))
             _kernels.foot_heights(np.array([M.translation for M in self._pred_M]),
                                   self._contact_starts, self._affected_mask, self._ref_z, z)
             return z
+        pin.forwardKinematics(model, data, q)
         z = self._ref_z.copy()
         update = pin.updateFramePlacement
         moved = self._moved
