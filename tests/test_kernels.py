@@ -203,6 +203,50 @@ def test_hull_distance_is_the_support_polygon_of_the_kept_points():
             assert got == pytest.approx(SupportPolygon(P[keep]).signed_distance(q), abs=1e-15)
 
 
+def test_feet_support_and_contact_margin_equal_their_parts():
+    from bodymap.control.balance import SupportPolygon
+
+    starts = np.array([0, 1, 2, 3])  # four point feet
+    owner = np.arange(4)
+    rows = np.array([0, 1, 2, 3])
+    for k in range(40):
+        P = np.c_[RNG.uniform(-0.3, 0.3, size=(4, 2)), RNG.uniform(0, 0.03, size=4)]
+        ground = np.zeros(4)
+        poly = SupportPolygon(line_width=0.05 if k % 2 else 0.0)
+        stance = rows[: 2 + k % 3]  # a band, a triangle, a quadrilateral
+        poly.set_points(P, stance)
+        Q = P + RNG.normal(0, 0.003, P.shape)  # the feet slid
+        q = RNG.uniform(-0.3, 0.3, size=2)
+        lift, touching = np.empty(4), np.empty(4, dtype=bool)
+        dmin, dist = K.feet_support(Q, starts, ground, 0.01, lift, touching, True, stance,
+                                    poly.index, poly.line_width, poly.vertices, poly.normals,
+                                    poly.offsets, *q, poly.depth)
+        assert np.array_equal(lift, Q[:, 2]) and np.array_equal(touching, Q[:, 2] <= 0.01)
+        moved = SupportPolygon(line_width=poly.line_width)
+        moved.set_points(Q, stance)  # the same hull order (the points slid a little)
+        if not np.array_equal(moved.index, poly.index):
+            continue
+        np.testing.assert_array_equal(poly.vertices, moved.vertices)
+        if not moved.n_edges:  # a segment: left to the caller
+            assert dmin == -np.inf and np.isnan(dist)
+        else:
+            assert dist == pytest.approx(moved.signed_distance(q), abs=1e-15)
+            assert dmin == pytest.approx((moved.offsets - moved.normals @ q).min(), abs=1e-15)
+        # the margin to the touching feet's hull: the stance polygon's distance when those
+        # are the stance feet, else their hull's; kinematic world: held feet only
+        stance_mask = np.isin(np.arange(4), stance)
+        held = stance_mask.copy()
+        got = K.contact_margin(stance_mask.copy(), stance_mask, held, True, owner, Q, 1.5, *q)
+        assert got == 1.5
+        touch = RNG.uniform(size=4) < 0.7
+        touch[0] = not stance_mask[0]  # differs from the stance feet
+        for only_held in (False, True):
+            keep = touch & (held | (not only_held))
+            want = K.hull_distance(Q, keep, 1e-9, *q)
+            assert K.contact_margin(touch, stance_mask, held, only_held, owner, Q, 1.5,
+                                    *q) == want
+
+
 def test_capacity_is_the_inradius_of_the_support_a_line_only_under_the_com():
     from bodymap.control.balance import SupportPolygon
 

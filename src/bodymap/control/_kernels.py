@@ -46,12 +46,12 @@ else:
 
     _event.register("numba:compile", _FirstCompile())
 
-__all__ = ["advance", "answer_check", "band", "capacity", "convex_hull",
-           "drift_projection", "foot_heights", "foot_lift", "ground_rows", "hull_distance",
-           "inradius", "joint_box", "limit_excess", "point_drift", "polygon_depths",
-           "polygon_distance", "polygon_edges", "polygon_from", "polygon_move",
-           "polygon_rows", "polygon_setup", "set_clipped", "set_configuration",
-           "stance_rows", "support", "task_targets"]
+__all__ = ["advance", "answer_check", "band", "capacity", "contact_margin", "convex_hull",
+           "drift_projection", "feet_support", "foot_heights", "foot_lift", "ground_rows",
+           "hull_distance", "inradius", "joint_box", "limit_excess", "point_drift",
+           "polygon_depths", "polygon_distance", "polygon_edges", "polygon_from",
+           "polygon_move", "polygon_rows", "polygon_setup", "set_clipped",
+           "set_configuration", "stance_rows", "support", "task_targets"]
 
 
 @_jit
@@ -437,6 +437,46 @@ def support(V: np.ndarray, normals: np.ndarray, offsets: np.ndarray, px: float, 
     if dmin >= 0.0:
         return dmin, dmin
     return dmin, polygon_distance(V, normals, offsets, px, py)
+
+
+@_jit
+def feet_support(pts: np.ndarray, starts: np.ndarray, ground: np.ndarray, tol: float,
+                 lift: np.ndarray, touching: np.ndarray, move: bool, rows: np.ndarray,
+                 index: np.ndarray, line_width: float, V: np.ndarray, normals: np.ndarray,
+                 offsets: np.ndarray, px: float, py: float, depth: np.ndarray
+                 ) -> tuple[float, float]:
+    """What a balance step reads off the contact points pts (k, 3), in one call: the feet's
+    lift and touching (:func:`foot_lift`); with ``move`` the stance polygon moved to its
+    points ``pts[rows]`` (:func:`polygon_move`); and for a polygon with edges the CoM's
+    depths and distance (:func:`support`; ``(-inf, nan)`` without edges)."""
+    foot_lift(pts, starts, ground, tol, lift, touching)
+    if move:
+        polygon_move(pts, rows, index, line_width, V, normals, offsets)
+    if normals.shape[0] == 0:
+        return -np.inf, np.nan
+    return support(V, normals, offsets, px, py, depth)
+
+
+@_jit
+def contact_margin(touching: np.ndarray, stance: np.ndarray, held: np.ndarray,
+                   only_held: bool, owner: np.ndarray, pts: np.ndarray, support: float,
+                   px: float, py: float) -> float:
+    """The CoM's signed distance to the hull of the feet on the ground (``touching``, and
+    with ``only_held`` also held): ``support`` (the stance polygon's) when those are the
+    stance feet, else :func:`hull_distance` of their contact points (``owner``: the foot of
+    each point)."""
+    n = touching.shape[0]
+    same = True
+    for i in range(n):
+        if touching[i] != stance[i]:
+            same = False
+    if same:
+        return support
+    keep = np.empty(owner.shape[0], dtype=np.bool_)
+    for r in range(owner.shape[0]):
+        f = owner[r]
+        keep[r] = touching[f] and (held[f] or not only_held)
+    return hull_distance(pts, keep, 1e-9, px, py)
 
 
 @_jit

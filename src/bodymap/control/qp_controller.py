@@ -967,7 +967,7 @@ class QPController:
             c = self._phase_cache[phases] = self._phase_layout(phases)
         (self._held, self._stance, self._stance_points, self._held_mask,
          self._air_points, self._held_M, self._held_flat, self._held_frames,
-         self._held_pt_rows, self._unloading, self._stance_bytes, self._phase_array) = c[:-1]
+         self._held_pt_rows, self._unloading, self._stance_mask, self._phase_array) = c[:-1]
         self._drift_buffers = c[-1]
         self._quiet = tuple(i for i in self._held if self._want[i])
         self._held_anchor_P = np.array([feet[i].anchor_p for i in self._held]).reshape(-1, 3)
@@ -983,7 +983,8 @@ class QPController:
         held = tuple(i for i in range(n) if phases[i] != SWING)
         stance = tuple(i for i in range(n) if phases[i] == STANCE)
         owner = self._contact_owner
-        stance_mask = _member(np.arange(n), stance)  # kept as bytes: compared every step
+        stance_mask = _member(np.arange(n), stance)
+        stance_mask.setflags(write=False)
         held_mask = _member(np.arange(n), held)
         held_mask.setflags(write=False)
         # point feet hold their contact point: its position is a row of pts
@@ -1003,7 +1004,7 @@ class QPController:
                 [self._hold_M[i] for i in held],
                 [(j, i) for j, i in enumerate(held) if feet[i].rows == 6],
                 [(i, feet[i].hold_frame) for i in held], pt_rows,
-                UNLOADING in phases, stance_mask.tobytes(), phase_array, drift)
+                UNLOADING in phases, stance_mask, phase_array, drift)
 
     def _mark_affected(self) -> None:
         """Which feet some eps != 0 DOF can move (only those can be lifted by the subgoal)."""
@@ -1325,14 +1326,19 @@ class QPController:
         pts = np.array([M.translation for M in self._contact_M])
         n_feet = len(self._feet)
         lift, touching = np.empty(n_feet), np.empty(n_feet, dtype=bool)  # recorded: new
-        _kernels.foot_lift(pts, self._contact_starts, self._foot_ground, self.contact_tol,
-                           lift, touching)
         ctx.contact_z = pts[:, 2]
         if self.balance:
             poly = self._polygon
-            if self._base_from_world:  # feet slide a little in physics
-                poly.move_points(pts, self._stance_points)
-            d, dmin, support = self._support(poly, com_xy)
+            # lift and touching; in physics the polygon moved with the feet (they slide a
+            # little); the CoM's depths and distance (one kernel call)
+            d = poly.depth
+            dmin, support = _kernels.feet_support(
+                pts, self._contact_starts, self._foot_ground, self.contact_tol, lift, touching,
+                self._base_from_world,
+                self._stance_points, poly.index, poly.line_width, poly.vertices, poly.normals,
+                poly.offsets, float(com_xy[0]), float(com_xy[1]), d)
+            if not poly.n_edges:
+                d, support = None, poly.signed_distance(com_xy)
             if self.lift_feet and self._affected and self._phases_changed(
                     state, subgoal, support, com_xy, pts, lift):
                 # the DOFs nobody imitates hold the posture they have now: pulled back to the
@@ -1358,12 +1364,15 @@ class QPController:
             info["support_margin"] = support
             # the margin recorded is to the polygon of the feet on the ground (within
             # contact_tol), whatever the controller holds
-            if touching.tobytes() == self._stance_bytes:
-                info["com_margin"] = support
-            else:
-                info["com_margin"] = self._contact_margin(touching, pts, com_xy)
+            info["com_margin"] = _kernels.contact_margin(
+                touching, self._stance_mask, self._held_mask, not self._base_from_world,
+                self._contact_owner, pts, support, float(com_xy[0]), float(com_xy[1]))
             info["foot_phase"] = self._phase_array
-        elif self._base_from_world:
+            info["foot_lift"] = lift
+            return
+        _kernels.foot_lift(pts, self._contact_starts, self._foot_ground, self.contact_tol,
+                           lift, touching)
+        if self._base_from_world:
             info["com_margin"] = self._contact_margin(touching, pts, com_xy)
             info["foot_phase"] = self._phase_array
         else:
