@@ -147,6 +147,20 @@ def test_stance_rows_and_the_drift_projection():
     got = np.r_[out[0, :3], out[2], out[3, :3]]
     assert np.allclose(got, want, rtol=0, atol=1e-12)
     assert not out[1].any() and not out[0, 3:].any()  # only the held rows are written
+    # both in one call for held point feet: -gain times the drift, projected; nothing
+    # written while the drift is within the deadband
+    pf, pr = np.array([0, 2, 3]), np.array([3, 3, 3])
+    E2, b2, out2 = np.zeros((3, 3)), np.zeros(9), np.zeros((n_feet, 6))
+    worst = K.point_foot_targets(pts, pf, anchors, False, 0.5, 1e-4, J, pf, pr, 1e-3, E2, b2,
+                                 out2)
+    assert worst == np.abs(pts[pf] - anchors).max()
+    Jp = np.vstack([J[0, :3], J[2, :3], J[3, :3]])
+    JJ = Jp @ Jp.T
+    want = JJ @ np.linalg.solve(JJ + 1e-3 * np.eye(9), -0.5 * (pts[pf] - anchors).ravel())
+    assert np.allclose(out2[pf, :3].ravel(), want, rtol=0, atol=1e-12)
+    out3 = np.zeros((n_feet, 6))
+    K.point_foot_targets(pts, pf, pts[pf], False, 0.5, 1e-4, J, pf, pr, 1e-3, E2, b2, out3)
+    assert not out3.any()
 
 
 def test_foot_measures_support_and_limit_excess():

@@ -49,8 +49,8 @@ else:
 __all__ = ["advance", "answer_check", "band", "capacity", "contact_margin", "convex_hull",
            "drift_projection", "feet_support", "foot_heights", "foot_lift", "ground_rows",
            "hull_distance", "inradius", "joint_box", "limit_excess", "point_drift",
-           "polygon_depths", "polygon_distance", "polygon_edges", "polygon_from",
-           "polygon_move", "polygon_rows", "polygon_setup", "set_clipped",
+           "point_foot_targets", "polygon_depths", "polygon_distance", "polygon_edges",
+           "polygon_from", "polygon_move", "polygon_rows", "polygon_setup", "set_clipped",
            "set_configuration", "stance_rows", "support", "task_targets"]
 
 
@@ -408,6 +408,26 @@ def drift_projection(J: np.ndarray, feet: np.ndarray, rows: np.ndarray, b: np.nd
         for r in range(rows[p]):
             out[feet[p], r] = b[a + r] - damping * y[a + r]  # (J J^T) y = b - damping y
         a += rows[p]
+
+
+@_jit
+def point_foot_targets(pts: np.ndarray, pt_rows: np.ndarray, anchors: np.ndarray,
+                       free_xy: bool, gain: float, deadband: float, J: np.ndarray,
+                       feet: np.ndarray, rows: np.ndarray, damping: float, E: np.ndarray,
+                       b: np.ndarray, out: np.ndarray) -> float:
+    """Held point feet: their drift (:func:`point_drift`, its largest entry returned) and,
+    past ``deadband``, the corrections ``-gain E`` projected onto what their rows can do
+    (:func:`drift_projection`, into ``out``; ``b`` the stacked right-hand side)."""
+    worst = point_drift(pts, pt_rows, anchors, free_xy, E)
+    if worst > deadband:
+        g = -gain
+        k = 0
+        for p in range(E.shape[0]):
+            for c in range(3):
+                b[k] = E[p, c] * g
+                k += 1
+        drift_projection(J, feet, rows, b, damping, out)
+    return worst
 
 
 @_jit

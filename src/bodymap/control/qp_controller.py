@@ -1217,31 +1217,32 @@ class QPController:
         free_xy = self._base_from_world  # in physics the ground decides where a foot is
         b, held, rows, out, E = self._drift_buffers
         if self._held_pt_rows is not None:  # point feet: their contact points are rows of pts
-            worst = _kernels.point_drift(pts, self._held_pt_rows, self._held_anchor_P,
-                                         free_xy, E)
-            if worst > _DRIFT_DEADBAND:
-                np.multiply(E.reshape(-1), -self.foot_gain, out=b)
-        else:
-            E = np.array([M.translation for M in self._held_M])
-            E -= self._held_anchor_P
+            worst = _kernels.point_foot_targets(
+                pts, self._held_pt_rows, self._held_anchor_P, free_xy, self.foot_gain,
+                _DRIFT_DEADBAND, jacobians, held, rows, _PROJECTION_DAMPING, E, b, out)
+            self._drifting = worst > _DRIFT_DEADBAND
+            return out if self._drifting else zero
+        # flat feet: position and orientation of their hold frames
+        E = np.array([M.translation for M in self._held_M])
+        E -= self._held_anchor_P
+        if free_xy:
+            E[:, :2] = 0.0
+        worst = float(np.abs(E).max())
+        W = {}
+        for j, i in self._held_flat:
+            w = pin.log3(self._held_M[j].rotation @ feet[i].anchor_R.T)
             if free_xy:
-                E[:, :2] = 0.0
-            worst = float(np.abs(E).max())
-            W = {}
-            for j, i in self._held_flat:
-                w = pin.log3(self._held_M[j].rotation @ feet[i].anchor_R.T)
-                if free_xy:
-                    w[2] = 0.0
-                W[j] = w
-                worst = max(worst, float(np.abs(w).max()))
-            if worst > _DRIFT_DEADBAND:
-                a = 0
-                for j, i in enumerate(self._held):
-                    b[a:a + 3] = E[j]
-                    if feet[i].rows == 6:
-                        b[a + 3:a + 6] = W[j]
-                    a += feet[i].rows
-                b *= -self.foot_gain
+                w[2] = 0.0
+            W[j] = w
+            worst = max(worst, float(np.abs(w).max()))
+        if worst > _DRIFT_DEADBAND:
+            a = 0
+            for j, i in enumerate(self._held):
+                b[a:a + 3] = E[j]
+                if feet[i].rows == 6:
+                    b[a + 3:a + 6] = W[j]
+                a += feet[i].rows
+            b *= -self.foot_gain
         if worst <= _DRIFT_DEADBAND:
             self._drifting = False
             return zero
