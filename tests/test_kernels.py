@@ -294,6 +294,15 @@ def test_configuration_and_advance_follow_the_dof_orders():
     assert e == np.maximum(lower - v, v - upper).max()
 
 
+def test_largest_gap_is_the_max_abs_difference_at_the_indices():
+    a, b = RNG.normal(size=8), RNG.normal(size=8)
+    idx = np.array([6, 1, 3])
+    assert K.largest_gap(a, b, idx) == np.max(np.abs(a[idx] - b[idx]))
+    assert K.largest_gap(a, b, np.zeros(0, dtype=np.int64)) == -np.inf
+    a[3] = np.nan
+    assert np.isnan(K.largest_gap(a, b, idx))
+
+
 def test_set_clipped_writes_only_the_given_dofs():
     q = np.arange(10.0)
     values = np.array([5.0, -5.0, 0.25, np.nan])

@@ -48,10 +48,11 @@ else:
 
 __all__ = ["advance", "answer_check", "band", "capacity", "contact_margin", "convex_hull",
            "drift_projection", "feet_support", "foot_heights", "foot_lift", "ground_rows",
-           "hull_distance", "inradius", "joint_box", "limit_excess", "point_drift",
-           "point_foot_targets", "polygon_depths", "polygon_distance", "polygon_edges",
-           "polygon_from", "polygon_move", "polygon_rows", "polygon_setup", "set_clipped",
-           "set_configuration", "stance_rows", "support", "task_targets"]
+           "hull_distance", "inradius", "joint_box", "largest_gap", "limit_excess",
+           "point_drift", "point_foot_targets", "polygon_depths", "polygon_distance",
+           "polygon_edges", "polygon_from", "polygon_move", "polygon_rows",
+           "polygon_setup", "set_clipped", "set_configuration", "stance_rows", "support",
+           "task_targets"]
 
 
 @_jit
@@ -676,6 +677,15 @@ def advance(state: np.ndarray, x: np.ndarray, v_of_dof: np.ndarray, dof_of_vj: n
     for j in range(m):
         e = _worst(e, _violation(lower[j], nxt[dof_of_vj[j]], upper[j]))
     return nxt, e
+
+
+@_jit
+def largest_gap(a: np.ndarray, b: np.ndarray, idx: np.ndarray) -> float:
+    """``max |a[k] - b[k]|`` over the indices ``idx`` (NaN if any is NaN; -inf for none)."""
+    worst = -np.inf
+    for i in range(idx.shape[0]):
+        worst = _worst(worst, abs(a[idx[i]] - b[idx[i]]))
+    return worst
 
 
 @_jit

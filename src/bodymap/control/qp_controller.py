@@ -224,7 +224,7 @@ class _Foot:
     phase: int = STANCE
     affected: bool = False  # some eps != 0 DOF moves it (so the subgoal may lift it)
     anchor_p: np.ndarray | None = None  # where the hold frame is held (world) [m]
-    anchor_R: np.ndarray | None = None  # and its orientation (flat feet)
+    anchor_R: np.ndarray | None = None  # and its orientation (flat feet; None for a point)
     candidates: list[tuple[int, float]] = field(default_factory=list)  # (frame, reach)
 
 
@@ -1163,7 +1163,7 @@ class QPController:
                 # ground (which then keeps the leg from getting there)
                 k = self._foot_eps[i]
                 if (not len(k) or lift[i] <= 0.25 * tol
-                        or float(np.max(np.abs(subgoal[k] - state[k]))) <= self.land_tol):
+                        or _kernels.largest_gap(subgoal, state, k) <= self.land_tol):
                     foot.phase = STANCE
                     self._anchor(foot, self._data, land=True)
                     changed = True
@@ -1188,12 +1188,13 @@ class QPController:
         """Hold a foot where it is (a landing foot: at its height of the first step)."""
         M = data.oMf[foot.hold_frame]
         foot.anchor_p = M.translation.copy()
-        foot.anchor_R = M.rotation.copy()
+        flat = foot.rows == 6  # (a point foot's orientation is free)
+        foot.anchor_R = M.rotation.copy() if flat else None
         if land and self._ref_hold is not None:
             i = self._feet.index(foot)
             foot.anchor_p[2] = self._ref_hold[i][0][2]
-            R0 = self._ref_hold[i][1]  # level the sole as it was, keep the new heading
-            foot.anchor_R = _with_heading(R0, foot.anchor_R)
+            if flat:  # level the sole as it was, keep the new heading
+                foot.anchor_R = _with_heading(self._ref_hold[i][1], foot.anchor_R)
 
     def _foot_targets(self, jacobians: np.ndarray, pts: np.ndarray) -> np.ndarray:
         """Per foot (n_feet, 6), the motion of its hold frame that brings it back to its anchor,
