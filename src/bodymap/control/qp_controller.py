@@ -805,7 +805,7 @@ class QPController:
     def _world_base(self) -> np.ndarray | None:
         extras = getattr(self._world, "last_extras", None)
         if extras and "base_position" in extras:
-            return np.concatenate([extras["base_position"], extras["base_orientation"]])
+            return np.array((*extras["base_position"], *extras["base_orientation"]), dtype=float)
         return None
 
     def _fill_q(self, state: np.ndarray, base: np.ndarray | None,
