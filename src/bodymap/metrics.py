@@ -34,6 +34,8 @@ def lp_norm(x: np.ndarray, p: float = 1.0, weights: np.ndarray | None = None) ->
     if weights is not None:
         if p == math.inf:
             a = a * weights
+        elif p == 1.0:  # a**1 and s**1 are a and s (numpy copies them)
+            return np.sum(weights * a, axis=-1)
         else:
             return np.sum(weights * a**p, axis=-1) ** (1.0 / p)
     if p == math.inf:
@@ -133,10 +135,17 @@ class InducedMetrics:
         An affine map's offset ``b`` contributes its absolute image ``T_b b``.
         """
         C = self.C
-        if C.has_offset:
-            zero = np.zeros(len(C.columns))
-            C = C.with_offset(self.imitator.absolute(C.offset) - self.imitator.absolute(zero))
-        return C.target_state(self.demonstrator.absolute(s_a))
+        if not C.has_offset:
+            return C.target_state(self.demonstrator.absolute(s_a))
+        zero = np.zeros(len(C.columns))
+        offset = self.imitator.absolute(C.offset) - self.imitator.absolute(zero)
+        # the map with that offset (C.with_offset(offset).target_state), without building
+        # and checking a second Correspondence: its linear part (target_action: the product
+        # with C alone), plus the offset unless it is all zero
+        out = C.target_action(self.demonstrator.absolute(s_a))
+        if np.any(offset):
+            out += offset
+        return out
 
     def action(self, a_a: np.ndarray, a_b: np.ndarray) -> np.ndarray:
         return induced_action_metric(self.C, a_a, a_b, self.p)
