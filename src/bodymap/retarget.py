@@ -71,6 +71,7 @@ import shutil
 import sys
 import tempfile
 import time
+from collections import Counter
 from collections.abc import Callable
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -966,9 +967,10 @@ def _summary(job: _Prepared, r: Retargeting, world: _RecordingWorld, loop_time: 
         if key in a:
             out.setdefault("balance", {})[what] = _stats(a[key][1:])
     if "qp_status" in a:
-        st = np.asarray(a["qp_status"][1:])
+        # per status code, in increasing order (as np.unique's counts, without its set-up)
+        counts = Counter(np.asarray(a["qp_status"][1:]).ravel().tolist())
         out.setdefault("balance", {})["qp_status_counts"] = {
-            str(int(k)): int(v) for k, v in zip(*np.unique(st, return_counts=True))}
+            str(int(k)): counts[k] for k in sorted(counts)}
     if im.floating_base:
         quat = r.base[:, [4, 5, 6, 3]]  # back to xyzw
         tilt = _tilt(quat)

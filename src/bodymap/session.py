@@ -103,10 +103,28 @@ def _finite_max(x: np.ndarray) -> float:
     return float(np.max(x)) if len(x) else 0.0
 
 
+def _same_keys(dicts: list[dict[str, Any] | None]) -> bool:
+    """True if every entry is None, or every entry is a dict with the keys of the first."""
+    if not dicts or dicts[0] is None:
+        return all(d is None for d in dicts)
+    keys = dicts[0].keys()
+    return all(d is not None and d.keys() == keys for d in dicts)
+
+
 def _extra_series(steps: list[tuple[dict[str, Any] | None, dict[str, Any] | None]]
                   ) -> dict[str, list[Any]]:
     """Per key, the values of the steps that reported it, in step order (the controller's
     before the world's within a step), from the per-step copies the loop kept."""
+    infos = [info for info, _ in steps]
+    extras = [world_extra for _, world_extra in steps]
+    first_info, first_extra = (infos[0], extras[0]) if steps else (None, None)
+    if (_same_keys(infos) and _same_keys(extras)
+            and not (first_info and first_extra and first_info.keys() & first_extra.keys())):
+        # the usual case: the controller and the world each report the same keys at every
+        # step (none of them both): one list per key, in the first step's order
+        return {key: [d[key] for d in ds] for ds, first in ((infos, first_info),
+                                                            (extras, first_extra))
+                if first for key in first}
     series: dict[str, list[Any]] = {}
     for info, world_extra in steps:
         for d in (info, world_extra):
