@@ -612,6 +612,20 @@ def test_free_standing_qp_retargeting_caps_joint_speeds_for_the_balance():
     assert np.abs(np.diff(fast.run.arrays["imitator_state"], axis=0)).max() / fast.summary["dt"] > 2 * BALANCE_SPEED
 
 
+def test_a_crouch_in_the_kinematic_world_is_no_fall():
+    # getup_facedown: the human lies on the ground and gets up; the a1 follows with its
+    # root at under half its standing height while its feet stay held and its trunk level
+    opt = RunOptions(controller="qp", extra={"free_base": True})
+    r = retarget(_motions() / "humanoid3d_getup_facedown.txt", "a1", options=opt)
+    bal = r.summary["retarget"]["balance"]
+    z = r.base[:, 2]
+    assert z.min() < 0.5 * z[0] and bal["min_base_height_m"] == z.min()  # a deep crouch
+    assert bal["max_tilt_deg"] < 30.0 and r.summary["retarget"]["joint_limits"]["held"]
+    assert not bal["fell"] and "crouch" in bal["fall_rule"]
+    phases = r.run.arrays["foot_phase"][1:]
+    assert (phases != 0).sum(axis=1).min() >= 2  # never fewer than two feet held
+
+
 def test_free_standing_quadruped_rig_holds_its_limits_in_pybullet():
     # the balance parks unimitated lower-leg joints at their +-15 deg limits; landing loads
     # push a joint held exactly there ~0.02 rad past it, so the QP keeps a margin in physics

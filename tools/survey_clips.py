@@ -4,7 +4,8 @@ standing still, the trunk's largest tilt and whether the robot fell.
 
 Tracking ratio = RMS joint error over the clip's frames (mapped DOFs) / the same for a robot
 that does not move from its standing pose (< 1: it imitates; 0: perfectly). "Fell": the
-summary's fall rule (tilt > 60 deg or the root below half its starting height).
+summary's fall rule (tilt > 60 deg, and with physics the root below half its starting
+height; in the kinematic world a root that low is a crouch, the feet held).
 
 Run: ``python tools/survey_clips.py [--robot a1] [--world pybullet] [--clips walk run ...]``.
 """

@@ -979,9 +979,14 @@ def _summary(job: _Prepared, r: Retargeting, world: _RecordingWorld, loop_time: 
         bal["max_tilt_deg"] = math.degrees(float(tilt.max()))
         bal["min_base_height_m"] = float(z.min())
         bal["start_base_height_m"] = float(z[0])
-        bal["fell"] = bool(tilt.max() > FALL_TILT or z.min() < 0.5 * z[0])
-        bal["fall_rule"] = (f"tilt > {math.degrees(FALL_TILT):.0f} deg or the root below half "
-                            "its starting height")
+        # with physics a root that sinks below half its height has collapsed; in the
+        # kinematic world nothing can pull it down: the QP lowered it (a crouch) with the
+        # feet held and the CoM over them, which no fall is
+        physics = job.options.world == "pybullet"
+        bal["fell"] = bool(tilt.max() > FALL_TILT or (physics and z.min() < 0.5 * z[0]))
+        bal["fall_rule"] = (f"tilt > {math.degrees(FALL_TILT):.0f} deg"
+                            + (" or the root below half its starting height" if physics
+                               else " (kinematic world: a low root is a crouch)"))
     return out
 
 
