@@ -76,7 +76,13 @@ stance rows of straight legs.
 Speed. The step's arithmetic on its small arrays (the cost terms' targets, the bounds and
 rows, the feet's drift correction, the support polygons) runs in compiled kernels
 (:mod:`bodymap.control._kernels`): a numpy call costs ~0.3-1 us of dispatch on arrays of a
-few dozen entries, a kernel does the work of several in one call.
+few dozen entries, a kernel does the work of several in one call. A kernel call itself costs
+~50-70 ns per array argument (numba unboxes each): merging kernels that are called one after
+the other gains nothing (one call of 41 arrays for the targets, the box and the rows took
+5.4 us, the five calls it replaced 5.1 us), a kernel pays where it replaces Python (the
+feet, the moved polygon and the margins of a balance step: two calls). In PyBullet every
+step starts with cold caches (the physics ran in between) and costs ~1.5x the kinematic
+world's.
 
 Absolute target. The paper's absolute metric compares the imitator's absolute state with
 ``C`` applied to the demonstrator's *absolute* state, ``(T_a S^a + c_a) C``, which differs
