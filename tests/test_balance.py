@@ -95,6 +95,14 @@ def test_moving_rows_of_points_in_place_equals_a_new_polygon(line_width):
             assert np.all(poly.normals @ inside <= poly.offsets)
     with pytest.raises(ShapeError, match="3 points; the polygon was set up with 2"):
         poly.move_points(P, np.array([0, 1, 2]))
+    with pytest.raises(ShapeError, match=r"rows \[5, 9\] go outside the 7 points"):
+        poly.move_points(P, np.array([5, 9]))  # (the kernel would read past the array)
+    with pytest.raises(ShapeError, match="outside the 3 points"):
+        poly.move_points(P[:3], rows)  # the rows of set-up, fewer points than they need
+    with pytest.raises(ShapeError, match="integer indices"):
+        poly.set_points(P, np.array([True, False]))
+    poly.move_points(Q[rows, :2])  # without rows: the points of set-up in their order
+    np.testing.assert_array_equal(poly.vertices, fresh.vertices)
 
 
 def _humanoid_urdf():

@@ -95,6 +95,27 @@ def signed_distance(point: np.ndarray, vertices: np.ndarray) -> float:
     return _kernels.polygon_distance(V, normals, offsets, float(p[0]), float(p[1]))
 
 
+def _point_rows(points: np.ndarray, rows: np.ndarray | None) -> tuple[np.ndarray, np.ndarray]:
+    """``(points (K, >= 2) float, rows (k,) intp)`` checked: ``points`` (k, 2) and every row
+    without ``rows``; else integer rows within ``points`` (the kernels do not check)."""
+    if rows is None:
+        pts = np.asarray(points, dtype=float)
+        if pts.size % 2:
+            raise ShapeError(f"points have shape {pts.shape}; expected (k, 2)")
+        pts = pts.reshape(-1, 2)
+        return pts, np.arange(len(pts))
+    pts = np.asarray(points, dtype=float)
+    idx = np.asarray(rows)
+    if pts.ndim != 2 or pts.shape[1] < 2:
+        raise ShapeError(f"points have shape {pts.shape}; expected (K, >= 2) with rows")
+    if idx.ndim != 1 or (idx.size and idx.dtype.kind not in "iu"):
+        raise ShapeError(f"rows {idx!r}: expected a 1-D array of integer indices")
+    idx = idx.astype(np.intp, copy=False)
+    if idx.size and not (0 <= idx.min() and idx.max() < len(pts)):
+        raise ShapeError(f"rows {idx.tolist()} go outside the {len(pts)} points")
+    return pts, idx
+
+
 _NEXT: dict[int, np.ndarray] = {}
 
 
@@ -135,6 +156,7 @@ class SupportPolygon:
         self.index = np.zeros(0, dtype=np.int64)
         self.line_width = float(line_width)
         self._rows = np.zeros(0, dtype=np.intp)  # the point rows of set-up
+        self._rows_end = 0  # the points given must have more rows than the largest of them
         self._line = self.line_width
         if points is not None:
             self.set_points(points)
@@ -142,24 +164,21 @@ class SupportPolygon:
     def set_points(self, points: np.ndarray, rows: np.ndarray | None = None) -> None:
         """New points: ``points`` (k, 2) [m], or the rows ``rows`` (k,) of ``points``
         (K, >= 2) (their first two columns); the hull is recomputed (new arrays)."""
-        if rows is None:
-            points = np.asarray(points, dtype=float).reshape(-1, 2)
-            rows = np.arange(len(points))
-        elif points.ndim != 2 or points.shape[1] < 2:
-            raise ShapeError(f"points have shape {points.shape}; expected (K, >= 2) with rows")
+        points, rows = _point_rows(points, rows)
         # depth: a point's depth inside each edge (the controller's buffer)
         (self.index, self.vertices, self.normals, self.offsets,
          self.depth) = _kernels.polygon_setup(points, rows, 1e-9, self.line_width)
         self._rows = rows
+        self._rows_end = int(rows.max()) + 1 if len(rows) else 0
         self._line = self.line_width
 
     def move_points(self, points: np.ndarray, rows: np.ndarray | None = None) -> None:
         """Same points as the last :meth:`set_points`, moved: ``points`` (k, 2) [m], or the
         rows ``rows`` (k,) of ``points`` (K, >= 2) (their first two columns). The order is
         kept and the arrays are written in place (their shapes do not change)."""
-        if rows is None:
-            points = np.asarray(points, dtype=float).reshape(-1, 2)
-            rows = self._rows
+        if not (rows is self._rows and isinstance(points, np.ndarray) and points.ndim == 2
+                and points.shape[0] >= self._rows_end and points.shape[1] >= 2):
+            points, rows = _point_rows(points, rows)  # (the rows of set-up need no check)
         if len(rows) != len(self._rows):
             raise ShapeError(f"{len(rows)} points; the polygon was set up with "
                              f"{len(self._rows)} (set_points for new ones)")
