@@ -627,7 +627,9 @@ def polygon_move(points: np.ndarray, rows: np.ndarray, index: np.ndarray, line_w
         W = np.empty((2, 2))
         for i in range(2):
             W[i, 0], W[i, 1] = points[rows[index[i]], 0], points[rows[index[i]], 1]
-        V[:, :] = band(W, line_width)
+        B = band(W, line_width)
+        for i in range(4):
+            V[i, 0], V[i, 1] = B[i, 0], B[i, 1]
     else:
         for i in range(h):
             V[i, 0], V[i, 1] = points[rows[index[i]], 0], points[rows[index[i]], 1]
