@@ -11,7 +11,7 @@ Two measurements, medians over ``--repeat`` runs (garbage collection off during 
    once ("warm", as when one robot retargets many clips), with the time of each stage. The
    first run in a new process takes about 0.55 s against 20 ms for a second one (numba's
    start and loading the cached step kernels 0.3 s, first calls, lazy imports, file
-   parsing; the very first run after an install also compiles the kernels, ~10 s, once).
+   parsing; the very first run after an install also compiles the kernels, 10-15 s, once).
    For reference, GMR
    (general motion retargeting) reports 35-70 fps for its own task-space problem.
 2. **PyBullet physics**, the a1 standing free, QP with balance (and the paper controller for

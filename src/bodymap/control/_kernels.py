@@ -39,7 +39,7 @@ else:
             if not _FirstCompile.said and getattr(fn, "__module__", None) == __name__:
                 _FirstCompile.said = True
                 sys.stderr.write("bodymap: compiling the QP step's kernels (once after an "
-                                 "install, about 10 s; cached for later runs)\n")
+                                 "install, 10-15 s; cached for later runs)\n")
 
         def on_end(self, ev: Any) -> None:
             pass
