@@ -974,6 +974,7 @@ class QPController:
         (self._held, self._stance, self._stance_points, self._held_mask,
          self._air_points, self._held_M, self._held_flat, self._held_frames,
          self._held_pt_rows, self._unloading, self._stance_mask, self._phase_array) = c[:-1]
+        self._stance_bytes = self._stance_mask.tobytes()
         self._drift_buffers = c[-1]
         self._quiet = tuple(i for i in self._held if self._want[i])
         self._held_anchor_P = np.array([feet[i].anchor_p for i in self._held]).reshape(-1, 3)
@@ -1372,9 +1373,12 @@ class QPController:
             info["support_margin"] = support
             # the margin recorded is to the polygon of the feet on the ground (within
             # contact_tol), whatever the controller holds
-            info["com_margin"] = _kernels.contact_margin(
-                touching, self._stance_mask, self._held_mask, not self._base_from_world,
-                self._contact_owner, pts, support, float(com_xy[0]), float(com_xy[1]))
+            if touching.tobytes() == self._stance_bytes:  # (the usual case: no kernel call)
+                info["com_margin"] = support
+            else:
+                info["com_margin"] = _kernels.contact_margin(
+                    touching, self._stance_mask, self._held_mask, not self._base_from_world,
+                    self._contact_owner, pts, support, float(com_xy[0]), float(com_xy[1]))
             info["foot_phase"] = self._phase_array
             info["foot_lift"] = lift
             return
