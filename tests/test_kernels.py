@@ -217,7 +217,7 @@ def test_hull_distance_is_the_support_polygon_of_the_kept_points():
             assert got == pytest.approx(SupportPolygon(P[keep]).signed_distance(q), abs=1e-15)
 
 
-def test_feet_support_and_contact_margin_equal_their_parts():
+def test_feet_support_and_the_touching_hull_equal_their_parts():
     from bodymap.control.balance import SupportPolygon
 
     starts = np.array([0, 1, 2, 3])  # four point feet
@@ -246,19 +246,13 @@ def test_feet_support_and_contact_margin_equal_their_parts():
         else:
             assert dist == pytest.approx(moved.signed_distance(q), abs=1e-15)
             assert dmin == pytest.approx((moved.offsets - moved.normals @ q).min(), abs=1e-15)
-        # the margin to the touching feet's hull: the stance polygon's distance when those
-        # are the stance feet, else their hull's; kinematic world: held feet only
-        stance_mask = np.isin(np.arange(4), stance)
-        held = stance_mask.copy()
-        got = K.contact_margin(stance_mask.copy(), stance_mask, held, True, owner, Q, 1.5, *q)
-        assert got == 1.5
+        # the margin to the touching feet's hull (kinematic world: held feet only)
+        held = np.isin(np.arange(4), stance)
         touch = RNG.uniform(size=4) < 0.7
-        touch[0] = not stance_mask[0]  # differs from the stance feet
         for only_held in (False, True):
             keep = touch & (held | (not only_held))
             want = K.hull_distance(Q, keep, 1e-9, *q)
-            assert K.contact_margin(touch, stance_mask, held, only_held, owner, Q, 1.5,
-                                    *q) == want
+            assert K.touching_hull_distance(touch, held, only_held, owner, Q, *q) == want
 
 
 def test_capacity_is_the_inradius_of_the_support_a_line_only_under_the_com():

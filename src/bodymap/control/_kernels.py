@@ -46,13 +46,13 @@ else:
 
     _event.register("numba:compile", _FirstCompile())
 
-__all__ = ["advance", "answer_check", "band", "capacity", "contact_margin", "convex_hull",
+__all__ = ["advance", "answer_check", "band", "capacity", "convex_hull",
            "drift_projection", "feet_support", "foot_heights", "foot_lift", "ground_rows",
            "hull_distance", "inradius", "joint_box", "largest_gap", "limit_excess",
            "point_drift", "point_foot_targets", "polygon_depths", "polygon_distance",
            "polygon_edges", "polygon_from", "polygon_move", "polygon_rows",
            "polygon_setup", "set_clipped", "set_configuration", "stance_rows", "support",
-           "task_targets"]
+           "task_targets", "touching_hull_distance"]
 
 
 @_jit
@@ -479,20 +479,11 @@ def feet_support(pts: np.ndarray, starts: np.ndarray, ground: np.ndarray, tol: f
 
 
 @_jit
-def contact_margin(touching: np.ndarray, stance: np.ndarray, held: np.ndarray,
-                   only_held: bool, owner: np.ndarray, pts: np.ndarray, support: float,
-                   px: float, py: float) -> float:
+def touching_hull_distance(touching: np.ndarray, held: np.ndarray, only_held: bool,
+                           owner: np.ndarray, pts: np.ndarray, px: float, py: float) -> float:
     """The CoM's signed distance to the hull of the feet on the ground (``touching``, and
-    with ``only_held`` also held): ``support`` (the stance polygon's) when those are the
-    stance feet, else :func:`hull_distance` of their contact points (``owner``: the foot of
-    each point)."""
-    n = touching.shape[0]
-    same = True
-    for i in range(n):
-        if touching[i] != stance[i]:
-            same = False
-    if same:
-        return support
+    with ``only_held`` also held): :func:`hull_distance` of their contact points
+    (``owner``: the foot of each point)."""
     keep = np.empty(owner.shape[0], dtype=np.bool_)
     for r in range(owner.shape[0]):
         f = owner[r]

@@ -973,8 +973,7 @@ class QPController:
             c = self._phase_cache[phases] = self._phase_layout(phases)
         (self._held, self._stance, self._stance_points, self._held_mask,
          self._air_points, self._held_M, self._held_flat, self._held_frames,
-         self._held_pt_rows, self._unloading, self._stance_mask, self._phase_array) = c[:-1]
-        self._stance_bytes = self._stance_mask.tobytes()
+         self._held_pt_rows, self._unloading, self._stance_bytes, self._phase_array) = c[:-1]
         self._drift_buffers = c[-1]
         self._quiet = tuple(i for i in self._held if self._want[i])
         self._held_anchor_P = np.array([feet[i].anchor_p for i in self._held]).reshape(-1, 3)
@@ -990,8 +989,7 @@ class QPController:
         held = tuple(i for i in range(n) if phases[i] != SWING)
         stance = tuple(i for i in range(n) if phases[i] == STANCE)
         owner = self._contact_owner
-        stance_mask = _member(np.arange(n), stance)
-        stance_mask.setflags(write=False)
+        stance_mask = _member(np.arange(n), stance)  # kept as bytes: compared every step
         held_mask = _member(np.arange(n), held)
         held_mask.setflags(write=False)
         # point feet hold their contact point: its position is a row of pts
@@ -1011,7 +1009,7 @@ class QPController:
                 [self._hold_M[i] for i in held],
                 [(j, i) for j, i in enumerate(held) if feet[i].rows == 6],
                 [(i, feet[i].hold_frame) for i in held], pt_rows,
-                UNLOADING in phases, stance_mask, phase_array, drift)
+                UNLOADING in phases, stance_mask.tobytes(), phase_array, drift)
 
     def _mark_affected(self) -> None:
         """Which feet some eps != 0 DOF can move (only those can be lifted by the subgoal)."""
@@ -1373,12 +1371,10 @@ class QPController:
             info["support_margin"] = support
             # the margin recorded is to the polygon of the feet on the ground (within
             # contact_tol), whatever the controller holds
-            if touching.tobytes() == self._stance_bytes:  # (the usual case: no kernel call)
+            if touching.tobytes() == self._stance_bytes:
                 info["com_margin"] = support
             else:
-                info["com_margin"] = _kernels.contact_margin(
-                    touching, self._stance_mask, self._held_mask, not self._base_from_world,
-                    self._contact_owner, pts, support, float(com_xy[0]), float(com_xy[1]))
+                info["com_margin"] = self._contact_margin(touching, pts, com_xy)
             info["foot_phase"] = self._phase_array
             info["foot_lift"] = lift
             return
@@ -1411,13 +1407,12 @@ class QPController:
     def _contact_margin(self, touching: np.ndarray, pts: np.ndarray,
                         com_xy: np.ndarray) -> float:
         """Signed distance of the CoM to the hull of the feet on the ground (positive inside)."""
-        if not self._base_from_world:
-            # no contact forces in the kinematic world: only the held feet carry the robot
-            # (a swinging foot skimming the ground does not)
-            touching = touching & self._held_mask
-        # the hull of the touching points as they are now (one kernel call)
-        return _kernels.hull_distance(pts, touching[self._contact_owner], 1e-9,
-                                      float(com_xy[0]), float(com_xy[1]))
+        # the hull of the touching points as they are now (one kernel call); no contact
+        # forces in the kinematic world: only the held feet carry the robot there (a
+        # swinging foot skimming the ground does not)
+        return _kernels.touching_hull_distance(touching, self._held_mask,
+                                               not self._base_from_world, self._contact_owner,
+                                               pts, float(com_xy[0]), float(com_xy[1]))
 
     def _write_targets(self, lay: _Layout, state: np.ndarray, subgoal: np.ndarray,
                        target_action: np.ndarray, absolute_target: np.ndarray | None) -> None:
