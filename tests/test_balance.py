@@ -298,11 +298,11 @@ def _shoved_diagonal(shove: float) -> list[tuple[int, int]]:
     with PyBulletRig(path, a1.dof_names, fixed_base=False, control_dt=DT,
                      rest_state=A1_STAND) as rig:
         s = rig.reset(A1_STAND)
-        ctl.reset(a1.dof_names, eps, dt=DT, world=rig, start=A1_STAND)
+        ctl.reset(a1.dof_names, eps, dt=DT, physics=True, start=A1_STAND)
         fr, rl = ctl.foot_index("FR_toe"), ctl.foot_index("RL_toe")
         for k in range(130):
             goal = A1_STAND if 50 <= k < 80 else up
-            cmd = ctl.command(s, goal, zero)
+            cmd = ctl.command(s, goal, zero, base=rig.base)
             phases.append((int(ctl.info["foot_phase"][fr]), int(ctl.info["foot_phase"][rl])))
             if k == 8 and shove:  # on the trunk, sideways, for one physics substep
                 p.applyExternalForce(rig.world.robot_id, -1, (0.0, shove, 0.0), (0.0, 0.0, 0.0),

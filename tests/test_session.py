@@ -172,7 +172,7 @@ class _ReportingWorld(KinematicWorld):
 class _ReportingController(PaperController):
     """The paper's controller, with a new info dict every step and one key only now and then."""
 
-    def command(self, state, subgoal, target_action, absolute_target=None):
+    def command(self, state, subgoal, target_action, absolute_target=None, **kw):
         out = super().command(state, subgoal, target_action, absolute_target)
         self.calls = getattr(self, "calls", 0) + 1
         self.info = {"error": float(np.abs(subgoal - state).sum())}

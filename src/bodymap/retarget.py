@@ -446,6 +446,14 @@ class _RecordingWorld:
     def last_extras(self) -> Any:
         return getattr(self.world, "last_extras", None)
 
+    @property
+    def physics(self) -> bool:
+        return bool(getattr(self.world, "physics", False))
+
+    @property
+    def base(self) -> np.ndarray | None:
+        return getattr(self.world, "base", None)
+
     def _record(self) -> None:
         ex = getattr(self.world, "last_extras", None)
         if ex and "base_position" in ex:
@@ -491,9 +499,10 @@ class _TimedController:
         self.controller.reset(dof_names, eps, **context)
 
     def command(self, state: np.ndarray, subgoal: np.ndarray, target_action: np.ndarray,
-                absolute_target: np.ndarray | None = None) -> np.ndarray:
+                absolute_target: np.ndarray | None = None, *,
+                base: np.ndarray | None = None) -> np.ndarray:
         t0 = time.perf_counter()
-        out = self.controller.command(state, subgoal, target_action, absolute_target)
+        out = self.controller.command(state, subgoal, target_action, absolute_target, base=base)
         self.command_time += time.perf_counter() - t0
         return out
 

@@ -40,13 +40,20 @@ class Controller(Protocol):
     def reset(self, dof_names: tuple[str, ...], eps: np.ndarray, **context: Any) -> None: ...
 
     def command(self, state: np.ndarray, subgoal: np.ndarray, target_action: np.ndarray,
-                absolute_target: np.ndarray | None = None) -> np.ndarray: ...
+                absolute_target: np.ndarray | None = None, *,
+                base: np.ndarray | None = None) -> np.ndarray: ...
 
     def params(self) -> dict: ...
 
 
 class World(Protocol):
+    """Applies commands; ``physics`` says whether it simulates them (a free base then moves
+    by itself), ``base`` is the base pose (7,) it observed last (position [m], quaternion
+    xyzw), or None when it has none to report."""
+
     name: str
+    physics: bool
+    base: np.ndarray | None
 
     def reset(self, state: np.ndarray) -> np.ndarray: ...
 
@@ -207,8 +214,8 @@ def run_imitation(
     step_extras: list[tuple[dict[str, Any] | None, dict[str, Any] | None]] = []
 
     s = world.reset(imitator.rest_state() if start is None else np.asarray(start, dtype=float))
-    controller.reset(tuple(C.columns), eps, imitator=imitator, world=world, dt=demonstration.dt,
-                     start=s)
+    controller.reset(tuple(C.columns), eps, imitator=imitator, dt=demonstration.dt, start=s,
+                     physics=bool(getattr(world, "physics", False)))
     subgoals.reset(eps, tol)
     rec_b[0] = s
     subgoals.observe(0, targets[0])
@@ -241,7 +248,8 @@ def run_imitation(
             i = T - 1
             action = zero_action
         goal = current(s)
-        cmd = command(s, goal, action, absolute_target=absolute_targets[subgoals.subgoal_step])
+        cmd = command(s, goal, action, absolute_target=absolute_targets[subgoals.subgoal_step],
+                      base=getattr(world, "base", None))
         s = apply(cmd)
         rec_b[k] = s
         rec_goal[k] = goal

@@ -58,7 +58,8 @@ class PaperController:
         self._hold = None if start is None else np.asarray(start, dtype=float)[self._free]
 
     def command(self, state: np.ndarray, subgoal: np.ndarray, target_action: np.ndarray,
-                absolute_target: np.ndarray | None = None) -> np.ndarray:
+                absolute_target: np.ndarray | None = None, *,
+                base: np.ndarray | None = None) -> np.ndarray:
         """The next joint state: ``state + clip(gain * eps * (subgoal - state), +-cap)``.
 
         DOFs with ``eps_j = 0`` are commanded to stay at their start (in a physics world

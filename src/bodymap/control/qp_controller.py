@@ -662,7 +662,9 @@ class QPController:
     # ------------------------------------------------------------------ protocol
     def reset(self, dof_names: Sequence[str], eps: np.ndarray, **context: Any) -> None:
         """Prepare a run: DOF names (must be the controller's), ``eps`` (m,), and the
-        session's context (``world``, ``dt`` [s])."""
+        session's context (``dt`` [s], ``start`` (m,), ``physics``: the world simulates
+        physics, so the base pose each :meth:`command` is given is the world's, not the
+        controller's own)."""
         if tuple(dof_names) != self.dof_names:
             raise ConfigError(f"the run's DOFs {tuple(dof_names)} are not the controller's "
                               f"{self.dof_names}")
@@ -673,7 +675,7 @@ class QPController:
         if not (dt > 0 and math.isfinite(dt)):
             raise ConfigError(f"dt={dt!r}; expected a positive step [s]")
         self.dt = dt
-        self._world = context.get("world")
+        self._physics = bool(context.get("physics", False))
         self._eps_idx = np.flatnonzero(eps != 0)
         self._lower_eps, self._upper_eps = self.lower[self._eps_idx], self.upper[self._eps_idx]
         # the absolute metric's rows of the mapped DOFs (the absolute cost term's targets)
@@ -727,6 +729,7 @@ class QPController:
             lay.cold = True
         self._joint_q_v = np.zeros(self.n_dofs)  # the joints in velocity order (a step's)
         self.base_pose = None
+        self.base_command: np.ndarray | None = None
         self.start_base = None  # the base pose (7,) of the run's first step, set then
         self._ready = False
         self.info = {}
@@ -808,12 +811,6 @@ class QPController:
         return lay
 
     # ------------------------------------------------------------------ kinematics
-    def _world_base(self) -> np.ndarray | None:
-        extras = getattr(self._world, "last_extras", None)
-        if extras and "base_position" in extras:
-            return np.array((*extras["base_position"], *extras["base_orientation"]), dtype=float)
-        return None
-
     def _fill_q(self, state: np.ndarray, base: np.ndarray | None,
                 q: np.ndarray | None = None) -> None:
         """Write a state (m,) and a base pose (7,) into a Pinocchio configuration (default ours)."""
@@ -879,10 +876,16 @@ class QPController:
         """Lowest contact point of each foot (n_feet,) [m] (a foot's points are contiguous)."""
         return np.minimum.reduceat(points[:, 2], self._contact_starts)
 
-    def _first_step(self, state: np.ndarray) -> None:
+    def _first_step(self, state: np.ndarray, base: np.ndarray | None) -> None:
         """Place the base (kinematic world), find the ground and the stance feet."""
         self._q = pin.neutral(self._model)  # nothing of a previous run
-        base = self._world_base() if self.floating_base else None
+        if not self.floating_base:
+            base = None
+        elif self._physics and base is None:
+            raise ConfigError("a free-standing rig in a physics world: command() needs the "
+                              "world's base pose (base=)")
+        elif not self._physics:
+            base = None  # the kinematic world's base starts where the controller places it
         self._base_from_world = base is not None
         if self.floating_base and self._feet:
             self._fill_q(state, base)  # base None: the identity, placed on the ground below
@@ -1264,7 +1267,8 @@ class QPController:
         return pts[rows, :2]
 
     def command(self, state: np.ndarray, subgoal: np.ndarray, target_action: np.ndarray,
-                absolute_target: np.ndarray | None = None) -> np.ndarray:
+                absolute_target: np.ndarray | None = None, *,
+                base: np.ndarray | None = None) -> np.ndarray:
         """The next joint state (m,): one QP step from ``state`` towards ``subgoal``.
 
         Args:
@@ -1272,15 +1276,26 @@ class QPController:
             subgoal: (m,) the current subgoal (relative target) [rad].
             target_action: (m,) the induced target action of this step [rad].
             absolute_target: (m,) absolute target; default ``T subgoal + c`` (module doc).
+            base: (7,) the base pose the world observed (position [m], quaternion xyzw),
+                for a free-standing rig: required in a physics world; in the kinematic world
+                the pose of :attr:`base_command` handed back (default: the same).
+
+        After the call, :attr:`base_command` (7,) is the base pose this step reaches (a
+        free-standing rig in the kinematic world, which adopts it), else None.
         """
         t_start = time.perf_counter()
         state = np.asarray(state, dtype=float)
         subgoal = np.asarray(subgoal, dtype=float)
         if not self._ready:
-            self._first_step(state)
+            self._first_step(state, base)
         info: dict[str, Any] = {}
         if self.floating_base:
-            base = self._world_base() if self._base_from_world else self.base_pose
+            if self._base_from_world:
+                if base is None:
+                    raise ConfigError("command() needs the world's base pose (base=) in a "
+                                      "physics world")
+            else:
+                base = self.base_pose
             ctx = self._kinematics(state, base)
             com_xy = ctx.com[:2].copy()
             if self._feet:
@@ -1314,7 +1329,7 @@ class QPController:
                                        box.upper)
         if self.floating_base and not self._base_from_world:
             self._q = pin.integrate(self._model, self._q, x)
-            self.base_pose = self._q[:7].copy()
+            self.base_pose = self.base_command = self._q[:7].copy()
             info["base_position"] = self.base_pose[:3]
             info["base_orientation"] = self.base_pose[3:]
         info["qp_status"] = STATUS_CODES[result.status]

@@ -14,6 +14,8 @@ class KinematicWorld:
     """
 
     name = "kinematic"
+    physics = False
+    base = None  # no base pose of its own (a free base is the controller's)
 
     def __init__(self, lower: np.ndarray, upper: np.ndarray, dt: float) -> None:
         self.lower = np.asarray(lower, dtype=float)

@@ -189,6 +189,7 @@ class PyBulletRig:
     """
 
     name = "pybullet"
+    physics = True
 
     def __init__(self, urdf_path: str | os.PathLike[str], dof_names: Sequence[str], *,
                  fixed_base: bool = True, control_dt: float = 0.05,
@@ -433,6 +434,14 @@ class PyBulletRig:
         ex = self.last_extras  # one dict for the run; the session copies out its values
         ex["joint_velocity"], ex["base_position"], ex["base_orientation"] = vel, bp, bo
         return q
+
+    @property
+    def base(self) -> np.ndarray | None:
+        """The root link's pose (7,) read back by the last step: position [m], quaternion xyzw."""
+        ex = self.last_extras
+        if "base_position" not in ex:
+            return None
+        return np.array((*ex["base_position"], *ex["base_orientation"]))
 
     def _read_base(self) -> tuple[tuple[float, ...], tuple[float, ...]]:
         """The root link's pose as PyBullet has it now: position (3,) [m], quaternion xyzw."""
