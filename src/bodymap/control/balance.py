@@ -25,15 +25,14 @@ lifts the other foot).
 from __future__ import annotations
 
 import math
-import xml.etree.ElementTree as ET
 from collections.abc import Sequence
 from pathlib import Path
 
 import numpy as np
 
 from bodymap.control import _kernels
-from bodymap.errors import ConfigError, RobotLoadError, ShapeError
-from bodymap.fileio import parsed
+from bodymap.errors import ConfigError, ShapeError
+from bodymap.urdf_reader import read_urdf
 
 __all__ = [
     "SupportPolygon",
@@ -218,35 +217,6 @@ class SupportPolygon:
 
 
 # ---------------------------------------------------------------------------- contact points
-def _floats(text: str | None, n: int, default: float = 0.0) -> np.ndarray:
-    if not text:
-        return np.full(n, default)
-    v = np.array([float(t) for t in text.split()])
-    if v.shape != (n,):
-        raise RobotLoadError(f"expected {n} numbers, got {text!r}")
-    return v
-
-
-def _rpy_matrix(rpy: np.ndarray) -> np.ndarray:
-    r, p, y = rpy
-    cr, sr, cp, sp, cy, sy = math.cos(r), math.sin(r), math.cos(p), math.sin(p), math.cos(y), math.sin(y)
-    return np.array([
-        [cy * cp, cy * sp * sr - sy * cr, cy * sp * cr + sy * sr],
-        [sy * cp, sy * sp * sr + cy * cr, sy * sp * cr - cy * sr],
-        [-sp, cp * sr, cp * cr],
-    ])
-
-
-def _urdf_links(path: Path) -> dict[str, ET.Element]:
-    """The ``<link>`` elements of a URDF by name (a rig's feet ask for several links of the
-    same file; parsed once per file version through :func:`bodymap.fileio.parsed`)."""
-    root = ET.fromstring(path.read_bytes().replace(b"\x00", b""))
-    out: dict[str, ET.Element] = {}
-    for e in root.findall("link"):
-        out.setdefault(e.get("name", ""), e)  # the first of a duplicated name, as before
-    return out
-
-
 def foot_contact_points(urdf: str | Path, link: str, shapes_only: bool = False) -> np.ndarray:
     """Candidate contact points (k, 3) of a link in its frame [m]; see
     :func:`foot_contact_candidates` (which also gives how far below each the shape reaches)."""
@@ -274,32 +244,23 @@ def foot_contact_candidates(urdf: str | Path, link: str,
     Raises:
         RobotLoadError: unreadable file or no such link.
     """
-    try:
-        links = parsed(urdf, _urdf_links)
-    except (OSError, ET.ParseError) as exc:
-        raise RobotLoadError(f"cannot read URDF {urdf}: {exc}") from exc
-    el = links.get(link)
-    if el is None:
-        raise RobotLoadError(f"URDF {urdf} has no link {link!r}")
+    shapes = read_urdf(urdf).link(link).collisions
     points: list[np.ndarray] = []
     reach: list[float] = []
-    for col in el.findall("collision"):
-        origin = col.find("origin")
-        xyz = _floats(None if origin is None else origin.get("xyz"), 3)
-        R = _rpy_matrix(_floats(None if origin is None else origin.get("rpy"), 3))
-        geom = col.find("geometry")
-        shape = None if geom is None or len(geom) == 0 else geom[0]
-        if shape is None:
-            continue
-        if shape.tag == "sphere":
-            points.append(xyz)
-            reach.append(float(shape.get("radius", "0")))
-        elif shape.tag in ("cylinder", "capsule"):
-            half = 0.5 * float(shape.get("length", "0"))
-            points += [xyz + R[:, 2] * half, xyz - R[:, 2] * half]
-            reach += [float(shape.get("radius", "0"))] * 2
-        elif shape.tag == "box":
-            sx, sy, sz = 0.5 * _floats(shape.get("size"), 3)
+    for shape in shapes:
+        xyz = shape.xyz
+        if shape.kind == "sphere":
+            points.append(xyz.copy())
+            reach.append(shape.size[0])
+        elif shape.kind in ("cylinder", "capsule"):
+            radius, length = shape.size
+            half = 0.5 * length
+            axis = shape.rotation[:, 2]
+            points += [xyz + axis * half, xyz - axis * half]
+            reach += [radius] * 2
+        elif shape.kind == "box":
+            sx, sy, sz = 0.5 * np.array(shape.size)
+            R = shape.rotation
             for cx in (-sx, sx):
                 for cy in (-sy, sy):
                     for cz in (-sz, sz):
