@@ -14,6 +14,7 @@ import math
 import numpy as np
 import pytest
 
+from bodymap.balance.options import BalanceOptions
 from bodymap.balance_scenarios import (
     BALANCE_SCENARIOS,
     run_balance,
@@ -24,6 +25,7 @@ from bodymap.control.balance import (
     foot_contact_candidates,
     signed_distance,
 )
+from bodymap.control.options import QPOptions
 from bodymap.control.qp_controller import STANCE, SWING, UNLOADING, QPController
 from bodymap.errors import ShapeError
 
@@ -232,8 +234,8 @@ def _diagonal_lift(**options):
     demo = keyframe_demonstration(h, [(0.0, {}), (0.5, {}), (2.5, {"RS.theta": 90}),
                                       (4.0, {"RS.theta": 90}), (6.0, {"RS.theta": 0}),
                                       (7.0, {})], dt=DT)
-    ctl = QPController(path, a1.dof_names, rate_limit=0.02, floating_base=True,
-                       absolute_model=a1, **options)
+    ctl = QPController(path, a1.dof_names, QPOptions(rate_limit=0.02),
+                       BalanceOptions(**options), floating_base=True, absolute_model=a1)
     res = run_imitation(demo, C, a1, ctl, KinematicWorld(a1.lower, a1.upper, DT),
                         start=A1_STAND, fk="rigid", max_steps=400)
     feet = [f.split("+")[0] for f in res.summary["controller"]["feet"]]
@@ -291,7 +293,7 @@ def _shoved_diagonal(shove: float) -> list[tuple[int, int]]:
         up[names.index(f"{leg}_lower_joint")] = -2.2
     eps = np.zeros(len(names))
     eps[[names.index("FR_lower_joint"), names.index("RL_lower_joint")]] = 1.0
-    ctl = QPController(path, a1.dof_names, rate_limit=0.02, floating_base=True,
+    ctl = QPController(path, a1.dof_names, QPOptions(rate_limit=0.02), floating_base=True,
                        absolute_model=a1)
     zero = np.zeros(len(names))
     phases = []

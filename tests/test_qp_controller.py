@@ -18,8 +18,10 @@ import sys
 import numpy as np
 import pytest
 
+from bodymap.balance.options import BalanceOptions
 from bodymap.bodies import get_body
 from bodymap.control.constraints import CoMPolygon, JointBox, StanceFeet, StepKinematics
+from bodymap.control.options import QPOptions
 from bodymap.control.qp_controller import STATUS_CODES, QPController
 from bodymap.control.solvers import available_solvers, make_solver
 from bodymap.errors import ConfigError, SolverError, UnknownNameError
@@ -34,7 +36,7 @@ RECORDED = ("qp_status", "qp_slack", "qp_active", "com_xy", "com_margin", "qp_so
 
 def _controller(body: str = "v", **kw):
     b = get_body(body)
-    ctl = QPController(urdf_for(b), b.dof_names, absolute_model=b, **kw)
+    ctl = QPController(urdf_for(b), b.dof_names, QPOptions(**kw), absolute_model=b)
     return b, ctl
 
 
@@ -83,7 +85,7 @@ def test_limit_margin_keeps_the_steps_inside_the_limits():
     ranged = np.isfinite(hi) & (hi - lo > 0.1)
     np.testing.assert_allclose(s[ranged], hi[ranged] - 0.05, atol=1e-9)  # the margin, exactly
     with pytest.raises(ConfigError, match="limit_margin"):
-        QPController(urdf_for(body), body.dof_names, limit_margin=-0.1)
+        QPController(urdf_for(body), body.dof_names, QPOptions(limit_margin=-0.1))
 
 
 def test_weights_mix_the_three_metrics():
@@ -100,22 +102,27 @@ def test_bad_options_fail_in_the_constructor():
     b = get_body("v")
     path = urdf_for(b)
     for kw in ({"gain": 0}, {"weights": (0, 0, 0)}, {"weights": (1, -1, 0)}, {"norm": "l3"},
-               {"margin": -1}, {"balance": True}, {"check": "maybe"}):
-        with pytest.raises(ConfigError):
-            QPController(path, b.dof_names, **kw)
+               {"check": "maybe"}):
+        with pytest.raises(ConfigError, match=next(iter(kw))):
+            QPOptions(**kw)
+    with pytest.raises(ConfigError, match="margin"):
+        BalanceOptions(margin=-1)
+    with pytest.raises(ConfigError, match="free-standing"):
+        QPController(path, b.dof_names, balance=BalanceOptions(enabled=True))
     with pytest.raises(UnknownNameError):
         QPController(path, ("nope",) * 4)
-    ctl = QPController(path, b.dof_names, solver="no-such-solver")
+    ctl = QPController(path, b.dof_names, QPOptions(solver="no-such-solver"))
     with pytest.raises(SolverError) as e:
         ctl.reset(b.dof_names, np.ones(4), dt=0.05)
     assert "available solvers" in str(e.value)
 
 
 # ---------------------------------------------------------------------------- coupling rows
-def _free_quadruped(solver="daqp", **kw):
+def _free_quadruped(options=None, **balance):
     body = get_body("quadruped")
-    ctl = QPController(urdf_for(body), body.dof_names, floating_base=True, balance=True,
-                       absolute_model=body, solver=solver, lift_feet=False, **kw)
+    ctl = QPController(urdf_for(body), body.dof_names, options,
+                       BalanceOptions(enabled=True, lift_feet=False, **balance),
+                       floating_base=True, absolute_model=body)
     eps = np.zeros(body.n_dofs)
     eps[[body.dof_index(d) for d in ("FR1.theta", "FL1.theta", "neck.phi")]] = 1.0
     ctl.reset(body.dof_names, eps, dt=0.05, start=body.rest_state())
@@ -163,7 +170,7 @@ def test_the_same_balance_run_with_another_solver(solver):
     for name in ("daqp", solver):
         # better conditioned than the default (damping 1e-6 leaves the stance legs' motion
         # weakly determined: exact solvers then agree per step to 1e-6, not along a run)
-        body, ctl, eps = _free_quadruped(solver=name, damping=1e-3)
+        body, ctl, eps = _free_quadruped(QPOptions(solver=name, damping=1e-3))
         s = body.rest_state()
         out = []
         for k in range(40):

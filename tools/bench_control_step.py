@@ -48,6 +48,8 @@ from typing import Any
 
 import numpy as np
 
+from bodymap.balance.options import BalanceOptions
+from bodymap.control.options import QPOptions
 from bodymap.control.qp_controller import QPController
 from bodymap.control.solvers import available_solvers, make_solver
 
@@ -111,9 +113,10 @@ def targets(case: dict[str, Any], steps: int, seed: int = 0) -> np.ndarray:
 
 # ---------------------------------------------------------------------------- ours
 def make_ours(case: dict[str, Any], balance: bool, solver: str) -> QPController:
-    ctl = QPController(case["path"], case["dofs"], gain=0.5, rate_limit=np.inf, solver=solver,
-                       floating_base=True, balance=balance, margin=0.02, lift_feet=False,
-                       absolute_model=case["model"])
+    ctl = QPController(case["path"], case["dofs"],
+                       QPOptions(gain=0.5, rate_limit=np.inf, solver=solver),
+                       BalanceOptions(enabled=balance, lift_feet=False),
+                       floating_base=True, absolute_model=case["model"])
     ctl.reset(case["dofs"], np.ones(len(case["dofs"])), dt=DT, start=case["start"])
     return ctl
 

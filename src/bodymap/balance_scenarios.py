@@ -36,12 +36,13 @@ mistakes them for the controller's:
 from __future__ import annotations
 
 from collections.abc import Callable
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, fields, replace
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
+from bodymap.balance.options import BalanceOptions
 from bodymap.bodies import get_body
 from bodymap.correspondence import Correspondence
 from bodymap.errors import ConfigError, UnknownNameError
@@ -74,9 +75,9 @@ class BalanceScenario:
         demonstration: Builds the demonstration.
         lifted_foot: The foot link the motion lifts.
         start: Builds the imitator's start state from the imitator (default: its rest state).
-        margin: Default polygon margin [m].
         rate_limit: The scenario's rate cap [rad/step] (default :data:`RATE`).
-        controller_options: More :class:`QPController` options for this scenario.
+        balance: The scenario's balance options (its margin, ...; ``enabled`` is set by
+            :func:`run_balance`).
     """
 
     name: str
@@ -86,9 +87,8 @@ class BalanceScenario:
     demonstration: Callable[[], Demonstration]
     lifted_foot: str
     start: Callable[[Any], np.ndarray] | None = None
-    margin: float = 0.02
     rate_limit: float | None = None
-    controller_options: dict[str, Any] = field(default_factory=dict)
+    balance: BalanceOptions = field(default_factory=BalanceOptions)
 
 
 # ---------------------------------------------------------------------------- pieces
@@ -147,7 +147,7 @@ BALANCE_SCENARIOS: dict[str, BalanceScenario] = {s.name: s for s in [
                     "stands on its left foot", lambda: _exported("humanoid"), _humanoid_map, _leg_lift, "RFt",
                     rate_limit=0.01,
                     # the free leg's knee and ankle are left to the one-foot balance
-                    controller_options={"com_speed": 0.03, "level": 0.0, "swing_posture": 1e-4}),
+                    balance=BalanceOptions(com_speed=0.03, level=0.0, swing_posture=1e-4)),
 ]}
 
 
@@ -177,10 +177,13 @@ def run_balance(name: str, *, balance: bool = True, world: str = "pybullet",
         solver: QP solver name (default the controller's).
         max_steps: Step cap.
         video: With PyBullet, a ``.gif``/``.mp4`` path for a video of the run.
-        **controller_options: More :class:`QPController` options.
+        **controller_options: More options: fields of
+            :class:`~bodymap.control.options.QPOptions` or of
+            :class:`~bodymap.balance.options.BalanceOptions`.
 
     The summary gains ``balance`` with the run's tilt, margin and lift measurements.
     """
+    from bodymap.control.options import QPOptions
     from bodymap.control.qp_controller import QPController
     from bodymap.sim.kinematic import KinematicWorld
 
@@ -189,13 +192,19 @@ def run_balance(name: str, *, balance: bool = True, world: str = "pybullet",
     demo = sc.demonstration()
     C = sc.correspondence(demo.body, model)
     start = model.rest_state() if sc.start is None else sc.start(model)
-    options = {**sc.controller_options, **controller_options}
     if rate_limit is None:
         rate_limit = RATE if sc.rate_limit is None else sc.rate_limit
-    controller = QPController(urdf, tuple(model.dof_names), gain=0.5, rate_limit=rate_limit,
-                              floating_base=True, balance=balance,
-                              margin=sc.margin if margin is None else margin, solver=solver,
-                              absolute_model=model, **options)
+    qp_names = {f.name for f in fields(QPOptions)}
+    qp = {k: v for k, v in controller_options.items() if k in qp_names}
+    if solver is not None:
+        qp["solver"] = solver
+    more = {k: v for k, v in controller_options.items() if k not in qp_names}
+    if margin is not None:
+        more["margin"] = margin
+    controller = QPController(urdf, tuple(model.dof_names),
+                              QPOptions(gain=0.5, rate_limit=rate_limit, **qp),
+                              replace(sc.balance, enabled=balance, **more),
+                              floating_base=True, absolute_model=model)
     if world == "pybullet":
         from bodymap.sim.rig import PyBulletRig
 

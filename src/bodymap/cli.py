@@ -129,6 +129,8 @@ def _weights(text: str) -> tuple[float, float, float]:
 
 
 def _add_run_options(p: argparse.ArgumentParser) -> None:
+    from bodymap.balance.options import BalanceOptions
+
     g = p.add_argument_group("imitation")
     g.add_argument("--gain", type=float, default=0.5,
                    help="fraction of the error removed per step (default 0.5, the paper's)")
@@ -161,7 +163,8 @@ def _add_run_options(p: argparse.ArgumentParser) -> None:
     c.add_argument("--norm", choices=("l2", "l1"), default=None,
                    help="qp: squared L2 (smooth, default) or L1 (the paper's metric, exactly)")
     c.add_argument("--margin", type=float, default=None, metavar="M",
-                   help="qp: the support polygon is shrunk by this much [m] (default 0.02)")
+                   help="qp: the support polygon is shrunk by this much [m] (default "
+                        f"{BalanceOptions.margin})")
     c.add_argument("--solver", default=None, metavar="NAME",
                    help="qp: daqp (default), osqp, or qpsolvers:BACKEND")
     c.add_argument("--balance", action=argparse.BooleanOptionalAction, default=None,

@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import hashlib
 import tempfile
+from collections.abc import Mapping
 from pathlib import Path
 from typing import Any
 
@@ -64,19 +65,35 @@ def make_controller(kind: str, options: Any, rate: float, imitator: Any, world: 
     from bodymap.control.qp_controller import QPController
 
     extra = options.extra
+    free = bool(extra.get("free_base", False))
     return QPController(
         urdf_for(imitator),
         tuple(imitator.dof_names),
-        gain=options.gain,
-        rate_limit=rate,
-        weights=extra.get("weights"),
-        norm=extra.get("norm", "l2"),
-        solver=extra.get("solver"),
-        balance=extra.get("balance", bool(extra.get("free_base", False))),
-        margin=extra.get("margin", 0.02),
-        floating_base=bool(extra.get("free_base", False)),
+        qp_options(options.gain, rate, extra),
+        balance_options(extra),
+        floating_base=free,
         absolute_model=imitator,
     )
+
+
+def qp_options(gain: float, rate: Any, extra: Mapping[str, Any], **more: Any) -> Any:
+    """The :class:`~bodymap.control.options.QPOptions` of a run: its gain and rate, the
+    ``weights``, ``norm`` and ``solver`` of ``extra`` where given (else the defaults)."""
+    from bodymap.control.options import QPOptions
+
+    given = {k: extra[k] for k in ("weights", "norm", "solver") if extra.get(k) is not None}
+    return QPOptions(gain=gain, rate_limit=rate, **given, **more)
+
+
+def balance_options(extra: Mapping[str, Any], **more: Any) -> Any:
+    """The :class:`~bodymap.balance.options.BalanceOptions` of a run: the ``margin`` and
+    ``balance`` (on/off) of ``extra`` where given (else the defaults: on for a free base),
+    and ``more``."""
+    from bodymap.balance.options import BalanceOptions
+
+    given = {name: extra[key] for key, name in (("margin", "margin"), ("balance", "enabled"))
+             if extra.get(key) is not None}
+    return BalanceOptions(**given, **more)
 
 
 def run_scenario_extended(sc: Any, C: Any, demo: Any, imitator: Any, opt: Any, rate: float,
@@ -102,4 +119,5 @@ def run_scenario_extended(sc: Any, C: Any, demo: Any, imitator: Any, opt: Any, r
     return result
 
 
-__all__ = ["make_controller", "make_world", "run_scenario_extended", "urdf_for"]
+__all__ = ["balance_options", "make_controller", "make_world", "qp_options",
+           "run_scenario_extended", "urdf_for"]

@@ -841,7 +841,7 @@ def _controller(job: _Prepared, dt: float) -> Any:
         rate: Any = _rates(im, dt) if opt.rate_limit is None else opt.rate_limit
         return PaperController(opt.gain, rate)
     from bodymap.control.qp_controller import QPController
-    from bodymap.integration import urdf_for
+    from bodymap.integration import balance_options, qp_options, urdf_for
 
     extra = opt.extra
     balance = bool(extra.get("balance", im.floating_base))
@@ -851,17 +851,14 @@ def _controller(job: _Prepared, dt: float) -> Any:
         rate = BALANCE_SPEED * dt  # quasi-static balance: see BALANCE_SPEED
     else:
         rate = math.inf  # the URDF's velocity limits only
-    return QPController(im.urdf or urdf_for(im.model), im.dof_names, gain=opt.gain,
-                        rate_limit=rate,
-                        weights=extra.get("weights"), norm=extra.get("norm", "l2"),
-                        solver=extra.get("solver"),
-                        balance=balance,
-                        margin=extra.get("margin", 0.02), floating_base=im.floating_base,
-                        absolute_model=im.model,
+    limit_margin = PHYSICS_LIMIT_MARGIN if opt.world == "pybullet" else 0.0
+    return QPController(im.urdf or urdf_for(im.model), im.dof_names,
+                        qp_options(opt.gain, rate, extra, limit_margin=limit_margin),
                         # a clip's targets never pass through the standing pose: feet go up
                         # when the subgoal lifts them, not when it moves them from the start
-                        move_threshold=math.inf,
-                        limit_margin=PHYSICS_LIMIT_MARGIN if opt.world == "pybullet" else 0.0)
+                        balance_options({**extra, "balance": balance},
+                                        move_threshold=math.inf),
+                        floating_base=im.floating_base, absolute_model=im.model)
 
 
 def run_prepared(job: _Prepared, subgoals: SubgoalSource | None = None, *,

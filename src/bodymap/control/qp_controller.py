@@ -106,6 +106,7 @@ from typing import Any
 import numpy as np
 import pinocchio as pin
 
+from bodymap.balance.options import BalanceOptions
 from bodymap.control import _kernels
 from bodymap.control.balance import (
     SupportPolygon,
@@ -119,8 +120,9 @@ from bodymap.control.constraints import (
     StanceFeet,
     StepKinematics,
 )
+from bodymap.control.options import QPOptions
 from bodymap.control.qp import Objective, QPProblem, QPTask, Residual
-from bodymap.control.solvers import daqp_model, daqp_senses
+from bodymap.control.solvers import DEFAULT_SOLVER, daqp_model, daqp_senses
 from bodymap.errors import ConfigError, UnknownNameError
 from bodymap.robot import match_dofs
 
@@ -132,7 +134,6 @@ __all__ = [
     "StepResult",
 ]
 
-DEFAULT_SOLVER = "daqp"  # the fast path; see tools/bench_control_step.py and the module doc
 
 #: ``qp_status`` codes recorded per step (also in :meth:`QPController.params`).
 STATUS_CODES: dict[str, int] = {
@@ -328,94 +329,21 @@ class QPController:
         urdf_path: The imitator's URDF (an exported paper body or any robot with 1-DOF joints).
         dof_names: The run's DOF names (m,), matched to the file's joints by name (a paper
             DOF ``SEG.theta`` is the joint ``SEG_theta``).
-        gain: Fraction of the error to the subgoal removed per step, (0, 1] (the paper's 0.5).
-        rate_limit: Cap on each DOF's change per step [rad/step]: one number, ``inf``, or a
-            mapping ``{dof: cap}`` (others ``default_rate``). The velocity bound is
-            ``min(rate_limit, v_max * dt)`` with ``v_max`` from the URDF.
-        weights: ``(relative, absolute, action)`` weights of the induced metrics, >= 0, not
-            all 0; default ``(1, 0, 0)`` (the metric the paper minimises).
-        norm: ``"l2"`` (squared, smooth) or ``"l1"`` (the paper's metric, exactly).
-        solver: ``"daqp"`` (fast path, default), ``"daqp-kkt"``, ``"osqp"`` or
-            ``"qpsolvers:<backend>"``.
-        balance: Keep the CoM over the support polygon and the stance feet planted
-            (needs ``floating_base``); default: on for a floating base.
-        margin: The polygon is shrunk by this much [m] (>= 0).
+        options: The cost, bounds and solver (:class:`~bodymap.control.options.QPOptions`).
+        balance: The feet and the balance of a free-standing rig
+            (:class:`~bodymap.balance.options.BalanceOptions`; default: its defaults, balance
+            on for a floating base).
         floating_base: The rig stands free (Pinocchio free-flyer; the base's motion is part
             of ``x``) instead of on a mount.
         absolute_model: What defines the absolute state ``T S + c``: an object with
             ``absolute_matrix`` (m, m) and optionally ``absolute_offset`` (m,) in the run's
             DOF order (a :class:`~bodymap.body.Body` or :class:`~bodymap.robot.Robot`);
-            default the URDF robot's own.
-        feet: Foot links (default: the ``feet`` of ``absolute_model`` if it declares them,
-            else :class:`~bodymap.robot.Robot`'s choice for a floating base). Links fixed to
-            the same body make one foot.
-        damping: Weight of ``0.5 * damping * ||x||^2`` (> 0).
-        penalty: Cost per unit of slack of the soft constraints (> 0).
-        com_speed: Fastest the CoM is asked to re-enter the polygon [m/s] (> 0).
-        lift_feet: With balance on, let the subgoal lift feet (the swing logic above); if
-            false every foot that stands at the start stays held.
-        unload_depth: Before a foot is released the CoM is brought this fraction of the way
-            from the edge of the remaining polygon to its deepest point (its inradius), and at
-            least ``margin`` inside (on a line support: ``margin`` inside its band, i.e.
-            within ``line_margin`` of the line).
-        com_accel: Largest change of that re-entry speed [m/s^2]; default ``g * margin / h``
-            with h the CoM's height at the start (the centre of pressure of an inverted
-            pendulum so accelerated stays within the margin).
-        lift_height: A foot is wanted in the air while the subgoal (set on the pose the robot
-            stood in at the start) puts it more than this above the lowest foot [m]; wanted
-            down again below half of it.
-        move_threshold: A foot is also wanted in the air while the subgoal (judged the same
-            way) moves any of its contact points more than this from where it stood [m]: a
-            scripted motion from a standing pose slides or swings a foot forward before it
-            rises, and a planted leg cannot follow it. ``inf``: off, for targets that never
-            pass through the start pose (a motion-capture clip: every foot would count as
-            moved; :mod:`bodymap.retarget` turns it off).
-        swing_posture: Weight of the posture term on the DOFs nobody imitates of the legs
-            in the air (>= 0; those of the legs on the ground have ``posture``): 0 leaves a
-            free leg to the balance (a humanoid on one foot swings it to keep its CoM over
-            the sole), larger keeps it from flailing (a quadruped's hip abduction).
-        line_margin: Two or more feet whose contact points lie on one line (a trot's
-            diagonal pair of point feet) support a CoM within this distance of the line [m]
-            (the band is ``margin + line_margin`` wide on each side, shrunk by ``margin`` as
-            every polygon): balance on a line is dynamic, the body tips about it slowly
-            (time constant ``sqrt(h / g)``) while the other feet swing. 0: static balance
-            only, a line supports nothing. A single foot's line (a lying cylinder) never
-            counts.
-        contact_tol: A foot within this height of the ground touches it [m].
-        release_tol: A foot is released once the CoM is within this of the full margin [m].
-        posture: Weight of a term holding the DOFs with eps = 0 at the run's start (as the
-            paper controller does; in a physics world they would otherwise sag), >= 0;
-            default 1 (1e-4 with balance). With balance on it also picks, among the ways to
-            shift the weight, the one that moves the stance legs least (a straight leg
-            tilting rather than a knee folding), small enough not to hold back the imitated
-            DOFs, and the posture held is the one at the last change of a foot's phase.
-        foot_gain: Fraction of a held foot's drift from its anchor corrected per step, in
-            [0, 1]. In the kinematic world the anchor is where the foot was put down; in
-            PyBullet only the height and the sole's tilt are corrected (a lifted stance foot
-            is pressed back onto the ground; where it slid to is the ground's business).
-        level: With balance on, weight of a term turning the base back upright (``gain`` of
-            its tilt per step; >= 0): the weight is shifted by the legs, not by tipping the
-            trunk.
-        land_tol: A lifted foot lands once the subgoal no longer lifts it, it is within
-            ``contact_tol`` of the ground and either its leg's imitated DOFs are within this
-            of the subgoal [rad] (so that the imitation is finished by the leg, not by moving
-            the body over a planted foot) or it is down on the ground (within a quarter of
-            ``contact_tol``).
-        held_weight: While a foot the subgoal wants to lift is still held on the ground, the
-            weights of the imitated DOFs that move it are scaled by this factor in [0, 1]: a
-            planted leg cannot follow a lifting target, and meeting it by moving the body over
-            the planted foot is not the imitation wanted (the leg catches up once released).
-        limit_margin: The steps keep this far inside each joint's limits [rad] (0: up to
-            them). In physics a joint held at its limit under load deflects past it (a
-            landing quadruped's leg by ~0.02 rad); :mod:`bodymap.retarget` keeps 0.02 rad
-            in PyBullet.
-        default_rate: Cap for DOFs a rate mapping does not name [rad/step].
-        check: ``"primal"`` (fast path: an answer violating a bound or row by more than
-            ``1e-6 (1 + max cap)`` is downgraded, by more than 1e-3 rejected) or ``"none"``.
-        solver_settings: Passed to the solver (daqp settings, OSQP settings, ...).
+            default the URDF robot's own. Its ``feet``, if it declares them, are the default
+            feet.
 
     Raises:
-        ConfigError: a bad option (checked here, once), balance without a floating base.
+        ConfigError: balance without a floating base, an absolute model of the wrong shape
+            (the options were checked once, by their own classes).
         RobotLoadError: the URDF cannot be loaded.
         UnknownNameError: a DOF or foot name that does not exist.
         SolverError: an unknown or uninstalled solver (lists the available ones).
@@ -427,121 +355,58 @@ class QPController:
         self,
         urdf_path: str | Path,
         dof_names: Sequence[str],
+        options: QPOptions | None = None,
+        balance: BalanceOptions | None = None,
         *,
-        gain: float = 0.5,
-        rate_limit: float | Mapping[str, float] = 0.05,
-        weights: Sequence[float] | None = None,
-        norm: str = "l2",
-        solver: str | None = None,
-        balance: bool | None = None,
-        margin: float = 0.02,
         floating_base: bool = False,
         absolute_model: Any = None,
-        feet: Sequence[str] | None = None,
-        damping: float = 1e-6,
-        penalty: float = 1e3,
-        com_speed: float = 0.1,
-        lift_height: float = 0.02,
-        move_threshold: float = 0.01,
-        swing_posture: float = 0.1,
-        line_margin: float = 0.03,
-        contact_tol: float = 0.01,
-        release_tol: float = 0.002,
-        posture: float | None = None,
-        foot_gain: float = 0.5,
-        level: float = 1.0,
-        land_tol: float = 0.002,
-        com_accel: float | None = None,
-        unload_depth: float = 0.75,
-        lift_feet: bool = True,
-        held_weight: float = 0.0,
-        limit_margin: float = 0.0,
-        default_rate: float = 0.05,
-        check: str = "primal",
-        solver_settings: Mapping[str, Any] | None = None,
     ) -> None:
         from bodymap.robot import Robot
 
-        if not (0 < gain <= 1):
-            raise ConfigError(f"gain={gain!r}; expected a fraction in (0, 1]")
-        w = (1.0, 0.0, 0.0) if weights is None else tuple(float(v) for v in weights)
-        if len(w) != 3 or not all(math.isfinite(v) and v >= 0 for v in w) or not any(w):
-            raise ConfigError(f"weights={weights!r}; expected (relative, absolute, action) "
-                              ">= 0, not all 0")
-        if norm not in ("l2", "l1"):
-            raise ConfigError(f"norm={norm!r}; expected 'l2' or 'l1'")
-        for label, v in (("margin", margin), ("lift_height", lift_height),
-                         ("line_margin", line_margin), ("contact_tol", contact_tol),
-                         ("swing_posture", swing_posture),
-                         ("release_tol", release_tol)):
-            if not (math.isfinite(v) and v >= 0):
-                raise ConfigError(f"{label}={v!r}; expected a finite length >= 0 [m]")
-        for label, v in (("damping", damping), ("penalty", penalty), ("com_speed", com_speed)):
-            if not (math.isfinite(v) and v > 0):
-                raise ConfigError(f"{label}={v!r}; expected a finite number > 0")
-        rates = list(rate_limit.values()) if isinstance(rate_limit, Mapping) else [rate_limit]
-        for r in [*rates, default_rate]:
-            if not (r > 0):
-                raise ConfigError(f"rate limit {r!r}; expected a positive cap [rad/step] or inf")
-        if check not in ("primal", "none"):
-            raise ConfigError(f"check={check!r}; expected 'primal' or 'none'")
+        opt = QPOptions() if options is None else options
+        bal = BalanceOptions() if balance is None else balance
+        if not isinstance(opt, QPOptions):
+            raise ConfigError(f"options={opt!r}; expected a QPOptions")
+        if not isinstance(bal, BalanceOptions):
+            raise ConfigError(f"balance={bal!r}; expected a BalanceOptions")
         floating_base = bool(floating_base)
-        balance = floating_base if balance is None else bool(balance)
-        if balance and not floating_base:
+        on = bal.active(floating_base)
+        if on and not floating_base:
             raise ConfigError("balance needs a free-standing rig (floating_base=True, "
                               "--free-base); a mounted rig cannot fall")
-        self.gain = float(gain)
-        self.weights = w
-        self.norm = norm
-        self.solver_name = DEFAULT_SOLVER if solver is None else str(solver)
-        self.balance = balance
-        self.margin = float(margin)
+        self.options = opt
+        self.balance_options = bal
+        self.gain = opt.gain
+        self.weights = opt.weights
+        self.norm = opt.norm
+        self.solver_name = opt.solver
+        self.balance = on
         self.floating_base = floating_base
-        self.damping = float(damping)
-        self.penalty = float(penalty)
-        self.com_speed = float(com_speed)
-        self.lift_height = float(lift_height)
-        if not (move_threshold > 0):
-            raise ConfigError(f"move_threshold={move_threshold!r}; expected a length > 0 [m] "
-                              "or inf (off)")
-        self.move_threshold = float(move_threshold)
-        self.swing_posture = float(swing_posture)
-        self.line_margin = float(line_margin)
-        self.contact_tol = float(contact_tol)
-        self.release_tol = float(release_tol)
-        if posture is None:
-            posture = 1e-4 if balance else 1.0
-        if not (math.isfinite(posture) and posture >= 0):
-            raise ConfigError(f"posture={posture!r}; expected a finite weight >= 0")
-        self.posture = float(posture)
-        if not (0 <= foot_gain <= 1):
-            raise ConfigError(f"foot_gain={foot_gain!r}; expected a fraction in [0, 1]")
-        self.foot_gain = float(foot_gain)
-        if not (math.isfinite(level) and level >= 0):
-            raise ConfigError(f"level={level!r}; expected a finite weight >= 0")
-        if not (land_tol > 0):
-            raise ConfigError(f"land_tol={land_tol!r}; expected > 0 [rad]")
-        self.level = float(level)
-        self.land_tol = float(land_tol)
-        if com_accel is not None and not (math.isfinite(com_accel) and com_accel > 0):
-            raise ConfigError(f"com_accel={com_accel!r}; expected a finite number > 0 [m/s^2]")
-        self._com_accel_opt = None if com_accel is None else float(com_accel)
+        self.damping = opt.damping
+        self.penalty = opt.penalty
+        self.posture = opt.posture_weight(on)
+        self.limit_margin = opt.limit_margin
+        self.rate_limit = opt.rate_limit
+        self.default_rate = opt.default_rate
+        self.check = opt.check
+        self.solver_settings = dict(opt.solver_settings)
+        self.margin = bal.margin
+        self.com_speed = bal.com_speed
+        self.lift_height = bal.lift_height
+        self.move_threshold = bal.move_threshold
+        self.swing_posture = bal.swing_posture
+        self.line_margin = bal.line_margin
+        self.contact_tol = bal.contact_tol
+        self.release_tol = bal.release_tol
+        self.foot_gain = bal.foot_gain
+        self.level = bal.level
+        self.land_tol = bal.land_tol
+        self._com_accel_opt = bal.com_accel
         self._com_accel = 1.0
-        if not (0 <= unload_depth < 1):
-            raise ConfigError(f"unload_depth={unload_depth!r}; expected a fraction in [0, 1)")
-        self.unload_depth = float(unload_depth)
-        self.lift_feet = bool(lift_feet)
-        if not (0 <= held_weight <= 1):
-            raise ConfigError(f"held_weight={held_weight!r}; expected a factor in [0, 1]")
-        self.held_weight = float(held_weight)
-        if not (math.isfinite(limit_margin) and limit_margin >= 0):
-            raise ConfigError(f"limit_margin={limit_margin!r}; expected a finite angle >= 0 "
-                              "[rad] ([m] for prismatic joints)")
-        self.limit_margin = float(limit_margin)
-        self.rate_limit = rate_limit
-        self.default_rate = float(default_rate)
-        self.check = check
-        self.solver_settings = dict(solver_settings or {})
+        self.unload_depth = bal.unload_depth
+        self.lift_feet = bal.lift_feet
+        self.held_weight = bal.held_weight
+        feet = bal.feet
         self.dof_names = tuple(dof_names)
 
         # -- the model: our own Robot instance, with frames added at the contact points

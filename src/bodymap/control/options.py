@@ -1,0 +1,131 @@
+"""The QP controller's own options (cost, bounds, solver), typed, frozen, checked once.
+
+:class:`QPOptions` holds what every QP step uses whatever the rig: the gain towards the
+subgoal, the velocity bound, the weights and norm of the induced metrics, the small
+regularising terms and the solver. What concerns the feet and the CoM (a free-standing rig)
+is :class:`bodymap.balance.options.BalanceOptions`. Each option is checked once, in
+``__post_init__``, and a bad value raises :class:`~bodymap.errors.ConfigError` naming the
+option and the range expected; the controller then never checks again.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Mapping
+from dataclasses import dataclass, field
+from types import MappingProxyType
+from typing import Any
+
+from bodymap.control.solvers import DEFAULT_SOLVER
+from bodymap.errors import ConfigError
+
+__all__ = ["NORMS", "QPOptions"]
+
+NORMS = ("l2", "l1")
+CHECKS = ("primal", "none")
+
+
+@dataclass(frozen=True)
+class QPOptions:
+    """Options of :class:`bodymap.control.qp_controller.QPController`'s cost and solver.
+
+    Attributes:
+        gain: Fraction of the error to the subgoal removed per step, (0, 1] (the paper's 0.5).
+        rate_limit: Cap on each DOF's change per step [rad/step]: one number, ``inf``, or a
+            mapping ``{dof: cap}`` (others ``default_rate``). The velocity bound is
+            ``min(rate_limit, v_max * dt)`` with ``v_max`` from the URDF.
+        weights: ``(relative, absolute, action)`` weights of the induced metrics, >= 0, not
+            all 0; default ``(1, 0, 0)`` (the metric the paper minimises).
+        norm: ``"l2"`` (squared, smooth) or ``"l1"`` (the paper's metric, exactly).
+        solver: ``"daqp"`` (fast path, default), ``"daqp-kkt"``, ``"osqp"`` or
+            ``"qpsolvers:<backend>"`` (an unknown name fails at the controller's ``reset``).
+        damping: Weight of ``0.5 * damping * ||x||^2`` (> 0).
+        penalty: Cost per unit of slack of the soft constraints (> 0).
+        posture: Weight of a term holding the DOFs with eps = 0 at the run's start (as the
+            paper controller does; in a physics world they would otherwise sag), >= 0;
+            ``None``: 1, or 1e-4 with balance (:meth:`posture_weight`). With balance on it
+            also picks, among the ways to shift the weight, the one that moves the stance
+            legs least (a straight leg tilting rather than a knee folding), small enough not
+            to hold back the imitated DOFs, and the posture held is the one at the last
+            change of a foot's phase.
+        limit_margin: The steps keep this far inside each joint's limits [rad] ([m] for a
+            prismatic joint; 0: up to them). In physics a joint held at its limit under load
+            deflects past it (a landing quadruped's leg by ~0.02 rad); :mod:`bodymap.retarget`
+            keeps 0.02 rad in PyBullet.
+        default_rate: Cap for DOFs a rate mapping does not name [rad/step].
+        check: ``"primal"`` (fast path: an answer violating a bound or row by more than
+            ``1e-6 (1 + max cap)`` is downgraded, by more than 1e-3 rejected) or ``"none"``.
+        solver_settings: Passed to the solver (daqp settings, OSQP settings, ...).
+
+    Raises:
+        ConfigError: a bad value (the message names the option and the range expected).
+    """
+
+    gain: float = 0.5
+    rate_limit: float | Mapping[str, float] = 0.05
+    weights: tuple[float, float, float] = (1.0, 0.0, 0.0)
+    norm: str = "l2"
+    solver: str = DEFAULT_SOLVER
+    damping: float = 1e-6
+    penalty: float = 1e3
+    posture: float | None = None
+    limit_margin: float = 0.0
+    default_rate: float = 0.05
+    check: str = "primal"
+    solver_settings: Mapping[str, Any] = field(default_factory=dict)
+
+    def __post_init__(self) -> None:
+        gain = self.gain
+        if not (0 < gain <= 1):
+            raise ConfigError(f"gain={gain!r}; expected a fraction in (0, 1]")
+        weights = self.weights
+        try:
+            w = tuple(float(v) for v in weights)
+        except (TypeError, ValueError):
+            w = ()
+        if len(w) != 3 or not all(math.isfinite(v) and v >= 0 for v in w) or not any(w):
+            raise ConfigError(f"weights={weights!r}; expected (relative, absolute, action) "
+                              ">= 0, not all 0")
+        if self.norm not in NORMS:
+            raise ConfigError(f"norm={self.norm!r}; expected 'l2' or 'l1'")
+        for label in ("damping", "penalty"):
+            v = getattr(self, label)
+            if not (math.isfinite(v) and v > 0):
+                raise ConfigError(f"{label}={v!r}; expected a finite number > 0")
+        rate = self.rate_limit
+        if isinstance(rate, Mapping):
+            rate = MappingProxyType({str(k): float(v) for k, v in rate.items()})
+            caps = list(rate.values())
+        else:
+            rate = float(rate)
+            caps = [rate]
+        for r in [*caps, self.default_rate]:
+            if not (r > 0):
+                raise ConfigError(f"rate limit {r!r}; expected a positive cap [rad/step] or inf")
+        posture = self.posture
+        if posture is not None and not (math.isfinite(posture) and posture >= 0):
+            raise ConfigError(f"posture={posture!r}; expected a finite weight >= 0")
+        lm = self.limit_margin
+        if not (math.isfinite(lm) and lm >= 0):
+            raise ConfigError(f"limit_margin={lm!r}; expected a finite angle >= 0 "
+                              "[rad] ([m] for prismatic joints)")
+        if self.check not in CHECKS:
+            raise ConfigError(f"check={self.check!r}; expected 'primal' or 'none'")
+        if not isinstance(self.solver, str):
+            raise ConfigError(f"solver={self.solver!r}; expected a solver name (a string)")
+        settings = MappingProxyType(dict(self.solver_settings or {}))
+        for name, value in (("gain", float(gain)), ("weights", w), ("rate_limit", rate),
+                            ("damping", float(self.damping)),
+                            ("penalty", float(self.penalty)),
+                            ("posture", None if posture is None else float(posture)),
+                            ("limit_margin", float(lm)),
+                            ("default_rate", float(self.default_rate)),
+                            ("solver_settings", settings)):
+            object.__setattr__(self, name, value)
+
+    def posture_weight(self, balance: bool) -> float:
+        """The posture term's weight: :attr:`posture`, by default 1 (1e-4 with balance on:
+        the stance legs then shift the weight, nearly free)."""
+        if self.posture is not None:
+            return self.posture
+        return 1e-4 if balance else 1.0
