@@ -14,17 +14,17 @@ import math
 import numpy as np
 import pytest
 
+from bodymap.balance.geometry import (
+    SupportPolygon,
+    convex_hull,
+    signed_distance,
+)
 from bodymap.balance.options import BalanceOptions
 from bodymap.balance_scenarios import (
     BALANCE_SCENARIOS,
     run_balance,
 )
-from bodymap.control.balance import (
-    SupportPolygon,
-    convex_hull,
-    foot_contact_candidates,
-    signed_distance,
-)
+from bodymap.control.balance import foot_contact_candidates
 from bodymap.control.options import QPOptions
 from bodymap.control.qp_controller import STANCE, SWING, UNLOADING, QPController
 from bodymap.errors import ShapeError

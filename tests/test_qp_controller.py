@@ -197,7 +197,7 @@ def test_constraints_speak_one_interface():
     A, b = feet.compute_qp_equalities(ctx)
     np.testing.assert_array_equal(A, np.vstack([J[:3], 2 * J]))
     assert not b.any()
-    from bodymap.control.balance import SupportPolygon
+    from bodymap.balance.geometry import SupportPolygon
 
     ctx.polygon = SupportPolygon(np.array([[0, 0], [1, 0], [1, 1], [0, 1]], dtype=float))
     ctx.com = np.array([0.5, 0.5, 0.0])

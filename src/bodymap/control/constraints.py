@@ -37,8 +37,8 @@ from typing import Any
 
 import numpy as np
 
+from bodymap.balance.geometry import SupportPolygon
 from bodymap.control import _kernels
-from bodymap.control.balance import SupportPolygon
 from bodymap.control.qp import (
     Box,
     BoxConstraint,

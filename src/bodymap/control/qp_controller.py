@@ -75,7 +75,8 @@ stance rows of straight legs.
 
 Speed. The step's arithmetic on its small arrays (the cost terms' targets, the bounds and
 rows, the feet's drift correction, the support polygons) runs in compiled kernels
-(:mod:`bodymap.control._kernels`): a numpy call costs ~0.3-1 us of dispatch on arrays of a
+(:mod:`bodymap.control._kernels`, :mod:`bodymap.balance._geometry_kernels`,
+:mod:`bodymap.balance._feet_kernels`): a numpy call costs ~0.3-1 us of dispatch on arrays of a
 few dozen entries, a kernel does the work of several in one call. A kernel call itself costs
 ~50-70 ns per array argument (numba unboxes each): merging kernels that are called one after
 the other gains nothing (one call of 41 arrays for the targets, the box and the rows took
@@ -106,13 +107,11 @@ from typing import Any
 import numpy as np
 import pinocchio as pin
 
+from bodymap.balance import _feet_kernels, _geometry_kernels
+from bodymap.balance.geometry import SupportPolygon, convex_hull
 from bodymap.balance.options import BalanceOptions
 from bodymap.control import _kernels
-from bodymap.control.balance import (
-    SupportPolygon,
-    convex_hull,
-    foot_contact_candidates,
-)
+from bodymap.control.balance import foot_contact_candidates
 from bodymap.control.constraints import (
     CoMPolygon,
     GroundClearance,
@@ -928,13 +927,13 @@ class QPController:
             s[k] = np.minimum(np.maximum(subgoal[k], self._lower_eps), self._upper_eps)
             self._fill_q(s, None, q)
         else:  # only the imitated DOFs change (q holds the reference pose otherwise)
-            _kernels.set_clipped(subgoal, k, self._lower_eps, self._upper_eps,
+            _feet_kernels.set_clipped(subgoal, k, self._lower_eps, self._upper_eps,
                                  self._q_of_dof, q)
         model, data = self.robot.model, self._data_pred
         if not self._track_moves:
             pin.framesForwardKinematics(model, data, q)
             z = np.empty(len(self._feet))
-            _kernels.foot_heights(np.array([M.translation for M in self._pred_M]),
+            _feet_kernels.foot_heights(np.array([M.translation for M in self._pred_M]),
                                   self._contact_starts, self._affected_mask, self._ref_z, z)
             return z
         pin.forwardKinematics(model, data, q)
@@ -1036,7 +1035,7 @@ class QPController:
                 # ground (which then keeps the leg from getting there)
                 k = self._foot_eps[i]
                 if (not len(k) or lift[i] <= 0.25 * tol
-                        or _kernels.largest_gap(subgoal, state, k) <= self.land_tol):
+                        or _feet_kernels.largest_gap(subgoal, state, k) <= self.land_tol):
                     foot.phase = STANCE
                     self._anchor(foot, self._data, land=True)
                     changed = True
@@ -1050,8 +1049,9 @@ class QPController:
         a trot passes through the middle, the line of the two front feet does not)."""
         if not feet:
             return 0.0, True
-        return _kernels.capacity(np.ascontiguousarray(self._points_of(feet, pts)), 1e-9,
-                                 self._line_width(feet), float(com_xy[0]), float(com_xy[1]))
+        return _geometry_kernels.capacity(
+            np.ascontiguousarray(self._points_of(feet, pts)), 1e-9, self._line_width(feet),
+            float(com_xy[0]), float(com_xy[1]))
 
     def _line_width(self, feet: Sequence[int]) -> float:
         """Half-width [m] of the band a line support of these feet stands for (0: none)."""
@@ -1091,7 +1091,7 @@ class QPController:
         free_xy = self._base_from_world  # in physics the ground decides where a foot is
         b, held, rows, out, E = self._drift_buffers
         if self._held_pt_rows is not None:  # point feet: their contact points are rows of pts
-            worst = _kernels.point_foot_targets(
+            worst = _feet_kernels.point_foot_targets(
                 pts, self._held_pt_rows, self._held_anchor_P, free_xy, self.foot_gain,
                 _DRIFT_DEADBAND, jacobians, held, rows, _PROJECTION_DAMPING, E, b, out)
             self._drifting = worst > _DRIFT_DEADBAND
@@ -1121,7 +1121,7 @@ class QPController:
             self._drifting = False
             return zero
         self._drifting = True
-        _kernels.drift_projection(jacobians, held, rows, b, _PROJECTION_DAMPING, out)
+        _feet_kernels.drift_projection(jacobians, held, rows, b, _PROJECTION_DAMPING, out)
         return out
 
     def _points_of(self, feet: tuple[int, ...], pts: np.ndarray) -> np.ndarray:
@@ -1218,14 +1218,13 @@ class QPController:
             poly = self._polygon
             # lift and touching; in physics the polygon moved with the feet (they slide a
             # little); the CoM's depths and distance (one kernel call)
-            d = poly.depth
-            dmin, support = _kernels.feet_support(
-                pts, self._contact_starts, self._foot_ground, self.contact_tol, lift, touching,
-                self._base_from_world,
-                self._stance_points, poly.index, poly.line_width, poly.vertices, poly.normals,
-                poly.offsets, float(com_xy[0]), float(com_xy[1]), d)
-            if not poly.n_edges:
-                d, support = None, poly.signed_distance(com_xy)
+            _feet_kernels.foot_lift(pts, self._contact_starts, self._foot_ground,
+                                    self.contact_tol, lift, touching)
+            if self._base_from_world:
+                _geometry_kernels.polygon_move(pts, self._stance_points, poly.index,
+                                               poly.line_width, poly.vertices, poly.normals,
+                                               poly.offsets)
+            d, dmin, support = self._support(poly, com_xy)
             if self.lift_feet and self._affected and self._phases_changed(
                     state, subgoal, support, com_xy, pts, lift):
                 # the DOFs nobody imitates hold the posture they have now: pulled back to the
@@ -1258,7 +1257,7 @@ class QPController:
             info["foot_phase"] = self._phase_array
             info["foot_lift"] = lift
             return
-        _kernels.foot_lift(pts, self._contact_starts, self._foot_ground, self.contact_tol,
+        _feet_kernels.foot_lift(pts, self._contact_starts, self._foot_ground, self.contact_tol,
                            lift, touching)
         if self._base_from_world:
             info["com_margin"] = self._contact_margin(touching, pts, com_xy)
@@ -1280,7 +1279,7 @@ class QPController:
         if not poly.n_edges:
             return None, -math.inf, poly.signed_distance(com_xy)
         d = poly.depth
-        dmin, dist = _kernels.support(poly.vertices, poly.normals, poly.offsets,
+        dmin, dist = _geometry_kernels.support(poly.vertices, poly.normals, poly.offsets,
                                       float(com_xy[0]), float(com_xy[1]), d)
         return d, dmin, dist
 
@@ -1290,7 +1289,7 @@ class QPController:
         # the hull of the touching points as they are now (one kernel call); no contact
         # forces in the kinematic world: only the held feet carry the robot there (a
         # swinging foot skimming the ground does not)
-        return _kernels.touching_hull_distance(touching, self._held_mask,
+        return _geometry_kernels.touching_hull_distance(touching, self._held_mask,
                                                not self._base_from_world, self._contact_owner,
                                                pts, float(com_xy[0]), float(com_xy[1]))
 
