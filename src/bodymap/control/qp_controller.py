@@ -121,7 +121,7 @@ from bodymap.control.constraints import (
 )
 from bodymap.control.options import QPOptions
 from bodymap.control.qp import Objective, QPProblem, QPTask, Residual
-from bodymap.control.solvers import DEFAULT_SOLVER, daqp_model, daqp_senses
+from bodymap.control.solvers import DEFAULT_SOLVER, DAQPLayoutSolver
 from bodymap.errors import ConfigError, UnknownNameError
 from bodymap.robot import match_dofs
 
@@ -146,7 +146,6 @@ STATUS_CODES: dict[str, int] = {
     "rejected": -5,
     "failed": -6,
 }
-_DAQP_STATUS = {1: "solved", 2: "solved", -1: "infeasible", -3: "unbounded", -4: "max_iter"}
 
 _DRIFT_DEADBAND = 5e-4  # [m] / [rad]: held feet are corrected once they drift this far
 _DRIFT_EVERY = 4  # steps between drift checks while nothing drifts
@@ -295,9 +294,6 @@ class _Layout:
         self.soft = [problem.block(c.name) for c in (feet, polygon) if c is not None and c.soft]
         self.slack_cols = np.arange(n, problem.n_var)
         self.n_eq = int(problem.equality.sum())
-        self.model: Any = None  # daqp.Model, set up on first use
-        self.sense: np.ndarray | None = None  # its constraint senses at set-up
-        self.cold = False  # the next solve starts from an empty working set
         self.relaxed: _Layout | None = None
 
     def refill(self, ctx: StepKinematics) -> None:
@@ -451,6 +447,7 @@ class QPController:
         self._q = pin.neutral(model)
         self._pin_ok = self._pin_contiguous()
         self._solver: Any = None
+        self._daqp: DAQPLayoutSolver | None = None  # the fast path (solver "daqp")
         self._layouts: dict[Any, _Layout] = {}
         self._reset_sig: Any = None
         self._contact_sig: Any = None
@@ -569,10 +566,8 @@ class QPController:
             name = "daqp" if self.solver_name == "daqp-kkt" else self.solver_name
             self._solver_factory = lambda: make_solver(name, **self.solver_settings)
             self._solver_factory()  # fail now, before the run, on an unknown name
-        else:
-            import daqp
-
-            self._daqp = daqp
+        elif self._daqp is None:
+            self._daqp = DAQPLayoutSolver(self.solver_settings, check=self.check)
         # velocity-order views of the per-DOF vectors (joint entries of x)
         o = self._dof_of_vj
         sig = (self._eps_idx.tobytes(), self.cap.tobytes(), self.solver_name)
@@ -585,12 +580,11 @@ class QPController:
             m = np.minimum(self.limit_margin, 0.5 * (self.upper - self.lower))
             self._box = JointBox(n, (self.lower + m)[o], (self.upper - m)[o], self.cap[o],
                                  first=self._first)
-        for lay in self._layouts.values():
+        if self._daqp is not None:
             # but not their solvers' warm active sets: with bounds active in a tie, where a
             # solve starts can decide the last bits of its answer, and a run must not depend
-            # on the one before (the set-up is kept; the first update of the run hands daqp
-            # the starting constraint senses, which clears its working set)
-            lay.cold = True
+            # on the one before (the set-ups are kept)
+            self._daqp.start_run(self._check_scale)
         self._joint_q_v = np.zeros(self.n_dofs)  # the joints in velocity order (a step's)
         self.base_pose = None
         self.base_command: np.ndarray | None = None
@@ -1307,7 +1301,8 @@ class QPController:
     def _solve(self, lay: _Layout, ctx: StepKinematics) -> StepResult:
         if self.solver_name == "daqp":
             lay.refill(ctx)
-            return self._solve_daqp(lay)
+            r = self._daqp.solve(lay.problem)
+            return StepResult(r.x, r.status, r.slack, r.active, r.solve_time, r.iterations, r.z)
         p = lay.problem
         p.update(ctx)
         if self._solver is None:
@@ -1318,57 +1313,6 @@ class QPController:
         slack = sol.max_slack
         return StepResult(sol.x, sol.status, slack, sol.n_active, sol.solve_time,
                           sol.iterations, z)
-
-    def _daqp_setup(self, lay: _Layout) -> bool:
-        model, flag = daqp_model(self._daqp, lay.problem, self.solver_settings)
-        lay.model = model if flag >= 0 else None
-        lay.cold = False
-        if lay.sense is None:
-            lay.sense = daqp_senses(lay.problem)
-        return flag >= 0
-
-    def _solve_daqp(self, lay: _Layout) -> StepResult:
-        p = lay.problem
-        t0 = time.perf_counter()
-        warm = lay.model is not None
-        if not warm:
-            if not self._daqp_setup(lay):
-                return StepResult(np.zeros(p.n), "failed", math.nan, 0, time.perf_counter() - t0)
-        elif lay.cold:  # the first solve of a run: from an empty working set
-            lay.cold = False
-            if p.m:
-                lay.model.update(f=p.q, A=p.A, bupper=p.hi, blower=p.lo, sense=lay.sense)
-            else:
-                lay.model.update(f=p.q, bupper=p.hi, blower=p.lo, sense=lay.sense)
-        elif p.m:
-            lay.model.update(f=p.q, A=p.A, bupper=p.hi, blower=p.lo)
-        else:
-            lay.model.update(f=p.q, bupper=p.hi, blower=p.lo)
-        z, _, exitflag, info = lay.model.solve()
-        status = _DAQP_STATUS.get(int(exitflag), "failed")
-        if status != "solved" and warm and self._daqp_setup(lay):
-            # a warm active set can mislead daqp on nearly singular rows (straight legs);
-            # the same problem from a cold start is the reference answer
-            z, _, exitflag, info = lay.model.solve()
-            status = _DAQP_STATUS.get(int(exitflag), "failed")
-        solve_time = time.perf_counter() - t0
-        if status != "solved":
-            lay.model = None  # a failed solve's active set is no warm start
-            return StepResult(np.zeros(p.n), status, math.nan, 0, solve_time)
-        z = np.asarray(z)
-        n = p.n
-        # the answer's largest violation; active: bounds and rows in the optimal working set
-        # (the slacks' own bounds left out)
-        viol, active, slack = _kernels.answer_check(p.A, z, p.lo, p.hi, info["lam"], n)
-        if self.check == "primal":
-            scale = self._check_scale  # steps are at most a few caps large
-            if not viol <= 1e-6 * scale:  # nan fails too
-                lay.model = None
-                if not viol <= 1e-3 * scale:
-                    return StepResult(np.zeros(p.n), "rejected", math.nan, 0, solve_time)
-                status = "solved_inaccurate"
-        return StepResult(z[:n], status, slack, active, solve_time,
-                          int(info["iterations"]), z)
 
     # ------------------------------------------------------------------ reporting
     @property

@@ -41,7 +41,13 @@ from bodymap.control.solvers.base import (
     _Raw,
     available_solvers,
 )
-from bodymap.control.solvers.daqp_ import DAQPSolver, daqp_model, daqp_senses
+from bodymap.control.solvers.daqp_ import (
+    DAQPLayoutSolver,
+    DAQPSolver,
+    LayoutSolution,
+    daqp_model,
+    daqp_senses,
+)
 from bodymap.control.solvers.osqp_ import OSQPSolver, _QuietStdout
 from bodymap.control.solvers.qpsolvers_ import QpsolversSolver
 from bodymap.errors import SolverError
@@ -56,7 +62,9 @@ __all__ = [
     "SOLVED_INACCURATE",
     "TIME_LIMIT",
     "UNBOUNDED",
+    "DAQPLayoutSolver",
     "DAQPSolver",
+    "LayoutSolution",
     "OSQPSolver",
     "QPSolution",
     "QPSolver",

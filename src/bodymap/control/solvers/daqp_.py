@@ -1,7 +1,20 @@
-"""daqp's dual active-set solver, called through its own Python API (``daqp.Model``)."""
+"""daqp's dual active-set solver, called through its own Python API (``daqp.Model``).
+
+Two solvers share the set-up (:func:`daqp_model`, :func:`daqp_senses`):
+
+* :class:`DAQPSolver`, a :class:`~bodymap.control.solvers.QPSolver` of the generic layer
+  (one model, the full KKT check of every answer);
+* :class:`DAQPLayoutSolver`, the controller's fast path: one warm model per fixed problem,
+  a cold retry, only the linear term, the bounds and the rows refreshed, and a primal
+  check of the answer in one compiled pass.
+"""
 
 from __future__ import annotations
 
+import math
+import time
+import weakref
+from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
@@ -11,7 +24,9 @@ from bodymap.control.solvers.base import (
     FAILED,
     INFEASIBLE,
     MAX_ITER,
+    REJECTED,
     SOLVED,
+    SOLVED_INACCURATE,
     UNBOUNDED,
     QPSolver,
     _import,
@@ -19,7 +34,13 @@ from bodymap.control.solvers.base import (
 )
 from bodymap.errors import ConfigError
 
-__all__ = ["DAQPSolver", "daqp_model", "daqp_senses"]
+__all__ = [
+    "DAQPLayoutSolver",
+    "DAQPSolver",
+    "LayoutSolution",
+    "daqp_model",
+    "daqp_senses",
+]
 
 _DAQP_STATUS = {
     1: SOLVED,
@@ -55,6 +76,16 @@ def daqp_senses(problem: QPProblem) -> np.ndarray:
     return sense
 
 
+def _import_daqp(settings: dict[str, Any]) -> Any:
+    """The daqp module, once the settings' keys are checked against its own."""
+    daqp = _import("daqp", "daqp")
+    valid = set(daqp.Model().settings)
+    unknown = set(settings) - valid
+    if unknown:
+        raise ConfigError(f"unknown daqp settings {sorted(unknown)}; valid: {sorted(valid)}")
+    return daqp
+
+
 class DAQPSolver(QPSolver):
     """daqp's dual active-set solver through ``daqp.Model``, kept across steps.
 
@@ -68,12 +99,7 @@ class DAQPSolver(QPSolver):
 
     def __init__(self, **kwargs: Any) -> None:
         super().__init__(**kwargs)
-        daqp = _import("daqp", "daqp")
-        valid = set(daqp.Model().settings)
-        unknown = set(self.settings) - valid
-        if unknown:
-            raise ConfigError(f"unknown daqp settings {sorted(unknown)}; valid: {sorted(valid)}")
-        self._daqp = daqp
+        self._daqp = _import_daqp(self.settings)
         self.reset()
 
     def reset(self) -> None:
@@ -114,3 +140,183 @@ class DAQPSolver(QPSolver):
             message=f"daqp exitflag {exitflag}",
         )
 
+
+
+# ----------------------------------------------------------------------------------------
+# the fast path: one warm model per fixed problem, primal check only
+# ----------------------------------------------------------------------------------------
+
+CHECKS = ("primal", "none")
+
+
+@dataclass
+class LayoutSolution:
+    """The result of one :meth:`DAQPLayoutSolver.solve`.
+
+    Attributes:
+        x: (n,) the step; zeros when the solve failed or the answer was rejected.
+        status: ``"solved"``, ``"solved_inaccurate"``, ``"infeasible"``, ``"unbounded"``,
+            ``"max_iter"``, ``"rejected"`` or ``"failed"``.
+        slack: largest slack variable of the answer, ``max z[n:]`` (0 without slacks; nan
+            after a failure).
+        active: number of bounds and rows in daqp's optimal working set (the slacks' own
+            bounds left out; 0 after a failure).
+        solve_time: wall time of the update(s) and solve(s) [s].
+        iterations: daqp's iterations (None after a failure).
+        z: (N,) daqp's full primal vector (x and slacks), None after a failure.
+    """
+
+    x: np.ndarray
+    status: str
+    slack: float
+    active: int
+    solve_time: float
+    iterations: int | None = None
+    z: np.ndarray | None = None
+
+
+class _Warm:
+    """One problem's daqp model and whether its next solve starts cold."""
+
+    __slots__ = ("cold", "model", "sense")
+
+    def __init__(self) -> None:
+        self.model: Any = None  # daqp.Model, set up on first use (None after a failure)
+        self.sense: np.ndarray | None = None  # its constraint senses at set-up
+        self.cold = False  # the next solve starts from an empty working set
+
+
+class DAQPLayoutSolver:
+    """daqp on fixed problem layouts, kept warm: the controller's fast path.
+
+    One ``daqp.Model`` per :class:`~bodymap.control.qp.QPProblem` (kept as long as the
+    problem lives), set up on the problem's first solve. The caller writes the problem's
+    arrays in place (``q``, the bounds ``lo, hi`` and, when ``m > 0``, the rows ``A``; the
+    Hessian ``P`` is constant) and marks it updated; each solve hands those to
+    ``Model.update`` and solves from the previous active set. A solve that fails warm is
+    retried from a fresh set-up (a warm active set can mislead daqp on nearly singular
+    rows; the cold answer is the reference). After a failure, or an answer the check
+    downgrades, the next solve sets up afresh.
+
+    The answer is checked for primal feasibility only (``check="primal"``): a violation of
+    a bound or row above ``check_tol * scale`` makes it ``"solved_inaccurate"``, above
+    ``reject_tol * scale`` ``"rejected"`` (the zero step). ``scale`` is the magnitude of
+    the answers, given by :meth:`start_run`.
+
+    Args:
+        settings: daqp settings (any key of ``daqp.Model().settings``), checked here.
+        check: ``"primal"`` or ``"none"``.
+        check_tol: relative violation above which an answer is ``"solved_inaccurate"``.
+        reject_tol: relative violation above which it is rejected.
+
+    Raises:
+        ConfigError: an unknown setting or check, or tolerances out of order.
+        SolverError: daqp is not installed.
+    """
+
+    name = "daqp"
+
+    def __init__(self, settings: dict[str, Any] | None = None, *, check: str = "primal",
+                 check_tol: float = 1e-6, reject_tol: float = 1e-3) -> None:
+        if check not in CHECKS:
+            raise ConfigError(f"check={check!r}; expected one of {CHECKS}")
+        for label, v in (("check_tol", check_tol), ("reject_tol", reject_tol)):
+            if not (math.isfinite(v) and v > 0):
+                raise ConfigError(f"{label} must be finite and > 0, got {v!r}")
+        if reject_tol < check_tol:
+            raise ConfigError(f"reject_tol ({reject_tol}) must be >= check_tol ({check_tol})")
+        self.settings = dict(settings or {})
+        self._daqp = _import_daqp(self.settings)
+        from bodymap.control import _kernels  # compiled on first use; not for the generic layer
+
+        self._answer_check = _kernels.answer_check
+        self.check = check
+        self.check_tol = float(check_tol)
+        self.reject_tol = float(reject_tol)
+        self._primal = check == "primal"
+        self.scale = 1.0
+        self._warm: weakref.WeakKeyDictionary[QPProblem, _Warm] = weakref.WeakKeyDictionary()
+        self._last: tuple[QPProblem | None, _Warm] = (None, _Warm())
+
+    def start_run(self, scale: float = 1.0) -> None:
+        """A run starts: every problem's next solve starts from an empty working set (a run
+        must not depend on the one before; the set-ups are kept, the first update hands
+        daqp the starting constraint senses, which clears its working set).
+
+        Args:
+            scale: magnitude of the run's answers, ``1 +`` the largest step [units of x];
+                the check's tolerances are relative to it.
+        """
+        if not (math.isfinite(scale) and scale > 0):
+            raise ConfigError(f"scale must be finite and > 0, got {scale!r}")
+        self.scale = float(scale)
+        for st in self._warm.values():
+            st.cold = True
+
+    def reset(self) -> None:
+        """Forget every model (the next solves set up afresh)."""
+        self._warm = weakref.WeakKeyDictionary()
+        self._last = (None, _Warm())
+
+    def _state(self, problem: QPProblem) -> _Warm:
+        last, st = self._last
+        if problem is not last:
+            st = self._warm.get(problem)  # type: ignore[assignment]
+            if st is None:
+                st = self._warm[problem] = _Warm()
+            self._last = (problem, st)
+        return st
+
+    def _setup(self, st: _Warm, problem: QPProblem) -> bool:
+        model, flag = daqp_model(self._daqp, problem, self.settings)
+        st.model = model if flag >= 0 else None
+        st.cold = False
+        if st.sense is None:
+            st.sense = daqp_senses(problem)
+        return flag >= 0
+
+    def solve(self, problem: QPProblem) -> LayoutSolution:
+        """Solve the problem as its arrays hold it now (never raises for a numerical reason)."""
+        p = problem
+        st = self._state(p)
+        t0 = time.perf_counter()
+        warm = st.model is not None
+        if not warm:
+            if not self._setup(st, p):
+                return LayoutSolution(np.zeros(p.n), FAILED, math.nan, 0,
+                                      time.perf_counter() - t0)
+        elif st.cold:  # the first solve of a run: from an empty working set
+            st.cold = False
+            if p.m:
+                st.model.update(f=p.q, A=p.A, bupper=p.hi, blower=p.lo, sense=st.sense)
+            else:
+                st.model.update(f=p.q, bupper=p.hi, blower=p.lo, sense=st.sense)
+        elif p.m:
+            st.model.update(f=p.q, A=p.A, bupper=p.hi, blower=p.lo)
+        else:
+            st.model.update(f=p.q, bupper=p.hi, blower=p.lo)
+        z, _, exitflag, info = st.model.solve()
+        status = _DAQP_STATUS.get(int(exitflag), FAILED)
+        if status != SOLVED and warm and self._setup(st, p):
+            # a warm active set can mislead daqp on nearly singular rows (straight legs);
+            # the same problem from a cold start is the reference answer
+            z, _, exitflag, info = st.model.solve()
+            status = _DAQP_STATUS.get(int(exitflag), FAILED)
+        solve_time = time.perf_counter() - t0
+        if status != SOLVED:
+            st.model = None  # a failed solve's active set is no warm start
+            return LayoutSolution(np.zeros(p.n), status, math.nan, 0, solve_time)
+        z = np.asarray(z)
+        n = p.n
+        # the answer's largest violation; active: bounds and rows in the optimal working set
+        # (the slacks' own bounds left out)
+        viol, active, slack = self._answer_check(p.A, z, p.lo, p.hi, info["lam"], n)
+        if self._primal:
+            scale = self.scale  # steps are at most a few caps large
+            if not viol <= self.check_tol * scale:  # nan fails too
+                st.model = None
+                if not viol <= self.reject_tol * scale:
+                    return LayoutSolution(np.zeros(p.n), REJECTED, math.nan, 0, solve_time)
+                status = SOLVED_INACCURATE
+        return LayoutSolution(z[:n], status, slack, active, solve_time,
+                              int(info["iterations"]), z)
