@@ -5,6 +5,7 @@ from __future__ import annotations
 import itertools
 import json
 import math
+import statistics
 from pathlib import Path
 
 import numpy as np
@@ -106,6 +107,15 @@ def test_every_shipped_clip_reads_with_rigid_bones(path):
     spread = (lengths.max(axis=0) - lengths.min(axis=0)) / lengths.mean(axis=0)
     assert spread.max() < 1e-9
 
+
+
+@pytest.mark.parametrize("path", CLIPS, ids=lambda p: p.stem)
+def test_every_shipped_clip_times_are_its_frame_durations(path):
+    clip = read_deepmimic(path)
+    durations = [frame[0] for frame in json.loads(path.read_text())["Frames"]]
+    assert clip.times.tolist() == list(itertools.accumulate(durations[:-1], initial=0.0))
+    assert clip.frame_time == statistics.median(d for d in durations[:-1] if d > 0)
+    assert clip.loop == (json.loads(path.read_text()).get("Loop") == "wrap")
 
 def test_skeleton_tree():
     sk = humanoid_skeleton()

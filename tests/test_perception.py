@@ -13,8 +13,6 @@ from bodymap.errors import ConfigError, ShapeError, UnknownNameError
 from bodymap.motion import read_deepmimic
 from bodymap.motion.perception import (
     MarkerMap,
-    _directions_array,
-    _perceive_frames,
     body_directions,
     clip_to_demonstration,
     deepmimic_humanoid_map,
@@ -23,6 +21,8 @@ from bodymap.motion.perception import (
     marker_directions,
     perceive,
 )
+from bodymap.motion.perception.frames import _perceive_frames
+from bodymap.motion.perception.inversion import _directions_array
 from bodymap.motion.skeleton import MotionClip
 
 MOTIONS = Path(pybullet_data.getDataPath()) / "data" / "motions"
@@ -497,3 +497,39 @@ def test_clip_perception_checks_the_map_like_perceive(walk):
         clip_to_demonstration(walk, body, weights)
     with pytest.raises(ConfigError, match="at least one segment"):
         clip_to_demonstration(walk, body, MarkerMap("empty", {}))
+
+
+@pytest.mark.parametrize("clip_name", sorted(p.name for p in MOTIONS.glob("humanoid3d_*.txt")))
+def test_every_clip_reposed_through_the_fk_points_along_its_markers(clip_name):
+    # the perceived states, posed through the body's rigid chain, point each segment along
+    # its marker direction; where they cannot (a DOF at a limit), the residual is the angle
+    # between the two
+    clip = read_deepmimic(MOTIONS / clip_name)
+    for body, mm in ((humanoid(), deepmimic_humanoid_map()), (v_body(), deepmimic_v_map())):
+        seen = clip_to_demonstration(clip, body, mm, "rigid")
+        info = seen.info
+        posed = body_directions(body, seen.demonstration.states, "rigid", info.segments)
+        for k, seg in enumerate(info.segments):
+            want = seen.directions[seg] / np.linalg.norm(seen.directions[seg], axis=1)[:, None]
+            angle = np.arccos(np.clip(np.einsum("ti,ti->t", posed[seg], want), -1.0, 1.0))
+            np.testing.assert_allclose(info.residual[:, k], angle, rtol=0, atol=1e-6)
+            cols = [body.dof_index(f"{seg}.{a}") for a in ("theta", "phi")]
+            free = ~info.clipped[:, cols].any(axis=1)
+            assert np.abs(posed[seg][free] - want[free]).max(initial=0.0) < 1e-9
+
+
+def test_clip_perception_of_part_of_a_map_or_a_swapped_marker(walk):
+    body = humanoid()
+    full = deepmimic_humanoid_map()
+    first = clip_to_demonstration(walk, body, full, fk="rigid")
+    arms = full.only(["LS", "LE", "RS", "RE"])
+    part = clip_to_demonstration(walk, body, arms, fk="rigid")
+    assert list(part.directions) == ["LS", "LE", "RS", "RE"]
+    for s in part.directions:
+        assert np.array_equal(part.directions[s], first.directions[s])
+    arm_dofs = [body.dof_index(f"{s}.{a}") for s in part.directions for a in ("theta", "phi")]
+    others = [j for j in range(body.n_dofs) if j not in arm_dofs]  # at rest, the torso too
+    assert (part.demonstration.states[:, others] == body.rest_state()[others]).all()
+    swapped = MarkerMap("swapped", {"LS": ("left_elbow", "left_shoulder")}, full.heading)
+    flipped = clip_to_demonstration(walk, body, swapped, fk="rigid")
+    assert np.array_equal(flipped.directions["LS"], -first.directions["LS"])

@@ -24,7 +24,6 @@ import xml.etree.ElementTree as ET
 from dataclasses import dataclass, field
 from functools import lru_cache
 from pathlib import Path
-from typing import NamedTuple
 
 import numpy as np
 
@@ -87,49 +86,18 @@ def _field_of(index: int) -> str:
     return "?"
 
 
-def _read_text(path: Path) -> str:
-    """``path.read_text(encoding="utf-8")`` (newlines translated to ``\\n``), through a plain
-    ``os.read`` when it works: far less code on the way than the io stack's, which counts
-    when the read comes after other work, with cold caches. Any failure is left to
-    ``read_text``, to raise as it does."""
+def _numbers(frames: list) -> np.ndarray | None:
+    """(T, 44) float array of ``frames`` if every frame is a list of 44 numbers (JSON
+    ``true``/``false`` are not numbers here, though numpy would take them), else None."""
+    if not (
+        all(type(f) is list and len(f) == FRAME_LENGTH for f in frames)
+        and {type(v) for f in frames for v in f} <= {float, int}
+    ):
+        return None
     try:
-        fd = os.open(path, os.O_RDONLY)
-        try:
-            parts = [os.read(fd, os.fstat(fd).st_size + 1)]
-            while parts[-1]:
-                parts.append(os.read(fd, 1 << 16))
-        finally:
-            os.close(fd)
-        text = b"".join(parts).decode("utf-8")
-    except (OSError, UnicodeDecodeError):
-        return path.read_text(encoding="utf-8")
-    if "\r" in text:  # universal newlines, as read_text
-        text = text.replace("\r\n", "\n").replace("\r", "\n")
-    return text
-
-
-def _numbers(frames: list, text: str) -> np.ndarray | None:
-    """(T, 44) float array of ``frames`` if every frame is a list of 44 numbers, else None
-    (then the caller looks for the first that is not, number by number, to say where).
-
-    numpy makes a 2-D int or float array only of equal-length lists of numbers, or of
-    numbers and booleans. Without a ``t`` or an ``f`` in the text there is no JSON ``true`` or
-    ``false``, and that one conversion is the check; otherwise the types are looked at first.
-    """
-    if "t" in text or "f" in text:
-        if not (
-            all(type(f) is list and len(f) == FRAME_LENGTH for f in frames)
-            and {type(v) for f in frames for v in f} <= {float, int}
-        ):
-            return None
         return np.array(frames, dtype=float)
-    try:
-        arr = np.array(frames)
-    except (ValueError, TypeError, OverflowError):  # ragged, or an integer out of range
+    except OverflowError:  # an integer too large for a float
         return None
-    if arr.ndim != 2 or arr.shape[1] != FRAME_LENGTH or arr.dtype.kind not in "fi":
-        return None
-    return arr.astype(float, copy=False)
 
 
 # --------------------------------------------------------------------------- poses
@@ -245,7 +213,7 @@ def _load(
     quaternions (``_QUAT_FIELDS`` order), their (T, 9) norms before normalising, and the
     loop flag. Raises as :func:`load_deepmimic` does."""
     try:
-        text = _read_text(path)
+        text = path.read_text(encoding="utf-8")
     except (OSError, UnicodeDecodeError) as exc:
         raise MotionFileError(f"{path}: cannot read DeepMimic clip: {exc}") from exc
     try:
@@ -269,7 +237,7 @@ def _load(
         at = f" (line {lines[i]})" if i < len(lines) else ""
         return f"{path}: frame {i}{at}"
 
-    arr = _numbers(frames, text)
+    arr = _numbers(frames)
     if arr is None:  # some frame is not a list of 44 numbers: find the first, say where
         for i, frame in enumerate(frames):
             if not isinstance(frame, list):
@@ -494,60 +462,6 @@ def _positions(poses: DeepMimicPoses, urdf: Path, model: _HumanoidModel) -> np.n
     return sk.forward(poses.root_position, rot)
 
 
-class _RotationPlan(NamedTuple):
-    """Where :func:`_positions`' (T, J, 4) local rotations come from for a clip read by
-    :func:`_load`: joints with a quaternion field, joints with an angle field, and their axes."""
-
-    missing: list[str]  # spherical or revolute joints of the model the clip has no field for
-    quat_joints: list[int]  # joints whose name is a quaternion field (the root included) ...
-    quat_fields: list[int]  # ... and that field's index in _QUAT_FIELDS order
-    angle_joints: list[int]  # the others with an axis ...
-    angle_columns: list[int]  # ... and their angle's column in a frame
-    axes: np.ndarray | None  # (r, 3) their unit axes; None if one is zero
-
-
-@lru_cache(maxsize=8)
-def _rotation_plan(model: _HumanoidModel) -> _RotationPlan:
-    quats = {name: f for f, (name, _) in enumerate(_QUAT_FIELDS)}
-    angles = dict(_ANGLE_FIELDS)
-    names = model.skeleton.joint_names
-    missing = [n for n in model.spherical if n not in quats]
-    missing += [n for n in model.axes if n not in angles]
-    revolute = [(j, n) for j, n in enumerate(names) if n not in quats and n in model.axes]
-    unit = [model.unit_axes[n] for _, n in revolute]
-    return _RotationPlan(
-        missing=missing,
-        quat_joints=[j for j, n in enumerate(names) if n in quats],
-        quat_fields=[quats[n] for n in names if n in quats],
-        angle_joints=[j for j, _ in revolute],
-        angle_columns=[angles[n] for _, n in revolute],
-        axes=None if any(u is None for u in unit) else np.array(unit).reshape(-1, 3),
-    )
-
-
-def _clip_positions(
-    model: _HumanoidModel, urdf: Path, source: str, arr: np.ndarray, unit: np.ndarray
-) -> np.ndarray:
-    """:func:`_positions` of the poses :func:`load_deepmimic` would make of :func:`_load`'s
-    ``arr`` and ``unit``, taken from those arrays directly (no dicts of per-joint copies
-    on the way); the same rotations, so the same numbers."""
-    plan = _rotation_plan(model)
-    if plan.missing:
-        raise MotionFileError(f"{source}: no rotation for joints {plan.missing} of {urdf}")
-    sk = model.skeleton
-    rot = np.zeros((arr.shape[0], len(sk.joint_names), 4))  # (T, J, 4), identity by default
-    rot[..., 0] = 1.0
-    if plan.quat_joints:
-        rot[:, plan.quat_joints] = unit[:, plan.quat_fields]
-    if plan.angle_joints:  # quat_from_axis_angle for all of them at once
-        if plan.axes is None:
-            raise ConfigError("rotation axis must be non-zero")
-        half = 0.5 * arr[:, plan.angle_columns]
-        rot[:, plan.angle_joints, 0] = np.cos(half)
-        rot[:, plan.angle_joints, 1:] = np.sin(half)[..., None] * plan.axes
-    return sk.forward(arr[:, 1:4], rot)
-
-
 def read_deepmimic(
     path: str | os.PathLike[str],
     *,
@@ -566,25 +480,18 @@ def read_deepmimic(
     Frame times are the cumulative durations; ``frame_time`` is the median duration of all
     but the last frame (whose duration is 0 in most shipped clips).
     """
-    path = path if isinstance(path, Path) else Path(path)
-    arr, unit, _, loop = _load(path, quat_norm_range)
+    poses = load_deepmimic(path, quat_norm_range=quat_norm_range)
     urdf = Path(urdf_path) if urdf_path is not None else humanoid_urdf_path()
     model = _humanoid_model(urdf, float(scale))
-    pos = _clip_positions(model, urdf, str(path), arr, unit) @ Y_UP_TO_Z_UP.T
-    durations = arr[:-1, 0] if arr.shape[0] > 1 else arr[:, 0]
-    positive = np.sort(durations[durations > 0.0])
-    mid = positive.size // 2  # the median, as np.median computes it
-    if positive.size % 2:
-        frame_time = float(positive[mid])
-    else:
-        frame_time = float((positive[mid - 1] + positive[mid]) / 2.0) if mid else 1.0 / 30.0
+    durations = poses.durations[:-1] if poses.frames > 1 else poses.durations
+    positive = durations[durations > 0.0]
     sk = model.skeleton
     return MotionClip(
         joint_names=sk.joint_names,
         parents=sk.parents,
-        positions=pos,
-        times=np.concatenate(([0.0], arr[:-1, 0].cumsum())),  # DeepMimicPoses.times
-        frame_time=frame_time,
-        source=str(path),
-        loop=loop,
+        positions=_positions(poses, urdf, model) @ Y_UP_TO_Z_UP.T,
+        times=poses.times,
+        frame_time=float(np.median(positive)) if positive.size else 1.0 / 30.0,
+        source=poses.source,
+        loop=poses.loop,
     )

@@ -1,0 +1,71 @@
+"""A motion clip seen as a paper body: marker directions, heading frame, FK inversion.
+
+The paper's "V" demonstrator is a human seen through three Polhemus sensors (Sec. VI-A);
+:func:`clip_to_demonstration` does the same for any clip, body and :class:`MarkerMap`: the
+clip's marker directions (:func:`marker_directions`, in the pelvis heading frame) inverted
+through the run's FK (:func:`~bodymap.motion.perception.inversion.perceive`) into the
+demonstration the imitation follows.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import NamedTuple
+
+import numpy as np
+
+from bodymap.body import FK, Body
+from bodymap.motion.perception.inversion import _check_fk, _directions_array, _perceive_unit
+from bodymap.motion.perception.markers import MarkerMap, marker_directions
+from bodymap.motion.perception.results import PerceptionInfo
+from bodymap.motion.scripted import Demonstration
+from bodymap.motion.skeleton import MotionClip
+
+__all__ = ["ClipPerception", "clip_to_demonstration"]
+
+
+class ClipPerception(NamedTuple):
+    """A clip seen as a paper body: the demonstration, the perception info and the
+    directions that were perceived ({segment: (T, 3)}, in the heading frame)."""
+
+    demonstration: Demonstration
+    info: PerceptionInfo
+    directions: dict[str, np.ndarray]
+
+
+def clip_to_demonstration(
+    clip: MotionClip,
+    body: Body,
+    marker_map: MarkerMap,
+    fk: FK = "paper",
+    dt: float | None = None,
+    name: str | None = None,
+) -> ClipPerception:
+    """A motion clip seen as ``body``: marker directions, heading frame, FK inversion.
+
+    Args:
+        clip: The motion (joint world positions).
+        body: The paper body the demonstrator is modelled as.
+        marker_map: Clip points per segment (:func:`deepmimic_humanoid_map`, ...).
+        fk: The run's forward kinematics (``"paper"`` or ``"rigid"``).
+        dt: Sample time [s] of the demonstration; the clip is resampled (positions,
+            linearly) when given or when its frames are not evenly spaced. Default: the
+            clip's frame time.
+        name: Demonstration label (default: the clip file's stem).
+
+    Returns:
+        :class:`ClipPerception` ``(demonstration, info, directions)``.
+    """
+    _check_fk(fk)
+    for segment in marker_map.segments:  # an unknown segment before an unknown joint
+        body.segment_index(segment)
+    step = clip.frame_time if dt is None else float(dt)
+    times = clip.times
+    even = clip.frames < 2 or bool((np.abs((times[1:] - times[:-1]) - step) <= 1e-9).all())
+    if dt is not None or not even:
+        clip = clip.resample(step)
+    dirs = marker_directions(clip, marker_map)
+    perceived, unit = _directions_array(body, dirs)
+    states, info = _perceive_unit(body, perceived, unit, fk, body.rest_state())
+    label = name if name is not None else (Path(clip.source).stem if clip.source else "clip")
+    return ClipPerception(Demonstration(body, states, step, label), info, dirs)
