@@ -20,6 +20,7 @@ from __future__ import annotations
 
 import json
 import os
+import statistics
 import xml.etree.ElementTree as ET
 from dataclasses import dataclass, field
 from functools import lru_cache
@@ -491,7 +492,7 @@ def read_deepmimic(
         parents=sk.parents,
         positions=_positions(poses, urdf, model) @ Y_UP_TO_Z_UP.T,
         times=poses.times,
-        frame_time=float(np.median(positive)) if positive.size else 1.0 / 30.0,
+        frame_time=statistics.median(positive.tolist()) if positive.size else 1.0 / 30.0,
         source=poses.source,
         loop=poses.loop,
     )

@@ -21,21 +21,20 @@ from bodymap.motion.perception.frames import POLE_EPS, RANGE_TOL, TWO_PI, _perce
 from bodymap.motion.perception.results import Perception, PerceptionInfo
 
 
-def _perceived_children(body: Body, i: int, perceived: set[int]) -> list[tuple[int, np.ndarray]]:
-    """The perceived segments whose nearest perceived ancestor is ``i``, each with the
-    constant rotation (3, 3) of the unperceived segments between (fixed, or movable at rest)."""
+def _perceived_parents(body: Body, perceived: set[int]) -> dict[int, tuple[int, np.ndarray]]:
+    """``{segment: (ancestor, turn)}`` for each perceived segment: its nearest perceived
+    ancestor (the root if none) and the constant rotation (3, 3) of the unperceived segments
+    between (fixed, or movable at rest)."""
     rest = body.rest_state()
-    out = []
+    out = {}
     for c in perceived:
         path, k = [], body.parent_index[c]
-        while k >= 0 and k != i and k not in perceived:
+        while k >= 0 and k != body.root and k not in perceived:
             path.append(k)
             k = body.parent_index[k]
-        if k != i:
-            continue
         M = np.eye(3)
-        for k in reversed(path):
-            seg = body.segments[k]
+        for k2 in reversed(path):
+            seg = body.segments[k2]
             fixed = body.fixed_rotation(seg.name)
             if fixed is None:
                 fixed = segment_rotation(
@@ -47,7 +46,7 @@ def _perceived_children(body: Body, i: int, perceived: set[int]) -> list[tuple[i
                     ]
                 )
             M = M @ fixed
-        out.append((c, M))
+        out[c] = (k, M)
     return out
 
 
@@ -146,9 +145,9 @@ def _rigid_plan(body: Body, perceived: tuple[int, ...]) -> _RigidPlan | None:
             j = parent[j]
         ancestors[i] = out[::-1]
     below = {i: [j for j in perceived if j == i or i in ancestors[j]] for i in perceived}
-    kids = {i: _perceived_children(body, i, set(perceived)) for i in perceived}
-    turn_of = {c: M for i in perceived for c, M in kids[i]}
-    turn_of.update(_perceived_children(body, body.root, set(perceived)))  # the top ones
+    up = _perceived_parents(body, set(perceived))
+    kids = {i: [(c, M) for c, (k, M) in up.items() if k == i] for i in perceived}
+    turn_of = {c: M for c, (_, M) in up.items()}
     # Both pairs can reach a direction only if the theta range holds two angles pi apart.
     two = []
     for i in perceived:
