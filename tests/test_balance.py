@@ -14,6 +14,8 @@ import math
 import numpy as np
 import pytest
 
+from bodymap.balance.contacts import foot_contact_candidates
+from bodymap.balance.gait import STANCE, SWING, UNLOADING
 from bodymap.balance.geometry import (
     SupportPolygon,
     convex_hull,
@@ -24,9 +26,8 @@ from bodymap.balance_scenarios import (
     BALANCE_SCENARIOS,
     run_balance,
 )
-from bodymap.control.balance import foot_contact_candidates
 from bodymap.control.options import QPOptions
-from bodymap.control.qp_controller import STANCE, SWING, UNLOADING, QPController
+from bodymap.control.qp_controller import QPController
 from bodymap.errors import ShapeError
 
 SQUARE = np.array([[0.0, 0.0], [1.0, 0.0], [1.0, 1.0], [0.0, 1.0]])

@@ -648,7 +648,7 @@ def test_the_first_row_is_the_base_the_qp_started_from():
     # its lowest toe sphere at z = 0 (from the URDF's own spheres), and row 1 follows on
     import pinocchio as pin
 
-    from bodymap.control.balance import foot_contact_candidates
+    from bodymap.balance.contacts import foot_contact_candidates
 
     opt = RunOptions(controller="qp", extra={"free_base": True})
     r = retarget(WALK, "a1", options=opt)

@@ -665,7 +665,7 @@ def _standing_base(imitator: Imitator, state: np.ndarray) -> np.ndarray:
     model.update(state)
     lowest = np.inf
     try:
-        from bodymap.control.balance import foot_contact_points
+        from bodymap.balance.contacts import foot_contact_points
 
         for foot in model.feet:
             R, p = model.frame_rotation(foot), model.frame_position(foot)

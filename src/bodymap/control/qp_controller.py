@@ -26,27 +26,17 @@ drift), the CoM's horizontal projection stays in the support polygon of the stan
 shrunk by ``margin`` (an outside CoM is brought back along a speed- and acceleration-limited
 profile), and feet in the air stay above the ground.
 
-Feet. A foot is a rigid body carrying contact links; its contact points are the lowest
-corners of its collision shapes in the pose the robot stands in at the first step (one
-point: it may pivot, 3 rows; several: flat, 6 rows). Each foot has a phase: *stance* (held,
-in the polygon), *unloading* (still held, out of the polygon) and *swing* (free).
-
-A foot is *wanted up* while the subgoal, set on the pose the robot stood in at the start,
-puts it more than ``lift_height`` above the lowest foot (down again below half of that), or
-moves it more than ``move_threshold`` from where it stood (a scripted motion from a
-standing pose; off for motion-capture clips, whose targets never pass through it). When the
-wanted set changes, the feet wanted up are taken highest first, each only if the feet left
-on the ground still support the CoM with the margin: a polygon with inradius above
-``margin``, or a line (two point feet: a trot's diagonal pair) that the CoM is already
-near, within ``margin + line_margin`` (dynamic balance: the QP keeps it within
-``line_margin`` of the line, about which the body tips slowly while the others swing; the
-line of the two front feet, which the CoM is far from, does not count). Those
-feet are unloaded together: the CoM is brought inside the remaining support (a polygon:
-``unload_depth`` of the way to its deepest point), meanwhile the legs they carry do not
-imitate (``held_weight``), then they are released. A foot lands, and is held again, once it
-is no longer wanted up and back on the ground. Should the CoM leave the support of the feet
-on the ground (physics does not always do what a step planned), every foot in the air is put
-down at once and goes up again only once the subgoal has let it down. The unimitated joints
+Feet (:mod:`bodymap.balance`). A foot is a rigid body carrying contact links; its contact
+points are the lowest corners of its collision shapes in the pose the robot stands in at the
+first step (:class:`~bodymap.balance.contacts.FootContacts`; one point: it may pivot, 3 rows;
+several: flat, 6 rows). Each foot has a phase: *stance* (held, in the polygon), *unloading*
+(still held, out of the polygon) and *swing* (free), advanced every step by the foot-phase
+planner (:class:`~bodymap.balance.gait.GaitPlanner`: which feet are wanted up, unloaded,
+released, landed, put down again when the CoM leaves the support), whose frozen
+:class:`~bodymap.balance.gait.GaitDecision` the step's QP is built on (held, stance and
+quiet feet, the polygon's points, the layout key); the legs of quiet feet do not imitate
+(``held_weight``). The held feet are kept at their anchors and an outside CoM brought back
+along a limited profile (:mod:`bodymap.balance.stance`). The unimitated joints
 of the legs in the air hold their posture (``swing_posture``); those of the legs on the
 ground are nearly free (``posture``), so that they shift the weight.
 
@@ -81,7 +71,7 @@ few dozen entries, a kernel does the work of several in one call. A kernel call 
 ~50-70 ns per array argument (numba unboxes each): merging kernels that are called one after
 the other gains nothing (one call of 41 arrays for the targets, the box and the rows took
 5.4 us, the five calls it replaced 5.1 us), a kernel pays where it replaces Python (the
-feet, the moved polygon and the margins of a balance step: two calls). In PyBullet every
+feet's lift, the moved polygon and the CoM's depths of a balance step: one kernel each). In PyBullet every
 step starts with cold caches (the physics ran in between) and costs ~1.5x the kinematic
 world's.
 
@@ -100,7 +90,7 @@ from __future__ import annotations
 import math
 import time
 from collections.abc import Mapping, Sequence
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
@@ -108,10 +98,12 @@ import numpy as np
 import pinocchio as pin
 
 from bodymap.balance import _feet_kernels, _geometry_kernels
-from bodymap.balance.geometry import SupportPolygon, convex_hull
+from bodymap.balance.contacts import FootContacts, FootPrediction
+from bodymap.balance.gait import PHASE_NAMES, STANCE, GaitDecision, GaitPlanner
+from bodymap.balance.geometry import SupportPolygon
 from bodymap.balance.options import BalanceOptions
+from bodymap.balance.stance import HeldFeet, ReentryProfile, reentry_accel
 from bodymap.control import _kernels
-from bodymap.control.balance import foot_contact_candidates
 from bodymap.control.constraints import (
     CoMPolygon,
     GroundClearance,
@@ -147,17 +139,12 @@ STATUS_CODES: dict[str, int] = {
     "failed": -6,
 }
 
-_DRIFT_DEADBAND = 5e-4  # [m] / [rad]: held feet are corrected once they drift this far
-_DRIFT_EVERY = 4  # steps between drift checks while nothing drifts
 _TASK_CODES = {"relative_state": _kernels.RELATIVE, "absolute_state": _kernels.ABSOLUTE,
                "action": _kernels.ACTION, "level": _kernels.LEVEL,
                "posture": _kernels.POSTURE}
 _NO_R = np.zeros((3, 3))  # a layout without the level term reads no base rotation
 _NO_TARGET = np.zeros(0)
-_PROJECTION_DAMPING = 1e-4  # [m^2]: row directions weaker than ~1 cm per unit of x are left out
 
-# foot phases (recorded per step as ``foot_phase``)
-SWING, UNLOADING, STANCE = 0, 1, 2
 
 
 class InducedTask(QPTask):
@@ -215,22 +202,6 @@ class StepResult:
     solve_time: float
     iterations: int | None = None
     z: np.ndarray | None = None
-
-
-@dataclass
-class _Foot:
-    """A foot of the rig: its link, its contact frames and how it is held."""
-
-    links: tuple[str, ...]
-    body_frame: int
-    contact_frames: list[int]
-    rows: int  # 3: point foot (one contact point), 6: flat foot
-    hold_frame: int  # the frame whose Jacobian the stance rows use
-    phase: int = STANCE
-    affected: bool = False  # some eps != 0 DOF moves it (so the subgoal may lift it)
-    anchor_p: np.ndarray | None = None  # where the hold frame is held (world) [m]
-    anchor_R: np.ndarray | None = None  # and its orientation (flat feet; None for a point)
-    candidates: list[tuple[int, float]] = field(default_factory=list)  # (frame, reach)
 
 
 class _Layout:
@@ -436,11 +407,12 @@ class QPController:
                                   f"{c.shape}; expected ({m}, {m}) and ({m},)")
         self.absolute_matrix, self.absolute_offset = T, c
 
-        self._feet: list[_Foot] = []
+        self._contacts: FootContacts | None = None
         if floating_base:
             if feet is None:  # the body's own feet (a paper body declares them), else the robot's
                 feet = tuple(getattr(absolute_model, "feet", ()) or ()) or robot.feet
-            self._add_contact_frames(tuple(feet))
+            self._contacts = FootContacts(robot, self.urdf_path, tuple(feet))
+        self._feet = [] if self._contacts is None else self._contacts.feet
         self._model = model
         self._data = model.createData()  # after the frames were added
         self._data_pred = model.createData()  # for predicted foot positions
@@ -452,68 +424,11 @@ class QPController:
         self._reset_sig: Any = None
         self._contact_sig: Any = None
         self._contact_pose: Any = None
-        self._phase_cache: dict[tuple[int, ...], tuple[Any, ...]] = {}
         self._last_layout: _Layout | None = None
         self.info: dict[str, Any] = {}
         self._ready = False
 
     # ------------------------------------------------------------------ set-up helpers
-    def _add_contact_frames(self, links: Sequence[str]) -> None:
-        """One foot per rigid body carrying foot links (a humanoid's toe and heel segments
-        hang from the same ankle joint: one foot), with a Pinocchio frame at each candidate
-        contact point (:func:`bodymap.control.balance.foot_contact_candidates`) of every
-        link of that body (Talos's sole link has no shape, the ankle link it is fixed to
-        carries the sole's box). Which candidates touch is decided at the first step, in the
-        pose the robot stands in (:meth:`_select_contacts`)."""
-        robot, model = self.robot, self.robot.model
-        groups: dict[int, list[str]] = {}
-        for link in links:
-            groups.setdefault(model.frames[robot.frame_id(link)].parentJoint, []).append(link)
-        for joint, members in groups.items():
-            body = [f.name for f in model.frames
-                    if f.type == pin.FrameType.BODY and f.parentJoint == joint]
-            cands = []  # (frame id, reach)
-            for link in [*members, *(b for b in body if b not in members)]:
-                fid = robot.frame_id(link)
-                frame = model.frames[fid]
-                pts, reach = foot_contact_candidates(self.urdf_path, link,
-                                                     shapes_only=link not in members)
-                for i, (pt, r) in enumerate(zip(pts, reach)):
-                    placement = frame.placement * pin.SE3(np.eye(3), pt)
-                    cf = pin.Frame(f"{link}__contact{i}", frame.parentJoint, fid, placement,
-                                   pin.FrameType.OP_FRAME)
-                    cands.append((model.addFrame(cf, False), float(r)))
-            body_frame = robot.frame_id(members[0])
-            foot = _Foot(tuple(members), body_frame, [c[0] for c in cands], 3, body_frame)
-            foot.candidates = cands
-            self._feet.append(foot)
-
-    def _select_contacts(self, data: Any) -> None:
-        """Keep, per foot, the candidates that reach within ``contact_tol`` of its lowest one
-        in the configuration ``data`` holds; a foot with one left is a point foot (3 rows,
-        it may pivot), with more a flat one (6 rows)."""
-        for foot in self._feet:
-            bottom = np.array([data.oMf[f].translation[2] - r for f, r in foot.candidates])
-            keep = np.flatnonzero(bottom <= bottom.min() + self.contact_tol)
-            if len(keep) > 2:  # only the corners of the foot's own hull matter
-                xy = np.array([data.oMf[foot.candidates[k][0]].translation[:2] for k in keep])
-                keep = keep[np.sort(convex_hull(xy, tol=1e-6))]
-            foot.contact_frames = [foot.candidates[k][0] for k in keep]
-            foot.rows = 3 if len(keep) == 1 else 6
-            foot.hold_frame = foot.contact_frames[0] if foot.rows == 3 else foot.body_frame
-        self._contact_frames = [f for foot in self._feet for f in foot.contact_frames]
-        self._contact_owner = np.array([i for i, foot in enumerate(self._feet)
-                                        for _ in foot.contact_frames], dtype=int)
-        # how far below each contact point its shape reaches (a sphere's radius) [m]
-        self._contact_reach = np.array([dict(foot.candidates)[f] for foot in self._feet
-                                        for f in foot.contact_frames])
-        # references into the data (Pinocchio updates them in place)
-        self._contact_M = [data.oMf[f] for f in self._contact_frames]
-        self._pred_M = [self._data_pred.oMf[f] for f in self._contact_frames]
-        self._hold_M = [data.oMf[f.hold_frame] for f in self._feet]
-        counts = [len(f.contact_frames) for f in self._feet]
-        self._contact_starts = np.concatenate([[0], np.cumsum(counts)[:-1]]).astype(np.intp)
-
     def _pin_contiguous(self) -> bool:
         """True when our DOFs fill q (after the base) in order: state -> q is one slice."""
         first_q = 7 if self.floating_base else 0
@@ -708,32 +623,6 @@ class QPController:
             ctx.com = data.com[0]
         return ctx
 
-    def _reentry_step(self, depth: float) -> float:
-        """How much [m] the CoM must gain on the shrunk polygon this step, ``depth`` [m] being
-        how far it is outside it (<= 0: inside, nothing asked).
-
-        A trapezoidal profile: at most ``com_speed * dt``, at most ``com_accel * dt^2`` more
-        than the step before, and slow enough to stop at the edge
-        (``sqrt(2 com_accel depth) dt``). An inverted pendulum of height h accelerated by a
-        moves its centre of pressure ``a h / g`` away from the CoM, so the default
-        ``com_accel = g margin / h`` keeps the pressure inside the polygon.
-        """
-        if depth <= 0.0:
-            self._reentry = 0.0
-            return math.inf
-        dt, a = self.dt, self._com_accel
-        r = min(self.com_speed * dt, self._reentry + a * dt * dt, math.sqrt(2.0 * a * depth) * dt)
-        self._reentry = r
-        return r
-
-    def _contacts_world(self) -> np.ndarray:
-        """World positions (k, 3) of every contact point [m] (after the frame placements)."""
-        return np.array([M.translation for M in self._contact_M])
-
-    def _foot_heights(self, points: np.ndarray) -> np.ndarray:
-        """Lowest contact point of each foot (n_feet,) [m] (a foot's points are contiguous)."""
-        return np.minimum.reduceat(points[:, 2], self._contact_starts)
-
     def _first_step(self, state: np.ndarray, base: np.ndarray | None) -> None:
         """Place the base (kinematic world), find the ground and the stance feet."""
         self._q = pin.neutral(self._model)  # nothing of a previous run
@@ -745,385 +634,79 @@ class QPController:
         elif not self._physics:
             base = None  # the kinematic world's base starts where the controller places it
         self._base_from_world = base is not None
+        contacts = self._contacts
         if self.floating_base and self._feet:
             self._fill_q(state, base)  # base None: the identity, placed on the ground below
             pin.framesForwardKinematics(self._model, self._data, self._q)
             pose = (state.tobytes(), None if base is None else np.asarray(base).tobytes())
             if pose != self._contact_pose:  # a run from where the last one started: as then
                 self._contact_pose = pose
-                self._select_contacts(self._data)
-            sig = (tuple(self._contact_frames), tuple(f.rows for f in self._feet),
+                contacts.select(self._data, self._data_pred, self.contact_tol)
+            sig = (tuple(contacts.frames), tuple(f.rows for f in self._feet),
                    self._eps_idx.tobytes())
             if sig != self._contact_sig:
                 self._contact_sig = sig
                 self._layouts = {}
-                self._phase_cache = {}
-                self._points_cache: dict[tuple[int, ...], np.ndarray] = {}
-                self._mark_affected()
+                legs = contacts.legs(self._model, self._v_of_dof, self._eps_idx,
+                                     self._rest_idx)
+                self._legs = legs
+                self._gait = GaitPlanner(self.balance_options, contacts.owner, legs.affected,
+                                         legs.foot_eps, self._eps_idx)
+                # what the QP's layouts read of the feet
+                self._contact_frames, self._contact_owner = contacts.frames, contacts.owner
+                self._foot_eps, self._rest_foot = legs.foot_eps, legs.rest_foot
         if self.floating_base and base is None:
             base = np.array([0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 1.0])
             if self._feet:  # the lowest contact shape on the ground
-                base[2] = -float((self._contacts_world()[:, 2] - self._contact_reach).min())
+                base[2] = -float((contacts.points()[:, 2] - contacts.reach).min())
         self.base_pose = base
         self.start_base = None if base is None else np.array(base, dtype=float)
         if self._hold_state is None:
             self._hold_state = state.copy()
         self._ctx = StepKinematics(self.nv, np.zeros(self.n_dofs), margin=self.margin,
                                    com_step=self.com_speed * self.dt)
-        self._ground = 0.0
-        n_feet = len(self._feet)
-        self._want = [False] * n_feet
-        self._want_height = [0.0] * n_feet
-        self._lift_key: Any = None
-        self._key_stale = True
         if self.floating_base and self._feet:
             self._fill_q(state, base)
             pin.framesForwardKinematics(self.robot.model, self._data, self._q)
-            pts = self._contacts_world()
-            z = self._foot_heights(pts)
-            self._ground = float(z.min())
-            self._ctx.ground = self._ground
-            self._reentry = 0.0
-            self._unload_margin = self.margin
+            pts = contacts.points()
+            z = contacts.heights(pts)
+            ground = float(z.min())
+            self._ctx.ground = ground
             pin.centerOfMass(self.robot.model, self._data, self._q)
-            h = max(float(self._data.com[0][2]) - self._ground, 1e-3)
-            if self._com_accel_opt is None:
-                self._com_accel = 9.81 * max(self.margin, 0.005) / h
-            else:
-                self._com_accel = self._com_accel_opt
-            self._grounded = [False] * len(self._feet)
-            self._pred_s = state.copy()  # the reference pose, set to each new subgoal
-            self._pred_q = self._q.copy()
-            self._ref_z = z.copy()
-            self._ref_pts = pts.copy()
-            self._moved = np.zeros(n_feet)
-            self._track_moves = math.isfinite(self.move_threshold)
-            self._ref_hold = [(self._data.oMf[f.hold_frame].translation.copy(),
-                               self._data.oMf[f.hold_frame].rotation.copy())
-                              for f in self._feet]
-            for i, foot in enumerate(self._feet):
-                foot.phase = STANCE if z[i] <= self._ground + self.contact_tol else SWING
-                self._anchor(foot, self._data)
+            self._com_accel = reentry_accel(self.balance_options,
+                                            float(self._data.com[0][2]) - ground)
+            self._reentry = ReentryProfile(self.com_speed, self._com_accel, self.dt)
+            fill = ((lambda s, q: self._fill_q(s, None, q)) if self._any_continuous else None)
+            predict = FootPrediction(self._model, self._data_pred, contacts, self._legs,
+                                     self._q, state, self._eps_idx, self._lower_eps,
+                                     self._upper_eps, self._q_of_dof, pts,
+                                     math.isfinite(self.move_threshold), fill)
+            decision = self._gait.start(z, ground, predict)
+            self._held_feet = HeldFeet(contacts, self._data, self.foot_gain,
+                                       self._base_from_world)
+            for i in range(len(self._feet)):
+                self._held_feet.anchor(i)
             # the height each foot's lift is measured from: in the kinematic world a foot
             # that stood is held (and put down again) at its own start height, which on a
             # level trunk differs between feet by a few mm (the a1's front toes stand 9 mm
             # lower than its rear ones); in physics the plane decides
-            self._foot_ground = np.full(len(z), self._ground)
+            self._foot_ground = np.full(len(z), ground)
             if not self._base_from_world:
-                st = np.array([f.phase == STANCE for f in self._feet])
+                st = np.array([p == STANCE for p in decision.phases])
                 self._foot_ground[st] = z[st]
             self._polygon = SupportPolygon()
-            self._ctx.foot_jacobians = np.zeros((n_feet, 6, self.nv))
-            self._ctx.contact_jacobians = np.zeros((len(self._contact_frames), 6, self.nv))
-            self._zero_targets = np.zeros((n_feet, 6))
-            self._zero_targets.setflags(write=False)
-            self._drift_clock = 0
-            self._drifting = True  # look at the first step
-            self._last_sub = b""
-            self._configure(state, pts)
+            self._ctx.foot_jacobians = np.zeros((len(self._feet), 6, self.nv))
+            self._ctx.contact_jacobians = np.zeros((len(contacts.frames), 6, self.nv))
+            self._configure(state, pts, decision)
         self._ready = True
 
-    def _configure(self, state: np.ndarray, pts: np.ndarray) -> None:
-        """What depends on the feet's phases only: held feet, polygon vertices, layout key.
-
-        Called when a phase changes (rarely), so that the step itself only refills."""
-        feet = self._feet
-        phases = tuple(f.phase for f in feet)
-        c = self._phase_cache.get(phases)
-        if c is None:
-            c = self._phase_cache[phases] = self._phase_layout(phases)
-        (self._held, self._stance, self._stance_points, self._held_mask,
-         self._air_points, self._held_M, self._held_flat, self._held_frames,
-         self._held_pt_rows, self._unloading, self._stance_bytes, self._phase_array) = c[:-1]
-        self._drift_buffers = c[-1]
-        self._quiet = tuple(i for i in self._held if self._want[i])
-        self._held_anchor_P = np.array([feet[i].anchor_p for i in self._held]).reshape(-1, 3)
-        self._polygon.line_width = self._line_width(self._stance)
-        self._polygon.set_points(pts, self._stance_points)
-        self._layout_key = (self._held, self._quiet)
-        self._key_stale = True
-
-    def _phase_layout(self, phases: tuple[int, ...]) -> tuple[Any, ...]:
-        """The index arrays of one combination of foot phases (cached by :meth:`_configure`)."""
-        feet = self._feet
-        n = len(feet)
-        held = tuple(i for i in range(n) if phases[i] != SWING)
-        stance = tuple(i for i in range(n) if phases[i] == STANCE)
-        owner = self._contact_owner
-        stance_mask = _member(np.arange(n), stance)  # kept as bytes: compared every step
-        held_mask = _member(np.arange(n), held)
-        held_mask.setflags(write=False)
-        # point feet hold their contact point: its position is a row of pts
-        pos = {f: k for k, f in enumerate(self._contact_frames)}
-        pt_rows = (np.array([pos[feet[i].hold_frame] for i in held], dtype=np.intp)
-                   if all(feet[i].rows == 3 for i in held) else None)
-        phase_array = np.array(phases, dtype=np.int8)
-        phase_array.setflags(write=False)  # recorded every step, never changed
-        # the drift correction's stacked right-hand side, the held feet and their row
-        # counts (kernel arrays), the corrections per foot, and per point foot its error
-        a = sum(feet[i].rows for i in held)
-        drift = (np.zeros(a), np.array(held, dtype=np.int64),
-                 np.array([feet[i].rows for i in held], dtype=np.int64),
-                 np.zeros((n, 6)), np.zeros((len(held), 3)))
-        return (held, stance, np.flatnonzero(_member(owner, stance)), held_mask,
-                tuple(int(k) for k in np.flatnonzero(~_member(owner, held))),
-                [self._hold_M[i] for i in held],
-                [(j, i) for j, i in enumerate(held) if feet[i].rows == 6],
-                [(i, feet[i].hold_frame) for i in held], pt_rows,
-                UNLOADING in phases, stance_mask.tobytes(), phase_array, drift)
-
-    def _mark_affected(self) -> None:
-        """Which feet some eps != 0 DOF can move (only those can be lifted by the subgoal)."""
-        model = self.robot.model
-        eps_joints: set[int] = set()
-        jid_of_v = {model.joints[j].idx_v: j for j in range(1, model.njoints)}
-        for k in self._eps_idx:
-            eps_joints.add(jid_of_v[int(self._v_of_dof[k])])
-        dof_of_joint = {int(jid_of_v[int(self._v_of_dof[k])]): int(k) for k in self._eps_idx}
-        self._foot_eps = []
-        for foot in self._feet:
-            j = model.frames[foot.body_frame].parentJoint
-            mine = []
-            while j > 0:
-                if j in eps_joints:
-                    mine.append(dof_of_joint[j])
-                j = model.parents[j]
-            foot.affected = bool(mine)
-            self._foot_eps.append(np.array(sorted(mine), dtype=np.intp))
-        self._affected = [i for i, f in enumerate(self._feet) if f.affected]
-        # the foot (index) each DOF with eps = 0 moves, -1 for none
-        dof_of_v = {int(v): k for k, v in enumerate(self._v_of_dof)}
-        self._rest_foot = np.full(len(self._rest_idx), -1)
-        pos = {int(k): a for a, k in enumerate(self._rest_idx)}
-        for i, foot in enumerate(self._feet):
-            j = model.frames[foot.body_frame].parentJoint
-            while j > 0:
-                k = dof_of_v.get(int(model.joints[j].idx_v))
-                if k is not None and k in pos:
-                    self._rest_foot[pos[k]] = i
-                j = model.parents[j]
-        self._affected_list = [f.affected for f in self._feet]
-        self._affected_mask = np.array(self._affected_list, dtype=bool)
-
-    # ------------------------------------------------------------------ balance logic
-    def _predicted_heights(self, subgoal: np.ndarray) -> np.ndarray:
-        """Height [m] of each foot's lowest contact point were the subgoal set on the robot
-        as it stood at the first step (its eps != 0 DOFs; the base and the other joints as
-        they were); feet no imitated DOF moves keep their height of then.
-
-        Measured on that reference pose and not on the current one: a planted leg whose
-        joint target the QP meets by moving the body would otherwise never count as lifted.
-        """
-        k = self._eps_idx
-        q = self._pred_q
-        if self._any_continuous:
-            s = self._pred_s
-            s[k] = np.minimum(np.maximum(subgoal[k], self._lower_eps), self._upper_eps)
-            self._fill_q(s, None, q)
-        else:  # only the imitated DOFs change (q holds the reference pose otherwise)
-            _feet_kernels.set_clipped(subgoal, k, self._lower_eps, self._upper_eps,
-                                 self._q_of_dof, q)
-        model, data = self.robot.model, self._data_pred
-        if not self._track_moves:
-            pin.framesForwardKinematics(model, data, q)
-            z = np.empty(len(self._feet))
-            _feet_kernels.foot_heights(np.array([M.translation for M in self._pred_M]),
-                                  self._contact_starts, self._affected_mask, self._ref_z, z)
-            return z
-        pin.forwardKinematics(model, data, q)
-        z = self._ref_z.copy()
-        update = pin.updateFramePlacement
-        moved = self._moved
-        ref = self._ref_pts
-        for i in self._affected:
-            k0 = self._contact_starts[i]
-            for j, f in enumerate(self._feet[i].contact_frames):
-                p = update(model, data, f).translation
-                z[i] = min(z[i], p[2]) if j else p[2]
-                d = p - ref[k0 + j]
-                moved[i] = max(moved[i], math.sqrt(float(d @ d))) if j else math.sqrt(float(d @ d))
-        return z
-
-    def _phases_changed(self, state: np.ndarray, subgoal: np.ndarray, support: float,
-                        com_xy: np.ndarray, pts: np.ndarray, lift: np.ndarray) -> bool:
-        """Advance the feet's phases (``support``: the CoM's signed distance to the stance
-        feet's polygon [m]); True if a phase, or which held feet are wanted up, changed."""
-        changed = False
-        sub = subgoal[self._eps_idx].tobytes()
-        if sub != self._last_sub:
-            self._last_sub = sub
-            z = self._predicted_heights(subgoal).tolist()
-            low = min(z)
-            above = [h - low for h in z]
-            # wanted up above lift_height, down again below half of it (no chatter); plain
-            # floats and bools: a few feet, numpy's per-call cost would dominate
-            up, down = self.lift_height, 0.5 * self.lift_height
-            want = [a and h > (down if w else up)
-                    for a, h, w in zip(self._affected_list, above, self._want)]
-            if self._track_moves:
-                thr = self.move_threshold
-                want = [w or (a and m > thr)
-                        for w, a, m in zip(want, self._affected_list, self._moved.tolist())]
-            self._want_height = above
-            if want != self._want:  # (most new subgoals change no foot's want)
-                # a foot put down early may go again once unwanted
-                self._grounded = [g and w for g, w in zip(self._grounded, want)]
-                self._want = want
-                wanted = tuple(i for i in self._held if want[i])
-                changed = wanted != self._quiet
-                self._key_stale = True
-        feet, want, grounded = self._feet, self._want, self._grounded
-        if self._key_stale:  # the wants or a phase changed since the key was made
-            self._key_stale = False
-            ground = tuple(i for i, f in enumerate(feet) if f.phase != SWING)
-            key = (ground, tuple(i for i in ground if want[i] and not grounded[i]))
-        else:
-            key = self._lift_key
-            ground = key[0]
-        if key != self._lift_key:
-            # which of the feet wanted up can go: the highest wanted first, each only if
-            # the feet left on the ground still support a CoM with the margin
-            self._lift_key = key
-            chosen: list[int] = []
-            cap, line = 0.0, False
-            h = self._want_height
-            for i in sorted(key[1], key=lambda i: -h[i]):
-                c, on_line = self._capacity(
-                    tuple(j for j in ground if j != i and j not in chosen), pts, com_xy)
-                if c > self.margin:
-                    chosen.append(i)
-                    cap, line = c, on_line
-            for i in ground:
-                phase = UNLOADING if i in chosen else STANCE
-                changed |= feet[i].phase != phase
-                feet[i].phase = phase
-            if chosen:
-                # shift the weight well inside a smaller polygon, not just to its edge: the
-                # lifted legs' swing then has room either way (a line support is dynamic:
-                # anywhere in its band is as good)
-                self._unload_margin = (self.margin if line
-                                       else max(self.margin, self.unload_depth * cap))
-            return changed
-        n_held = len(self._held)
-        if self._unloading and support >= self._unload_margin - self.release_tol:
-            for f in feet:
-                if f.phase == UNLOADING:
-                    f.phase = SWING
-            return True
-        if n_held == len(feet):
-            return changed
-        if support < -self.margin:
-            # the CoM has left the support of the feet on the ground (physics does not always
-            # do what the step planned): every foot in the air is put down at once, and
-            # lifted again only once the subgoal has let it down
-            for i, foot in enumerate(feet):
-                if foot.phase == SWING:
-                    foot.phase = STANCE
-                    self._anchor(foot, self._data, land=True)
-                    grounded[i] = True
-            return True
-        tol = self.contact_tol
-        for i, foot in enumerate(feet):
-            if foot.phase == SWING and not want[i] and lift[i] <= tol:
-                # land once its leg is where the subgoal wants it, or once it is down on the
-                # ground (which then keeps the leg from getting there)
-                k = self._foot_eps[i]
-                if (not len(k) or lift[i] <= 0.25 * tol
-                        or _feet_kernels.largest_gap(subgoal, state, k) <= self.land_tol):
-                    foot.phase = STANCE
-                    self._anchor(foot, self._data, land=True)
-                    changed = True
-        return changed
-
-    def _capacity(self, feet: tuple[int, ...], pts: np.ndarray,
-                  com_xy: np.ndarray) -> tuple[float, bool]:
-        """``(inradius [m], is a line)`` of the support the feet on the ground ``feet`` would
-        give; the inradius is 0 for a line support the CoM is not over already (a weight
-        shift onto a line is a shift to the edge of the polygon of all feet: the diagonal of
-        a trot passes through the middle, the line of the two front feet does not)."""
-        if not feet:
-            return 0.0, True
-        return _geometry_kernels.capacity(
-            np.ascontiguousarray(self._points_of(feet, pts)), 1e-9, self._line_width(feet),
-            float(com_xy[0]), float(com_xy[1]))
-
-    def _line_width(self, feet: Sequence[int]) -> float:
-        """Half-width [m] of the band a line support of these feet stands for (0: none)."""
-        return self.margin + self.line_margin if self.line_margin > 0 and len(feet) > 1 else 0.0
-
-    def _anchor(self, foot: _Foot, data: Any, land: bool = False) -> None:
-        """Hold a foot where it is (a landing foot: at its height of the first step)."""
-        M = data.oMf[foot.hold_frame]
-        foot.anchor_p = M.translation.copy()
-        flat = foot.rows == 6  # (a point foot's orientation is free)
-        foot.anchor_R = M.rotation.copy() if flat else None
-        if land and self._ref_hold is not None:
-            i = self._feet.index(foot)
-            foot.anchor_p[2] = self._ref_hold[i][0][2]
-            if flat:  # level the sole as it was, keep the new heading
-                foot.anchor_R = _with_heading(self._ref_hold[i][1], foot.anchor_R)
-
-    def _foot_targets(self, jacobians: np.ndarray, pts: np.ndarray) -> np.ndarray:
-        """Per foot (n_feet, 6), the motion of its hold frame that brings it back to its anchor,
-        times ``foot_gain`` (the right-hand side of its stance rows).
-
-        Four straight legs on the ground are a singular, over-determined support: their
-        feet can only move up and down together with the base, so independent height
-        corrections would make the rows inconsistent. The corrections of the held feet are
-        therefore projected onto what their rows can do (a damped least-squares projection,
-        ``J J^T (J J^T + lambda I)^-1 b``), and only computed once some drift exceeds
-        ``_DRIFT_DEADBAND``.
-        """
-        feet = self._feet
-        zero = self._zero_targets
-        if self.foot_gain == 0.0 or not self._held:
-            return zero
-        # without drift, look again only every few steps (drift builds up slowly)
-        self._drift_clock += 1
-        if not self._drifting and self._drift_clock % _DRIFT_EVERY:
-            return zero
-        free_xy = self._base_from_world  # in physics the ground decides where a foot is
-        b, held, rows, out, E = self._drift_buffers
-        if self._held_pt_rows is not None:  # point feet: their contact points are rows of pts
-            worst = _feet_kernels.point_foot_targets(
-                pts, self._held_pt_rows, self._held_anchor_P, free_xy, self.foot_gain,
-                _DRIFT_DEADBAND, jacobians, held, rows, _PROJECTION_DAMPING, E, b, out)
-            self._drifting = worst > _DRIFT_DEADBAND
-            return out if self._drifting else zero
-        # flat feet: position and orientation of their hold frames
-        E = np.array([M.translation for M in self._held_M])
-        E -= self._held_anchor_P
-        if free_xy:
-            E[:, :2] = 0.0
-        worst = float(np.abs(E).max())
-        W = {}
-        for j, i in self._held_flat:
-            w = pin.log3(self._held_M[j].rotation @ feet[i].anchor_R.T)
-            if free_xy:
-                w[2] = 0.0
-            W[j] = w
-            worst = max(worst, float(np.abs(w).max()))
-        if worst > _DRIFT_DEADBAND:
-            a = 0
-            for j, i in enumerate(self._held):
-                b[a:a + 3] = E[j]
-                if feet[i].rows == 6:
-                    b[a + 3:a + 6] = W[j]
-                a += feet[i].rows
-            b *= -self.foot_gain
-        if worst <= _DRIFT_DEADBAND:
-            self._drifting = False
-            return zero
-        self._drifting = True
-        _feet_kernels.drift_projection(jacobians, held, rows, b, _PROJECTION_DAMPING, out)
-        return out
-
-    def _points_of(self, feet: tuple[int, ...], pts: np.ndarray) -> np.ndarray:
-        """The ground-plane positions (k, 2) of the contact points of ``feet`` [m]."""
-        rows = self._points_cache.get(feet)
-        if rows is None:
-            rows = self._points_cache[feet] = np.flatnonzero(_member(self._contact_owner, feet))
-        return pts[rows, :2]
+    def _configure(self, state: np.ndarray, pts: np.ndarray, decision: GaitDecision) -> None:
+        """Take the gait's decision (a phase changed; rarely): the held feet, the polygon's
+        vertices and the layout key, so that the step itself only refills."""
+        self._decision = decision
+        self._held_feet.configure(decision.held)
+        self._polygon.line_width = decision.line_width
+        self._polygon.set_points(pts, decision.polygon_rows)
 
     def command(self, state: np.ndarray, subgoal: np.ndarray, target_action: np.ndarray,
                 absolute_target: np.ndarray | None = None, *,
@@ -1167,7 +750,7 @@ class QPController:
             info["com_xy"] = _NAN2
             info["com_margin"] = math.nan
         if self.balance:
-            held, quiet = self._layout_key
+            held, quiet = self._decision.key
             level = 0 if ctx.com_step == math.inf else 1
         else:
             held, quiet, level = (), (), 0
@@ -1204,66 +787,66 @@ class QPController:
     def _balance_step(self, ctx: StepKinematics, info: dict[str, Any], state: np.ndarray,
                       subgoal: np.ndarray, com_xy: np.ndarray) -> None:
         """Feet, phases, polygon and the recorded margins of one step (a rig with feet)."""
-        pts = np.array([M.translation for M in self._contact_M])
+        contacts, decision = self._contacts, self._decision
+        pts = contacts.points()
         n_feet = len(self._feet)
         lift, touching = np.empty(n_feet), np.empty(n_feet, dtype=bool)  # recorded: new
         ctx.contact_z = pts[:, 2]
-        if self.balance:
-            poly = self._polygon
-            # lift and touching; in physics the polygon moved with the feet (they slide a
-            # little); the CoM's depths and distance (one kernel call)
-            _feet_kernels.foot_lift(pts, self._contact_starts, self._foot_ground,
-                                    self.contact_tol, lift, touching)
+        _feet_kernels.foot_lift(pts, contacts.starts, self._foot_ground, self.contact_tol,
+                                lift, touching)
+        if not self.balance:
             if self._base_from_world:
-                _geometry_kernels.polygon_move(pts, self._stance_points, poly.index,
-                                               poly.line_width, poly.vertices, poly.normals,
-                                               poly.offsets)
-            d, dmin, support = self._support(poly, com_xy)
-            if self.lift_feet and self._affected and self._phases_changed(
-                    state, subgoal, support, com_xy, pts, lift):
-                # the DOFs nobody imitates hold the posture they have now: pulled back to the
-                # start after a weight shift they would shift it back, at full speed
-                r = self._rest_idx
-                self._hold_state[r] = state[r]
-                self._configure(state, pts)
-                poly = self._polygon
-                d, dmin, support = self._support(poly, com_xy)
-            margin = self._unload_margin if self._unloading else self.margin
-            ctx.margin = margin
-            ctx.polygon_depth = d
-            ctx.com_step = np.inf if d is None else self._reentry_step(margin - dmin)
-            ctx.polygon = poly
-            model, data, lwa = self._model, self._data, pin.LOCAL_WORLD_ALIGNED
-            J = ctx.foot_jacobians
-            for i, f in self._held_frames:
-                J[i] = pin.getFrameJacobian(model, data, f, lwa)
-            ctx.foot_targets = self._foot_targets(J, pts)
-            Jc = ctx.contact_jacobians
-            for k in self._air_points:
-                Jc[k] = pin.getFrameJacobian(model, data, self._contact_frames[k], lwa)
-            info["support_margin"] = support
-            # the margin recorded is to the polygon of the feet on the ground (within
-            # contact_tol), whatever the controller holds
-            if touching.tobytes() == self._stance_bytes:
-                info["com_margin"] = support
-            else:
                 info["com_margin"] = self._contact_margin(touching, pts, com_xy)
-            info["foot_phase"] = self._phase_array
+            else:
+                # without balance in the kinematic world nothing holds the feet on the ground
+                # (the base stays where it is): the margin is to the polygon of the feet that
+                # stood at the start, wherever they are now
+                self._polygon.move_points(pts, decision.polygon_rows)
+                info["com_margin"] = self._polygon.signed_distance(com_xy)
+            info["foot_phase"] = decision.phase_array
             info["foot_lift"] = lift
             return
-        _feet_kernels.foot_lift(pts, self._contact_starts, self._foot_ground, self.contact_tol,
-                           lift, touching)
-        if self._base_from_world:
-            info["com_margin"] = self._contact_margin(touching, pts, com_xy)
-            info["foot_phase"] = self._phase_array
+        poly = self._polygon
+        if self._base_from_world:  # in physics the polygon moves with the feet (they slide)
+            _geometry_kernels.polygon_move(pts, decision.polygon_rows, poly.index,
+                                           poly.line_width, poly.vertices, poly.normals,
+                                           poly.offsets)
+        d, dmin, support = self._support(poly, com_xy)
+        gait = self._gait
+        if self.lift_feet and gait.lifts and gait.advance(state, subgoal, support, com_xy,
+                                                          pts, lift):
+            for i in gait.landed:  # held where they are put down
+                self._held_feet.anchor(i, land=True)
+            # the DOFs nobody imitates hold the posture they have now: pulled back to the
+            # start after a weight shift they would shift it back, at full speed
+            r = self._rest_idx
+            self._hold_state[r] = state[r]
+            self._configure(state, pts, gait.decide())
+            decision = self._decision
+            d, dmin, support = self._support(poly, com_xy)
+        margin = gait.com_margin
+        ctx.margin = margin
+        ctx.polygon_depth = d
+        ctx.com_step = np.inf if d is None else self._reentry.step(margin - dmin)
+        ctx.polygon = poly
+        model, data, lwa = self._model, self._data, pin.LOCAL_WORLD_ALIGNED
+        held = self._held_feet
+        J = ctx.foot_jacobians
+        for i, f in held.frames:
+            J[i] = pin.getFrameJacobian(model, data, f, lwa)
+        ctx.foot_targets = held.targets(J, pts)
+        Jc = ctx.contact_jacobians
+        frames = contacts.frames
+        for k in decision.air_points:
+            Jc[k] = pin.getFrameJacobian(model, data, frames[k], lwa)
+        info["support_margin"] = support
+        # the margin recorded is to the polygon of the feet on the ground (within
+        # contact_tol), whatever the controller holds
+        if touching.tobytes() == decision.stance_bytes:
+            info["com_margin"] = support
         else:
-            # without balance in the kinematic world nothing holds the feet on the ground
-            # (the base stays where it is): the margin is to the polygon of the feet that
-            # stood at the start, wherever they are now
-            poly = self._polygon
-            poly.move_points(pts, self._stance_points)
-            info["com_margin"] = poly.signed_distance(com_xy)
-            info["foot_phase"] = self._phase_array
+            info["com_margin"] = self._contact_margin(touching, pts, com_xy)
+        info["foot_phase"] = decision.phase_array
         info["foot_lift"] = lift
 
     @staticmethod
@@ -1283,7 +866,7 @@ class QPController:
         # the hull of the touching points as they are now (one kernel call); no contact
         # forces in the kinematic world: only the held feet carry the robot there (a
         # swinging foot skimming the ground does not)
-        return _geometry_kernels.touching_hull_distance(touching, self._held_mask,
+        return _geometry_kernels.touching_hull_distance(touching, self._decision.held_mask,
                                                not self._base_from_world, self._contact_owner,
                                                pts, float(com_xy[0]), float(com_xy[1]))
 
@@ -1353,7 +936,7 @@ class QPController:
             "lift_feet": self.lift_feet, "check": self.check,
             "limit_margin_rad": self.limit_margin,
             "qp_status_codes": {v: k for k, v in STATUS_CODES.items()},
-            "foot_phase_codes": {SWING: "swing", UNLOADING: "unloading", STANCE: "stance"},
+            "foot_phase_codes": dict(PHASE_NAMES),
             "absolute_target": "C applied to the demonstrator's absolute state (from the session); "
                                "T @ subgoal + c when none is given",
         }
@@ -1369,12 +952,3 @@ def _member(a: np.ndarray, values: Sequence[int]) -> np.ndarray:
     v = set(values)
     return np.fromiter((int(x) in v for x in a), dtype=bool, count=len(a))
 
-
-def _with_heading(level: np.ndarray, current: np.ndarray) -> np.ndarray:
-    """``level`` (3, 3) turned about the world z axis to the heading of ``current`` (3, 3)."""
-    def yaw(R: np.ndarray) -> float:
-        return math.atan2(R[1, 0], R[0, 0])
-
-    a = yaw(current) - yaw(level)
-    c, s = math.cos(a), math.sin(a)
-    return np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]]) @ level
