@@ -8,18 +8,23 @@
 | ``a1`` | Unitree A1, ``pybullet_data/a1/a1.urdf`` | floating (stands on its feet) | ``humanoid-a1`` |
 | ``panda`` | one Franka Panda, ``pybullet_data/franka_panda/panda.urdf`` | fixed | ``humanoid-panda`` |
 | ``dual-panda`` | two Pandas side by side, a URDF generated at run time (:func:`dual_panda_urdf`) | fixed | ``humanoid-dual-panda`` |
+| ``g1`` | Unitree G1 humanoid, 29 joints, from the ``example-robot-data`` package (:func:`example_robot_urdf`) | floating | ``humanoid-g1`` |
+| ``go2`` | Unitree Go2 quadruped, from ``example-robot-data`` | floating | ``humanoid-go2`` |
 | a path | any URDF with 1-DOF joints | fixed unless ``free_base`` | none: give ``--map`` |
 
 Each imitator carries a **standing pose** (m,) [rad]: the pose it starts a retargeting run
 in and around which the ready-made maps place their targets (their ``[offset]`` tables).
 For the built-in bodies and an arbitrary URDF it is the rest state (0 clipped into the
 limits); the a1 stands on bent legs (thighs 0.8 / 1.0 rad front / rear, calves -1.5 rad: its
-calves cannot reach 0) and the Pandas start in Franka's "ready" pose.
+calves cannot reach 0), the Go2 likewise (:data:`GO2_STANDING`), the G1 upright on slightly
+bent knees with level soles (:data:`G1_STANDING`), and the Pandas start in Franka's "ready" pose.
 """
 
 from __future__ import annotations
 
+import functools
 import hashlib
+import importlib.metadata
 import os
 import re
 import tempfile
@@ -38,11 +43,15 @@ from bodymap.robot import Robot, pybullet_data_path
 __all__ = [
     "A1_STANDING",
     "BUILTIN_RIGS",
+    "EXAMPLE_ROBOT_DATA",
+    "G1_STANDING",
+    "GO2_STANDING",
     "NAMED_ROBOTS",
     "PANDA_READY",
     "Imitator",
     "NamedRobot",
     "dual_panda_urdf",
+    "example_robot_urdf",
     "imitator_names",
     "load_imitator",
 ]
@@ -121,6 +130,8 @@ class NamedRobot:
         floating_base: Default base (``free_base`` overrides it).
         standing: ``{joint name: value}`` of the standing pose; others 0 clipped into limits.
         default_map: Name of the ready-made map.
+        feet: The contact links of a free-standing robot (default: the lowest leaf links,
+            :meth:`bodymap.robot.Robot.from_urdf`).
     """
 
     description: str
@@ -128,6 +139,7 @@ class NamedRobot:
     floating_base: bool
     standing: Mapping[str, float] = field(default_factory=dict)
     default_map: str | None = None
+    feet: tuple[str, ...] | None = None
 
 
 def _panda_ready(prefixes: tuple[str, ...]) -> dict[str, float]:
@@ -221,6 +233,129 @@ def dual_panda_urdf(spacing: float = DUAL_PANDA_SPACING, cache: str | os.PathLik
     return out
 
 
+# ---------------------------------------------------------------------- example-robot-data
+#: The PyPI distribution that ships the G1 and Go2 URDFs with their meshes.
+EXAMPLE_ROBOT_DATA = "example-robot-data"
+_ERD_ROBOTS = "example-robot-data/robots"  # folder of its robots, under its share/ prefix
+_ERD_INSTALL = (f"pip install '{EXAMPLE_ROBOT_DATA}>=6.0' (a dependency of bodymap: "
+                "'pip install .' in bodymap's folder brings it)")
+#: Inertial given to a link the file leaves without one (a sensor frame): PyBullet would make
+#: it 1 kg with a unit inertia; Pinocchio (and the robot) take it as massless.
+_TINY_INERTIAL = ('<inertial><origin xyz="0 0 0" rpy="0 0 0"/><mass value="0.001"/>'
+                  '<inertia ixx="1e-9" ixy="0" ixz="0" iyy="1e-9" iyz="0" izz="1e-9"/></inertial>')
+
+
+@functools.lru_cache(maxsize=1)
+def _example_robot_data_share() -> Path:
+    """The ``share/`` folder of the installed example-robot-data (``site-packages/cmeel.prefix/
+    share``): found through the distribution's file list, not a hard-coded path.
+
+    Raises:
+        RobotLoadError: the package is not installed (says what to install).
+    """
+    try:
+        dist = importlib.metadata.distribution(EXAMPLE_ROBOT_DATA)
+    except importlib.metadata.PackageNotFoundError:
+        raise RobotLoadError(f"the {EXAMPLE_ROBOT_DATA} package is not installed; "
+                             f"{_ERD_INSTALL}") from None
+    marker = f"/{_ERD_ROBOTS}/"
+    for f in dist.files or ():
+        text = f.as_posix()
+        if marker in f"/{text}":
+            share = Path(str(dist.locate_file(text.split(f"{_ERD_ROBOTS}/", 1)[0] or ".")))
+            if (share / _ERD_ROBOTS).is_dir():
+                return share
+    raise RobotLoadError(f"{EXAMPLE_ROBOT_DATA} {dist.version} is installed but has no "
+                         f"{_ERD_ROBOTS} folder; reinstall it: {_ERD_INSTALL}")
+
+
+def _resolved_mesh(m: re.Match[str], share: Path, src: Path) -> str:
+    name = m.group(2)
+    if name.startswith("package://"):
+        path = share / name.removeprefix("package://")
+    else:
+        path = src.parent / name
+    if not path.is_file():
+        raise RobotLoadError(f"URDF {src}: mesh {name!r} not found (looked for {path}); "
+                             f"reinstall {EXAMPLE_ROBOT_DATA}: {_ERD_INSTALL}")
+    return f'{m.group(1)}{path.as_posix()}"'
+
+
+def example_robot_urdf(rel: str, cache: str | os.PathLike[str] | None = None) -> Path:
+    """A URDF of the installed example-robot-data, made loadable anywhere (built once, cached).
+
+    The package's files name their meshes ``package://example-robot-data/robots/...``.
+    PyBullet finds them by searching up from the file's folder (or after
+    ``setAdditionalSearchPath`` to the ``share/`` folder) and Pinocchio's geometry models
+    need ``package_dirs``; the copy written here has every mesh path made absolute instead,
+    so that both load it (meshes included) as a plain file. Links the file leaves without an
+    ``<inertial>`` (the G1's IMU, camera and lidar frames) get a 1 g one: without it PyBullet
+    makes each a 1 kg body with a unit inertia (and says so on the terminal), while
+    Pinocchio takes it as massless. Nothing else changes.
+
+    Args:
+        rel: Path under ``share/example-robot-data/robots/``, e.g.
+            ``"g1_description/urdf/g1_29dof_rev_1_0.urdf"``.
+        cache: Folder for the copy (default :func:`_cache_dir`); its name carries a hash of
+            the source text and location.
+
+    Raises:
+        RobotLoadError: the package is missing (says what to install), the file or one of
+            its meshes is not in it.
+    """
+    share = _example_robot_data_share()
+    src = share / _ERD_ROBOTS / rel
+    if not src.is_file():
+        raise RobotLoadError(f"{rel} is not in {EXAMPLE_ROBOT_DATA} ({share / _ERD_ROBOTS})")
+    text = src.read_text()
+    key = hashlib.sha1(f"{text}|{src}".encode()).hexdigest()[:12]
+    folder = Path(cache) if cache is not None else _cache_dir()
+    folder.mkdir(parents=True, exist_ok=True)
+    out = folder / f"{Path(rel).stem}-{key}.urdf"
+    if out.is_file():
+        return out
+    body = re.sub(r'(<mesh\s+filename=")([^"]+)"', lambda m: _resolved_mesh(m, share, src), text)
+
+    def inertial(m: re.Match[str]) -> str:
+        if m.group(1) is None or (m.group(2) and "<inertial" in m.group(3)):
+            return m.group(0)  # a comment, or a link with its inertial
+        inner = m.group(3) or ""  # "" for <link name="x"/>
+        return f"{m.group(1)}>{_TINY_INERTIAL}{inner}</link>"
+
+    body = re.sub(r'<!--.*?-->|(<link\s+name="[^"]*")\s*(?:/>|(>)(.*?)</link>)', inertial, body,
+                  flags=re.DOTALL)
+    note = f"<!-- Generated by bodymap.robots.example_robot_urdf from {src} -->\n"
+    head, sep, rest = body.partition("?>")
+    body = f"{head}{sep}\n{note}{rest}" if sep and head.lstrip().startswith("<?xml") else note + body
+    write_text(out, body)
+    return out
+
+
+#: The G1 standing upright [rad]: knees slightly bent, hip pitch + knee + ankle pitch = 0 so
+#: that the soles are level (the file's +-0.1749 rad pitch offsets at the hip roll and knee
+#: joints cancel), the pitch split so that the CoM is over the middle of the feet; arms
+#: hanging, elbows a little bent (the G1's elbow is 0 at a right angle, +pi/2 straight).
+G1_STANDING: dict[str, float] = {
+    **{f"{side}_hip_pitch_joint": -0.15 for side in ("left", "right")},
+    **{f"{side}_knee_joint": 0.35 for side in ("left", "right")},
+    **{f"{side}_ankle_pitch_joint": -0.20 for side in ("left", "right")},
+    **{f"{side}_elbow_joint": 1.25 for side in ("left", "right")},
+}
+
+#: The Go2 on bent legs like the a1 [rad]: hips level, thighs 0.8 (front) / 1.0 (rear), calves
+#: -1.5 (front) / -1.4 (rear) (its calves cannot reach 0: limits -2.72..-0.84): the four feet
+#: level with the trunk level, the rear ones 10 cm behind their hips (a longer support polygon
+#: than Unitree's own standing pose in the package's go2.srdf, thighs 0.785 and calves -1.44,
+#: with which the walk's trot tilts it 36 deg in PyBullet instead of 11).
+GO2_STANDING: dict[str, float] = {
+    **{f"{leg}_hip_joint": 0.0 for leg in ("FR", "FL", "RR", "RL")},
+    **{f"{leg}_thigh_joint": 0.8 for leg in ("FR", "FL")},
+    **{f"{leg}_thigh_joint": 1.0 for leg in ("RR", "RL")},
+    **{f"{leg}_calf_joint": -1.5 for leg in ("FR", "FL")},
+    **{f"{leg}_calf_joint": -1.4 for leg in ("RR", "RL")},
+}
+
+
 NAMED_ROBOTS: dict[str, NamedRobot] = {
     "a1": NamedRobot("Unitree A1 quadruped (pybullet_data/a1/a1.urdf), free on its feet",
                      lambda: pybullet_data_path("a1/a1.urdf"), True, A1_STANDING, "humanoid-a1"),
@@ -229,6 +364,14 @@ NAMED_ROBOTS: dict[str, NamedRobot] = {
                         _panda_ready(("",)), "humanoid-panda"),
     "dual-panda": NamedRobot("two Franka Pandas side by side (generated URDF)", dual_panda_urdf,
                              False, _panda_ready(("left_", "right_")), "humanoid-dual-panda"),
+    "g1": NamedRobot("Unitree G1 humanoid, 29 joints (example-robot-data: g1_description/urdf/"
+                     "g1_29dof_rev_1_0.urdf), free on its feet",
+                     lambda: example_robot_urdf("g1_description/urdf/g1_29dof_rev_1_0.urdf"),
+                     True, G1_STANDING, "humanoid-g1",
+                     ("left_ankle_roll_link", "right_ankle_roll_link")),
+    "go2": NamedRobot("Unitree Go2 quadruped (example-robot-data: go2_description/urdf/go2.urdf),"
+                      " free on its feet", lambda: example_robot_urdf("go2_description/urdf/go2.urdf"),
+                      True, GO2_STANDING, "humanoid-go2", ("FR_foot", "FL_foot", "RR_foot", "RL_foot")),
 }
 
 
@@ -275,7 +418,8 @@ def load_imitator(spec: str | os.PathLike[str], free_base: bool | None = None) -
         nr = NAMED_ROBOTS[text]
         floating = nr.floating_base if free_base is None else bool(free_base)
         path = nr.urdf()
-        robot = Robot.from_urdf(path, floating_base=floating, name=text)
+        robot = Robot.from_urdf(path, floating_base=floating, name=text,
+                                feet=nr.feet if floating else None)
         return Imitator(text, robot, path, floating, _standing(robot, nr.standing, text),
                         tuple(robot.joint_names), nr.default_map, "named")
     path = Path(text)
