@@ -112,7 +112,7 @@ def _contact_points_world(im) -> np.ndarray:
 
 @pytest.mark.parametrize("name", ["g1", "go2"])
 def test_standing_pose_has_level_feet_and_the_com_over_them(name):
-    from bodymap.control.balance import SupportPolygon
+    from bodymap.balance.geometry import SupportPolygon
 
     im = load_imitator(name)
     r = im.model
