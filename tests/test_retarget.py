@@ -102,7 +102,7 @@ def test_offset_shifts_every_metric_by_the_standing_pose(walk_states):
 MAPS_FOR = {"humanoid-a1": "a1", "humanoid-quadruped": "quadruped", "humanoid-dual-arm": "dual-arm",
             "humanoid-dual-panda": "dual-panda", "humanoid-panda": "panda",
             "humanoid-identity": "humanoid", "humanoid-upper-torso": "upper-torso",
-            "v-identity": "v", "v-humanoid": "humanoid"}
+            "v-identity": "v", "v-humanoid": "humanoid", "humanoid-g1": "g1", "humanoid-go2": "go2"}
 
 
 def test_every_ready_made_map_fits_its_bodies():
