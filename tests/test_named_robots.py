@@ -11,8 +11,8 @@ import numpy as np
 import pybullet as p
 import pytest
 
+from bodymap.balance.contacts import foot_contact_candidates
 from bodymap.bodies import get_body
-from bodymap.control.balance import foot_contact_candidates
 from bodymap.correspondence import Correspondence
 from bodymap.errors import RobotLoadError
 from bodymap.report import RunOptions
