@@ -55,38 +55,6 @@ def test_answer_check_finds_the_worst_violation_active_set_and_slack():
     assert np.isnan(K.answer_check(A, z, lo, hi, lam, n)[0])  # a NaN answer fails the check
 
 
-def test_task_targets_follow_their_formulas():
-    m, n = 8, 14
-    mapped, rest = np.array([0, 2, 3, 5, 7]), np.array([1, 4, 6])
-    k = len(mapped)
-    state, subgoal, action, hold = (RNG.normal(size=m) for _ in range(4))
-    T = RNG.normal(size=(k, m))
-    c = RNG.normal(size=k)
-    target = RNG.normal(size=m)
-    R = np.linalg.qr(RNG.normal(size=(3, 3)))[0]
-    sizes = [(K.RELATIVE, k), (K.ABSOLUTE, k), (K.ACTION, k), (K.LEVEL, 3), (K.POSTURE, 3)]
-    program = np.array([(code, sum(s for _, s in sizes[:i]), size)
-                        for i, (code, size) in enumerate(sizes)], dtype=np.int64)
-    total = sum(s for _, s in sizes)
-    neg_WJT = RNG.normal(size=(n, total))
-    g = 0.7
-    for to_target in (False, True):
-        t, qx = np.zeros(total), np.zeros(n)
-        K.task_targets(program, t, state, subgoal, action, hold, mapped, rest, g, R, T, c,
-                       target, to_target, neg_WJT, total, qx)
-        d = g * (subgoal - state)
-        absolute = g * (target[mapped] - (T @ state + c)) if to_target else T @ d
-        level = np.array([g * R[1, 2], -g * R[0, 2]]) @ R[:2]
-        want = np.r_[d[mapped], absolute, action[mapped], level, hold[rest] - state[rest]]
-        assert np.allclose(t, want, rtol=0, atol=1e-14)
-        assert np.array_equal(t[:k], d[mapped])  # elementwise: the same to the bit
-        assert np.allclose(qx, neg_WJT @ t, rtol=0, atol=1e-13)
-    qx[:] = 1.0
-    K.task_targets(program[:1], t, state, subgoal, action, hold, mapped, rest, g, R, T, c,
-                   target, False, neg_WJT[:, :0], 0, qx)
-    assert np.all(qx == 0.0)  # no L2 term: no linear cost
-
-
 def test_stance_rows_stack_the_held_feet():
     n_feet, n = 4, 18
     J = RNG.normal(size=(n_feet, 6, n))

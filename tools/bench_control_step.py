@@ -160,14 +160,14 @@ def run_ours(case: dict[str, Any], balance: bool, solver: str, goals: np.ndarray
 
 def breakdown(case: dict[str, Any], balance: bool, goals: np.ndarray) -> dict[str, float]:
     """Median [us] of each part of our daqp step, timed by wrapping the controller's parts."""
-    from bodymap.control import qp_controller as qc
+    from bodymap.control.layouts import Layout
 
     ctl = make_ours(case, balance, "daqp")
     parts: dict[str, list[float]] = {"kinematics": [], "balance bookkeeping": [],
                                      "targets + refill": [], "daqp update + solve": [],
                                      "whole step": []}
-    kin, bal, wt, refill = (ctl._kinematics, ctl._balance_step, ctl._write_targets,
-                            qc._Layout.refill)
+    kin, bal, wt, refill = (ctl._kinematics, ctl._balance_step, Layout.write_targets,
+                            Layout.refill)
     acc = {"t": 0.0}
 
     def timed(fn: Any, key: str) -> Any:
@@ -188,8 +188,8 @@ def breakdown(case: dict[str, Any], balance: bool, goals: np.ndarray) -> dict[st
 
     ctl._kinematics = timed(kin, "kinematics")
     ctl._balance_step = timed(bal, "balance bookkeeping")
-    ctl._write_targets = timed_acc(wt)
-    qc._Layout.refill = timed_acc(refill)
+    Layout.write_targets = timed_acc(wt)
+    Layout.refill = timed_acc(refill)
     try:
         s = case["start"].copy()
         zero = np.zeros(len(s))
@@ -201,7 +201,8 @@ def breakdown(case: dict[str, Any], balance: bool, goals: np.ndarray) -> dict[st
             parts["targets + refill"].append(acc["t"])
             parts["daqp update + solve"].append(ctl.info["qp_solve_time"])
     finally:
-        qc._Layout.refill = refill
+        Layout.write_targets = wt
+        Layout.refill = refill
     out = {k: float(np.median(v)) * 1e6 for k, v in parts.items() if v}
     out["python, checks, integration, record"] = out["whole step"] - sum(
         v for k, v in out.items() if k != "whole step")

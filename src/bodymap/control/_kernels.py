@@ -1,10 +1,11 @@
 """Compiled inner loops of a control step (numba; compiled on first use, cached on disk).
 
-A step's arrays are small (tens of entries): a numpy call on them costs ~0.3-1 us of
-dispatch for nanoseconds of arithmetic, and a step made of ~100 such calls spends most of
-its time on dispatch. Each kernel here does what several numpy calls did, in one call of
-~0.3-0.8 us. They are plain loops over float64 arrays, with numpy's NaN semantics where a
-bound is clipped (a NaN stays a NaN, so a broken state still reaches the solver's checks).
+A step's arrays are small (tens of entries): on them a numpy call's dispatch costs far
+more than its arithmetic, and a step made of many such calls spends most of its time on
+dispatch. Each kernel here does what several numpy calls did, in one call (measurements:
+``tools/bench_control_step.py``, docs/benchmarks.md). They are plain loops over float64
+arrays, with numpy's NaN semantics where a bound is clipped (a NaN stays a NaN, so a broken
+state still reaches the solver's checks).
 
 Compiled by :func:`bodymap._jit.kernel` (``BODYMAP_NO_JIT=1``: plain Python). The support
 geometry's kernels live beside it (:mod:`bodymap.balance._geometry_kernels`), the feet's in
@@ -17,9 +18,8 @@ import numpy as np
 
 from bodymap._jit import kernel
 
-__all__ = ["ABSOLUTE", "ACTION", "LEVEL", "POSTURE", "RELATIVE", "advance", "answer_check",
-           "ground_rows", "joint_box", "limit_excess", "polygon_rows", "set_configuration",
-           "stance_rows", "task_targets"]
+__all__ = ["advance", "answer_check", "ground_rows", "joint_box", "limit_excess",
+           "polygon_rows", "set_configuration", "stance_rows"]
 
 
 @kernel
@@ -114,67 +114,6 @@ def answer_check(A: np.ndarray, z: np.ndarray, lo: np.ndarray, hi: np.ndarray,
                 slack = z[i]
     return viol, active, slack
 
-
-#: Task codes of :func:`task_targets` (one row ``(code, start, size)`` per cost term).
-RELATIVE, ABSOLUTE, ACTION, LEVEL, POSTURE = 0, 1, 2, 3, 4
-
-
-@kernel
-def task_targets(program: np.ndarray, t: np.ndarray, state: np.ndarray, subgoal: np.ndarray,
-                 action: np.ndarray, hold: np.ndarray, mapped: np.ndarray, rest: np.ndarray,
-                 gain: float, R: np.ndarray, T: np.ndarray, c: np.ndarray,
-                 absolute_target: np.ndarray, to_target: bool, neg_WJT: np.ndarray,
-                 n_l2: int, qx: np.ndarray) -> None:
-    """This step's targets of a layout's cost terms, and the L2 terms' linear cost.
-
-    ``program`` rows ``(code, start, size)`` write ``t[start:start + size]``:
-
-    * RELATIVE: ``gain (subgoal - state)`` at the mapped DOFs;
-    * ABSOLUTE: ``T_k gain (subgoal - state)`` (``T_k`` the mapped rows ``T`` (k, m)), or
-      with ``to_target`` ``gain (absolute_target_k - (T_k state + c))`` (``c`` (k,));
-    * ACTION: ``action`` at the mapped DOFs;
-    * LEVEL: the base's z axis back onto the world's, ``R^T (g R[1, 2], -g R[0, 2], 0)``
-      in the base frame (``R`` the base's rotation);
-    * POSTURE: ``hold - state`` at the unmapped DOFs ``rest``.
-
-    Then ``qx = neg_WJT @ t[:n_l2]`` (the L2 terms come first in ``t``).
-    """
-    m = state.shape[0]
-    for p in range(program.shape[0]):
-        code, a, size = program[p, 0], program[p, 1], program[p, 2]
-        if code == RELATIVE:
-            for i in range(size):
-                k = mapped[i]
-                t[a + i] = (subgoal[k] - state[k]) * gain
-        elif code == ABSOLUTE and not to_target:
-            for i in range(size):
-                s = 0.0
-                for j in range(m):
-                    s += T[i, j] * ((subgoal[j] - state[j]) * gain)
-                t[a + i] = s
-        elif code == ABSOLUTE:
-            for i in range(size):
-                s = 0.0
-                for j in range(m):
-                    s += T[i, j] * state[j]
-                t[a + i] = gain * (absolute_target[mapped[i]] - (s + c[i]))
-        elif code == ACTION:
-            for i in range(size):
-                t[a + i] = action[mapped[i]]
-        elif code == LEVEL:
-            v0 = gain * R[1, 2]
-            v1 = -gain * R[0, 2]
-            for j in range(3):
-                t[a + j] = v0 * R[0, j] + v1 * R[1, j]
-        elif code == POSTURE:
-            for i in range(size):
-                k = rest[i]
-                t[a + i] = hold[k] - state[k]
-    for i in range(qx.shape[0]):
-        s = 0.0
-        for j in range(n_l2):
-            s += neg_WJT[i, j] * t[j]
-        qx[i] = s
 
 # ---------------------------------------------------------------------------- held feet
 @kernel

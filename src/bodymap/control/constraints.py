@@ -76,6 +76,7 @@ class StepKinematics:
             (None: computed by the constraint).
         margin: the polygon is shrunk by this much [m].
         com_step: the fastest the CoM is asked to come back into the polygon [m/step].
+        tasks: what the cost terms read (a :class:`bodymap.control.tasks.TaskContext`).
     """
 
     n: int
@@ -91,6 +92,7 @@ class StepKinematics:
     polygon_depth: np.ndarray | None = None
     margin: float = 0.0
     com_step: float = np.inf
+    tasks: Any = None
 
 
 class JointBox(BoxConstraint):

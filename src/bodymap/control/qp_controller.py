@@ -47,33 +47,29 @@ the step is still infeasible it is solved again with soft feet and a soft polygo
 status, slack, number of active constraints, CoM position and margins, foot phases and
 heights and solve time go into :attr:`QPController.info` (hence ``trace.npz``).
 
-Solvers. ``"daqp"`` (the default) is a fast path: each layout (a set of held feet; rebuilt
-only when a phase changes) is a :class:`bodymap.control.qp.QPProblem` built once with a
-constant Hessian; each step writes only the linear term, the bounds and the constraint rows
-into its arrays (through the same kernels as the ``fill`` of every constraint the generic
-layer calls) and calls one ``daqp.Model`` kept alive (warm active set within a run, a cold
-retry if the warm one fails); the answer is checked for primal feasibility. Every other
-name of :func:`bodymap.control.solvers.make_solver` (``"osqp"`` kept alive, ``"daqp-kkt"``
-for the layer's daqp with its full KKT check, ``"qpsolvers:<backend>"``) goes through the
-generic layer: :meth:`QPProblem.update` and a KKT-checked solve. Why daqp is the default
-(``tools/bench_control_step.py``, whole control steps, medians on this machine): it is the
-fastest by 3-6x (a1 with balance 34 us; OSQP kept alive 200 us, quadprog 310 us) and exact
-(its steps equal a cold daqp's and quadprog's to 1e-13 where those are reliable, 7.5e-7 on
-Talos with balance); OSQP, first order, ends "solved_inaccurate" on the Talos balance
-problem (errors ~3e-4) and quadprog stops short of the optimum on the nearly dependent
-stance rows of straight legs.
+Cost terms and layouts. Each term of the cost is a small task class
+(:mod:`bodymap.control.tasks`: relative state, absolute state, action, level, posture), with
+a constant Jacobian and weights and a target computed from the step's
+:class:`~bodymap.control.tasks.TaskContext`. Each layout (a set of held feet; rebuilt only
+when a phase changes, :mod:`bodymap.control.layouts`) is a
+:class:`bodymap.control.qp.QPProblem` built once with a constant Hessian; each step writes
+only the targets and linear term, the bounds and the constraint rows into its arrays.
+The options are :class:`~bodymap.control.options.QPOptions` (cost, bounds, solver) and
+:class:`~bodymap.balance.options.BalanceOptions` (feet and balance), checked once.
 
-Speed. The step's arithmetic on its small arrays (the cost terms' targets, the bounds and
-rows, the feet's drift correction, the support polygons) runs in compiled kernels
+Solvers. ``"daqp"`` (the default) is a fast path: each layout's arrays go to one
+``daqp.Model`` kept alive (warm active set within a run, a cold retry if the warm one
+fails); the answer is checked for primal feasibility. Every other name of
+:func:`bodymap.control.solvers.make_solver` (``"osqp"`` kept alive, ``"daqp-kkt"`` for the
+layer's daqp with its full KKT check, ``"qpsolvers:<backend>"``) goes through the generic
+layer: :meth:`QPProblem.update` and a KKT-checked solve. daqp is the default because it is
+the fastest on these problems and exact (its steps equal a cold daqp's and quadprog's where
+those are reliable), while OSQP, first order, ends "solved_inaccurate" on the Talos balance
+problem and quadprog stops short of the optimum on the nearly dependent stance rows of
+straight legs (measurements: ``tools/bench_control_step.py``, docs/benchmarks.md). The
+step's small-array arithmetic on the balance side runs in compiled kernels
 (:mod:`bodymap.control._kernels`, :mod:`bodymap.balance._geometry_kernels`,
-:mod:`bodymap.balance._feet_kernels`): a numpy call costs ~0.3-1 us of dispatch on arrays of a
-few dozen entries, a kernel does the work of several in one call. A kernel call itself costs
-~50-70 ns per array argument (numba unboxes each): merging kernels that are called one after
-the other gains nothing (one call of 41 arrays for the targets, the box and the rows took
-5.4 us, the five calls it replaced 5.1 us), a kernel pays where it replaces Python (the
-feet's lift, the moved polygon and the CoM's depths of a balance step: one kernel each). In PyBullet every
-step starts with cold caches (the physics ran in between) and costs ~1.5x the kinematic
-world's.
+:mod:`bodymap.balance._feet_kernels`).
 
 Absolute target. The paper's absolute metric compares the imitator's absolute state with
 ``C`` applied to the demonstrator's *absolute* state, ``(T_a S^a + c_a) C``, which differs
@@ -111,16 +107,25 @@ from bodymap.control.constraints import (
     StanceFeet,
     StepKinematics,
 )
+from bodymap.control.layouts import Layout, LayoutCache
 from bodymap.control.options import QPOptions
-from bodymap.control.qp import Objective, QPProblem, QPTask, Residual
+from bodymap.control.qp import QPProblem
 from bodymap.control.solvers import DEFAULT_SOLVER, DAQPLayoutSolver
+from bodymap.control.tasks import (
+    AbsoluteStateTask,
+    ActionTask,
+    ConstantTask,
+    LevelTask,
+    PostureTask,
+    RelativeStateTask,
+    TaskContext,
+)
 from bodymap.errors import ConfigError, UnknownNameError
 from bodymap.robot import match_dofs
 
 __all__ = [
     "DEFAULT_SOLVER",
     "STATUS_CODES",
-    "InducedTask",
     "QPController",
     "StepResult",
 ]
@@ -139,46 +144,7 @@ STATUS_CODES: dict[str, int] = {
     "failed": -6,
 }
 
-_TASK_CODES = {"relative_state": _kernels.RELATIVE, "absolute_state": _kernels.ABSOLUTE,
-               "action": _kernels.ACTION, "level": _kernels.LEVEL,
-               "posture": _kernels.POSTURE}
-_NO_R = np.zeros((3, 3))  # a layout without the level term reads no base rotation
-_NO_TARGET = np.zeros(0)
 
-
-
-class InducedTask(QPTask):
-    """One induced-metric term: residual ``J x - t`` with constant ``J`` (k, n) and weights.
-
-    The controller writes the target ``t`` (k,) in place every step; ``J`` and ``w`` never
-    change, so the L2 Hessian ``J^T W J`` is computed once.
-
-    Args:
-        J: (k, n) constant Jacobian (selection of the DOFs with eps = 1, or rows of ``T``).
-        w: weight of every row (> 0), or (k,) weights.
-        norm: ``"l2"`` or ``"l1"``.
-        name: label.
-    """
-
-    def __init__(self, J: np.ndarray, w: float | np.ndarray, *, norm: str, name: str) -> None:
-        J = np.array(J, dtype=float, ndmin=2)
-        super().__init__(J.shape[0], norm=norm, name=name)
-        self.J = J
-        self.w = np.array(np.broadcast_to(np.asarray(w, dtype=float), (self.size,)))
-        self.t = np.zeros(self.size)
-        self._WJ = self.w[:, None] * J
-        self._H = J.T @ self._WJ
-        self._WJT = np.ascontiguousarray(self._WJ.T)
-
-    def compute_residual(self, context: Any) -> Residual:
-        return Residual(self.J, self.t, self.w)
-
-    def compute_qp_objective(self, context: Any) -> Objective:
-        return Objective(self._H, -(self._WJT @ self.t), 0.5 * float(self.t @ (self.w * self.t)))
-
-    def subtract_linear(self, out: np.ndarray) -> None:
-        """``out -= J^T W t`` (the L2 linear term), in place; out (n,)."""
-        out -= self._WJT @ self.t
 
 
 @dataclass
@@ -204,87 +170,6 @@ class StepResult:
     z: np.ndarray | None = None
 
 
-class _Layout:
-    """One fixed QP layout (a set of feet held) and what the fast path needs to refill it."""
-
-    def __init__(self, problem: QPProblem, tasks: list[InducedTask], box: JointBox,
-                 feet: StanceFeet | None, polygon: CoMPolygon | None,
-                 clearance: GroundClearance | None = None) -> None:
-        self.problem = problem
-        self.tasks = tasks
-        self.box = box
-        self.feet = feet
-        self.polygon = polygon
-        n = problem.n
-        self.l2 = [t for t in tasks if t.norm == "l2"]
-        # the tasks' targets are views into one stacked vector (the L2 ones first), written
-        # by one kernel call (_kernels.task_targets, following ``program``), which also
-        # gives every L2 task's linear term at once: c = -[W1 J1; W2 J2; ...]^T [t1; t2; ...]
-        ordered = self.l2 + [t for t in tasks if t.norm != "l2"]
-        self.n_l2 = sum(t.size for t in self.l2)
-        self.t_all = np.zeros(sum(t.size for t in ordered))
-        self.neg_WJT_all = np.zeros((n, self.n_l2))  # negated once (negation is exact)
-        self.program = np.zeros((len(ordered), 3), dtype=np.int64)
-        a = 0
-        for p, task in enumerate(ordered):
-            if task.norm == "l2":
-                np.negative(task._WJT, out=self.neg_WJT_all[:, a:a + task.size])
-            task.t = self.t_all[a:a + task.size]
-            self.program[p] = (_TASK_CODES[task.name], a, task.size)
-            a += task.size
-        self.has_level = any(t.name == "level" for t in tasks)
-        self.l1 = []
-        for t in tasks:
-            if t.norm == "l1":
-                b = problem.block(t.name)
-                self.l1.append((t, problem.u[b.rows], problem.l[b.rows2]))
-        self.rows: list[tuple[str, Any, np.ndarray, np.ndarray, Any, Any]] = []
-        self.clearance = clearance
-        for con in (feet, polygon, clearance):
-            if con is None:
-                continue
-            b = problem.block(con.name)
-            A = problem.A[b.rows, :n]
-            u = problem.u[b.rows]
-            if con.kind == "equality":
-                if con.soft:
-                    self.rows.append(("soft_eq", con, A, u, problem.A[b.rows2, :n],
-                                      problem.l[b.rows2]))
-                else:
-                    self.rows.append(("eq", con, A, u, problem.l[b.rows], None))
-            else:
-                self.rows.append(("ineq", con, A, u, None, None))
-        self.qx = problem.q[:n]
-        self.lbx = problem.lb[:n]
-        self.ubx = problem.ub[:n]
-        # the joint entries of the box (the base's stay unbounded): written straight by the
-        # box's kernel every step
-        self.lbx[:box.first] = -np.inf
-        self.ubx[:box.first] = np.inf
-        self.lbj, self.ubj = self.lbx[box.first:], self.ubx[box.first:]
-        self.soft = [problem.block(c.name) for c in (feet, polygon) if c is not None and c.soft]
-        self.slack_cols = np.arange(n, problem.n_var)
-        self.n_eq = int(problem.equality.sum())
-        self.relaxed: _Layout | None = None
-
-    def refill(self, ctx: StepKinematics) -> None:
-        """Write this step's bounds and rows (the Hessian is constant, the linear term
-        written with the targets; see QPProblem.update)."""
-        for t, hi, lo in self.l1:
-            hi[...] = t.t
-            lo[...] = t.t
-        box = self.box  # JointBox.fill without its per-call checks (the views are fixed)
-        _kernels.joint_box(box.lower, box.upper, box.cap, ctx.joint_q, self.lbj, self.ubj)
-        for kind, con, A, u, A2, l2 in self.rows:
-            con.fill(A, u, ctx)
-            if kind == "eq":
-                A2[...] = u  # A2 is the lower bound here
-            elif kind == "soft_eq":
-                A2[...] = A
-                l2[...] = u
-        p = self.problem
-        p.A_version += 1  # rows depend on the kinematics; solvers of the layer resend A
-        p.updated = True
 
 
 class QPController:
@@ -420,11 +305,13 @@ class QPController:
         self._pin_ok = self._pin_contiguous()
         self._solver: Any = None
         self._daqp: DAQPLayoutSolver | None = None  # the fast path (solver "daqp")
-        self._layouts: dict[Any, _Layout] = {}
+        self._layouts = LayoutCache(self._build_layout)
+        self._task_ctx = TaskContext(m, self.gain)
+        self._levels = self.balance and self.level > 0  # a LevelTask reads the base
         self._reset_sig: Any = None
         self._contact_sig: Any = None
         self._contact_pose: Any = None
-        self._last_layout: _Layout | None = None
+        self._last_layout: Layout | None = None
         self.info: dict[str, Any] = {}
         self._ready = False
 
@@ -454,9 +341,6 @@ class QPController:
         self._physics = bool(context.get("physics", False))
         self._eps_idx = np.flatnonzero(eps != 0)
         self._lower_eps, self._upper_eps = self.lower[self._eps_idx], self.upper[self._eps_idx]
-        # the absolute metric's rows of the mapped DOFs (the absolute cost term's targets)
-        self._abs_T = np.ascontiguousarray(self.absolute_matrix[self._eps_idx])
-        self._abs_c = self.absolute_offset[self._eps_idx].copy()
         self._eps = (eps != 0).astype(float)
         if isinstance(self.rate_limit, Mapping):
             unknown = set(self.rate_limit) - set(self.dof_names)
@@ -490,7 +374,7 @@ class QPController:
             # the layouts (QPs built once) depend on these and on the contacts chosen at the
             # first step; a run like the last one keeps them
             self._reset_sig = sig
-            self._layouts = {}
+            self._layouts.clear()
             # the box keeps limit_margin off each limit (never past the middle of the range)
             m = np.minimum(self.limit_margin, 0.5 * (self.upper - self.lower))
             self._box = JointBox(n, (self.lower + m)[o], (self.upper - m)[o], self.cap[o],
@@ -508,49 +392,41 @@ class QPController:
         self.info = {}
 
     def _make_tasks(self, n: int, quiet: np.ndarray,
-                    held: tuple[int, ...] = ()) -> list[InducedTask]:
+                    held: tuple[int, ...] = ()) -> list[ConstantTask]:
         """The cost terms of one layout; ``quiet`` (m,) bool marks the imitated DOFs of held
         feet the subgoal wants to lift (their weight is scaled by ``held_weight``); the
         DOFs nobody imitates on the legs of feet in the air (not in ``held``) hold their
         posture with ``swing_posture``, the others with ``posture``."""
         k = self._eps_idx
-        S = np.zeros((len(k), n))  # selection of the eps DOFs' entries of x
-        S[np.arange(len(k)), self._v_of_dof[k]] = 1.0
+        cols = self._v_of_dof[k]  # the mapped DOFs' entries of x
         scale = np.where(quiet[k], self.held_weight, 1.0)
-        tasks = []
+        tasks: list[ConstantTask] = []
         w_rel, w_abs, w_act = self.weights
         if w_rel > 0 and len(k):
-            tasks.append(InducedTask(S, w_rel * scale, norm=self.norm, name="relative_state"))
+            tasks.append(RelativeStateTask(n, k, cols, w_rel * scale, norm=self.norm))
         if w_abs > 0 and len(k):
-            J = np.zeros((len(k), n))
-            J[:, self._v_of_dof] = self.absolute_matrix[k]
-            tasks.append(InducedTask(J, w_abs * scale, norm=self.norm, name="absolute_state"))
+            tasks.append(AbsoluteStateTask(n, k, self.absolute_matrix, self.absolute_offset,
+                                           self._v_of_dof, w_abs * scale, norm=self.norm))
         if w_act > 0 and len(k):
-            tasks.append(InducedTask(S, w_act * scale, norm=self.norm, name="action"))
+            tasks.append(ActionTask(n, k, cols, w_act * scale, norm=self.norm))
         if self.balance and self.level > 0:
-            L = np.zeros((3, n))
-            L[:, 3:6] = np.eye(3)
-            tasks.append(InducedTask(L, self.level, norm="l2", name="level"))
+            tasks.append(LevelTask(n, self.level))
         rest = self._rest_idx
         if self.posture > 0 and len(rest):
-            P = np.zeros((len(rest), n))
-            P[np.arange(len(rest)), self._v_of_dof[rest]] = 1.0
             w = np.full(len(rest), self.posture)
             if self.balance and self._feet:
                 owner = self._rest_foot
                 w[(owner >= 0) & ~_member(owner, held)] = self.swing_posture
-            tasks.append(InducedTask(P, w, norm="l2", name="posture"))
+            tasks.append(PostureTask(n, self.n_dofs, rest, self._v_of_dof[rest], w))
         return tasks
 
-    def _layout(self, held: tuple[int, ...], quiet_feet: tuple[int, ...], ctx: StepKinematics,
-                relaxed: int = 0) -> _Layout:
-        """The layout of a set of held feet; ``relaxed``: 0 all hard, 1 soft polygon (the
-        CoM is coming back into it: the progress asked may be more than the joints can
-        give in one step), 2 soft polygon and soft feet (a step infeasible otherwise)."""
-        key = (held, quiet_feet, relaxed)
-        lay = self._layouts.get(key)
-        if lay is not None:
-            return lay
+    def _build_layout(self, key: tuple[tuple[int, ...], tuple[int, ...], int],
+                      ctx: StepKinematics) -> Layout:
+        """The layout of ``key = (held feet, quiet feet, relaxed)`` (built once per key by
+        the layout cache); ``relaxed``: 0 all hard, 1 soft polygon (the CoM is coming back
+        into it: the progress asked may be more than the joints can give in one step), 2
+        soft polygon and soft feet (a step infeasible otherwise)."""
+        held, quiet_feet, relaxed = key
         constraints: list[Any] = [self._box]
         feet = polygon = None
         if self.balance and held:
@@ -579,9 +455,7 @@ class QPController:
         problem = QPProblem(self.nv, tasks, constraints, damping=self.damping,
                             slack_damping=1.0, default_penalty=self.penalty)
         problem.update(ctx)  # the constant parts (Hessian, L1 rows, slack costs), once
-        lay = _Layout(problem, tasks, self._box, feet, polygon, clearance)
-        self._layouts[key] = lay
-        return lay
+        return Layout(problem, tasks, self._box, feet, polygon, clearance)
 
     # ------------------------------------------------------------------ kinematics
     def _fill_q(self, state: np.ndarray, base: np.ndarray | None,
@@ -646,7 +520,7 @@ class QPController:
                    self._eps_idx.tobytes())
             if sig != self._contact_sig:
                 self._contact_sig = sig
-                self._layouts = {}
+                self._layouts.clear()
                 legs = contacts.legs(self._model, self._v_of_dof, self._eps_idx,
                                      self._rest_idx)
                 self._legs = legs
@@ -754,13 +628,14 @@ class QPController:
             level = 0 if ctx.com_step == math.inf else 1
         else:
             held, quiet, level = (), (), 0
-        lay = self._layouts.get((held, quiet, level)) or self._layout(held, quiet, ctx, level)
-        self._write_targets(lay, state, subgoal, target_action, absolute_target)
+        tasks = self._task_context(state, subgoal, target_action, absolute_target)
+        lay = self._layouts.get((held, quiet, level), ctx)
+        lay.write_targets(tasks)
         result = self._solve(lay, ctx)
         self._last_layout = lay
         if result.status in _FAILED and (lay.feet is not None or lay.polygon is not None):
-            soft = self._layout(held, quiet, ctx, 2)
-            self._write_targets(soft, state, subgoal, target_action, absolute_target)
+            soft = self._layouts.get((held, quiet, 2), ctx)
+            soft.write_targets(tasks)
             relaxed = self._solve(soft, ctx)
             if relaxed.status in ("solved", "solved_inaccurate"):
                 relaxed.status = "relaxed"
@@ -870,18 +745,19 @@ class QPController:
                                                not self._base_from_world, self._contact_owner,
                                                pts, float(com_xy[0]), float(com_xy[1]))
 
-    def _write_targets(self, lay: _Layout, state: np.ndarray, subgoal: np.ndarray,
-                       target_action: np.ndarray, absolute_target: np.ndarray | None) -> None:
-        """This step's targets ``t`` of the layout's cost terms (and the L2 linear term)."""
-        _kernels.task_targets(
-            lay.program, lay.t_all, state, subgoal,
-            np.asarray(target_action, dtype=float), self._hold_state, self._eps_idx,
-            self._rest_idx, self.gain, self._data.oMi[1].rotation if lay.has_level else _NO_R,
-            self._abs_T, self._abs_c,
-            _NO_TARGET if absolute_target is None else np.asarray(absolute_target, dtype=float),
-            absolute_target is not None, lay.neg_WJT_all, lay.n_l2, lay.qx)
+    def _task_context(self, state: np.ndarray, subgoal: np.ndarray,
+                      target_action: np.ndarray,
+                      absolute_target: np.ndarray | None) -> TaskContext:
+        """What this step's cost terms read (refilled in place; also ``ctx.tasks`` for the
+        QP layer's calls)."""
+        tasks = self._task_ctx.update(
+            state, subgoal, np.asarray(target_action, dtype=float), self._hold_state,
+            None if absolute_target is None else np.asarray(absolute_target, dtype=float),
+            self._data.oMi[1].rotation if self._levels else None)
+        self._ctx.tasks = tasks
+        return tasks
 
-    def _solve(self, lay: _Layout, ctx: StepKinematics) -> StepResult:
+    def _solve(self, lay: Layout, ctx: StepKinematics) -> StepResult:
         if self.solver_name == "daqp":
             lay.refill(ctx)
             r = self._daqp.solve(lay.problem)
