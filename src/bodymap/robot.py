@@ -23,6 +23,9 @@ A :class:`Robot` wraps a Pinocchio model of a URDF file and speaks bodymap's lan
 Kinematics is computed once per state by :meth:`Robot.update`; the queries after it
 (:meth:`Robot.frame_position`, :meth:`Robot.com`, :meth:`Robot.com_jacobian`,
 :meth:`Robot.frame_jacobian`) only read or finish what the update left in Pinocchio's data.
+
+The file's tree, joint types and limits are read by :func:`bodymap.urdf_reader.read_urdf`
+(yourdfpy); Pinocchio builds the kinematic model from the same file.
 """
 
 from __future__ import annotations
@@ -32,10 +35,8 @@ import math
 import os
 import sys
 import tempfile
-import xml.etree.ElementTree as ET
 from collections.abc import Iterator, Sequence
 from contextlib import contextmanager
-from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
@@ -43,6 +44,15 @@ import pinocchio as pin
 
 from bodymap.errors import ConfigError, RobotLoadError, ShapeError, UnknownNameError
 from bodymap.fileio import parsed
+from bodymap.urdf_reader import (
+    DEFAULT_EFFORT_LIMIT,
+    DEFAULT_VELOCITY_LIMIT,
+    UrdfJoint,
+    UrdfTree,
+    limit_or_default,
+    read_urdf,
+    read_urdf_tree,
+)
 
 __all__ = [
     "DEFAULT_EFFORT_LIMIT",
@@ -56,10 +66,6 @@ __all__ = [
 
 log = logging.getLogger(__name__)
 
-#: Velocity limit used when the file gives none, 0, or an infinite one: [rad/s] or [m/s].
-DEFAULT_VELOCITY_LIMIT = 10.0
-#: Effort limit used when the file gives none, 0, or an infinite one: [N m] or [N].
-DEFAULT_EFFORT_LIMIT = 100.0
 #: The identity base pose: position (0, 0, 0) [m], quaternion xyzw (0, 0, 0, 1).
 NEUTRAL_BASE = np.array([0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 1.0])
 
@@ -109,84 +115,6 @@ def pybullet_data_path(rel: str | os.PathLike[str]) -> Path:
     return path
 
 
-# ---------------------------------------------------------------------------- URDF tree
-@dataclass(frozen=True)
-class UrdfJoint:
-    """One ``<joint>`` of a URDF file, as written."""
-
-    name: str
-    type: str
-    parent: str
-    child: str
-
-
-@dataclass(frozen=True)
-class UrdfTree:
-    """The kinematic tree of a URDF file.
-
-    Attributes:
-        robot_name: The ``<robot name=...>`` attribute.
-        root: The root link (the one link that is no joint's child).
-        links: Link names in PyBullet's order: the root, then each joint's child link in
-            depth-first order (children in file order), i.e. PyBullet's link indices + 1.
-        joints: Joints in the same order (``joints[k].child == links[k + 1]``).
-    """
-
-    robot_name: str
-    root: str
-    links: tuple[str, ...]
-    joints: tuple[UrdfJoint, ...]
-
-
-def read_urdf_tree(path: str | os.PathLike[str]) -> UrdfTree:
-    """Parse the link/joint tree of a URDF file (no meshes, no inertias).
-
-    Raises:
-        RobotLoadError: not readable, not XML, not a ``<robot>``, or not one rooted tree.
-    """
-    path = Path(path)
-    try:
-        raw = path.read_bytes()
-    except OSError as exc:
-        raise RobotLoadError(f"cannot read URDF {path}: {exc.strerror or exc}") from exc
-    try:
-        # NUL bytes are dropped as urdfdom's TinyXML does (pybullet_data's humanoid.urdf ends in one)
-        root_el = ET.fromstring(raw.replace(b"\x00", b""))
-    except ET.ParseError as exc:
-        raise RobotLoadError(f"URDF {path} is not well-formed XML: {exc}") from exc
-    if root_el.tag != "robot":
-        raise RobotLoadError(f"URDF {path}: root element is <{root_el.tag}>, expected <robot>")
-    links = [el.get("name", "") for el in root_el.findall("link")]
-    joints: list[UrdfJoint] = []
-    for el in root_el.findall("joint"):
-        parent, child = el.find("parent"), el.find("child")
-        if parent is None or child is None:
-            raise RobotLoadError(f"URDF {path}: joint {el.get('name')!r} lacks <parent> or <child>")
-        joints.append(UrdfJoint(el.get("name", ""), el.get("type", ""),
-                                parent.get("link", ""), child.get("link", "")))
-    children: dict[str, list[UrdfJoint]] = {name: [] for name in links}
-    is_child: set[str] = set()
-    for j in joints:
-        for link in (j.parent, j.child):
-            if link not in children:
-                raise RobotLoadError(f"URDF {path}: joint {j.name!r} refers to unknown link {link!r}")
-        children[j.parent].append(j)
-        is_child.add(j.child)
-    roots = [name for name in links if name not in is_child]
-    if len(roots) != 1:
-        raise RobotLoadError(f"URDF {path}: expected one root link, found {roots or 'none'}")
-    order_links, order_joints = [roots[0]], []
-    stack = list(reversed(children[roots[0]]))
-    while stack:  # depth-first, children in file order: PyBullet's link order
-        j = stack.pop()
-        order_joints.append(j)
-        order_links.append(j.child)
-        stack.extend(reversed(children[j.child]))
-    if len(order_joints) != len(joints):
-        raise RobotLoadError(f"URDF {path}: the joints do not form one tree (a cycle?)")
-    return UrdfTree(root_el.get("name", path.stem), roots[0], tuple(order_links), tuple(order_joints))
-
-
 @contextmanager
 def _captured_c_stderr() -> Iterator[list[str]]:
     """Collect what C/C++ code writes to file descriptor 2 (urdfdom prints its reasons there).
@@ -223,11 +151,10 @@ def _build_model(path: Path, floating_base: bool) -> pin.Model:
     except Exception as exc:  # Pinocchio raises ValueError / RuntimeError
         reasons = _parser_reasons("".join(said))
         try:
-            tree = read_urdf_tree(path)
+            joints = read_urdf(path).joints
         except RobotLoadError:
-            tree = None
-        odd = ([f"joint {j.name!r} has type {j.type!r}" for j in tree.joints
-                if j.type not in _URDF_TYPES] if tree else [])
+            joints = ()
+        odd = [f"joint {j.name!r} has type {j.type!r}" for j in joints if j.type not in _URDF_TYPES]
         msg = f"Pinocchio cannot load URDF {path}: {exc}"
         if reasons:
             msg += " Parser: " + "; ".join(reasons) + "."
@@ -241,19 +168,13 @@ def _build_model(path: Path, floating_base: bool) -> pin.Model:
     return model
 
 
-def _limit_or_default(values: np.ndarray, default: float) -> tuple[np.ndarray, np.ndarray]:
-    """Replace 0, negative, infinite or huge limits with ``default``; also return the mask."""
-    bad = ~np.isfinite(values) | (values <= 0.0) | (values >= 1e300)
-    return np.where(bad, default, values), bad
-
-
 # ---------------------------------------------------------------------------- Robot
 
 def _model_and_tree(p: Path, floating_base: bool) -> tuple[pin.Model, UrdfTree]:
     """Pinocchio's model (built first, so that its reasons are reported) and the kinematic
     tree of a URDF file; read once per file version (:func:`bodymap.fileio.parsed`), so
     callers take a copy of the model (frames get added)."""
-    return _build_model(p, floating_base), read_urdf_tree(p)
+    return _build_model(p, floating_base), read_urdf(p).tree
 
 
 class Robot:
@@ -347,15 +268,13 @@ class Robot:
         self._q = pin.neutral(model)
 
         # --- limits
-        lo = model.lowerPositionLimit[idx_q].copy()
-        hi = model.upperPositionLimit[idx_q].copy()
-        lo[self.continuous] = -np.inf
-        hi[self.continuous] = np.inf
-        self.lower, self.upper = lo, hi
-        self.velocity_limit, self.defaulted_velocity = _limit_or_default(
-            model.velocityLimit[idx_v].copy(), default_velocity_limit)
-        self.effort_limit, self.defaulted_effort = _limit_or_default(
-            model.effortLimit[idx_v].copy(), default_effort_limit)
+        # the file's (continuous: -inf, inf), equal to Pinocchio's lower/upperPositionLimit
+        self.lower = np.array([j.lower for j in movable])
+        self.upper = np.array([j.upper for j in movable])
+        self.velocity_limit, self.defaulted_velocity = limit_or_default(
+            np.array([j.velocity for j in movable]), default_velocity_limit)
+        self.effort_limit, self.defaulted_effort = limit_or_default(
+            np.array([j.effort for j in movable]), default_effort_limit)
         self.absolute_offset = np.zeros(m)
 
         # --- frames: every link (BODY frame), then the other frames by name

@@ -108,8 +108,8 @@ class UrdfJoint:
         name, type, parent, child: As in the file (``type`` may be PyBullet's ``spherical``).
         origin: (4, 4) pose of the child link's frame in the parent's (identity if not given).
         axis: (3,) as written, ``(1, 0, 0)`` when not given.
-        lower, upper: Position limits; ``-inf``/``inf`` for a continuous joint or when the
-            file gives none.
+        lower, upper: Position limits; 0 where ``<limit>`` leaves one out (the URDF
+            default); ``-inf``/``inf`` for a continuous joint or without ``<limit>``.
         velocity, effort: As written; 0 when the file gives none (as urdfdom reads it). See
             :func:`limit_or_default`.
     """
@@ -266,21 +266,24 @@ def _shape(path: Path, link: str, col: object, capsule: bool) -> UrdfShape:
     return UrdfShape("mesh", origin, (), str(geom.mesh.filename or ""))
 
 
-def _joint(j: object) -> UrdfJoint:
+def _joint(path: Path, j: object) -> UrdfJoint:
     lim = j.limit  # type: ignore[attr-defined]
     kind = j.type or ""  # type: ignore[attr-defined]
-    lower = upper = None
-    velocity = effort = None
-    if lim is not None:
-        lower, upper, velocity, effort = lim.lower, lim.upper, lim.velocity, lim.effort
+    lower, upper, velocity, effort = -math.inf, math.inf, None, None
+    if lim is not None:  # a missing lower or upper is 0 (the URDF spec, urdfdom)
+        lower, upper = lim.lower or 0.0, lim.upper or 0.0
+        velocity, effort = lim.velocity, lim.effort
     if kind == "continuous":
-        lower = upper = None
+        lower, upper = -math.inf, math.inf
     axis = np.asarray(j.axis, dtype=float)  # type: ignore[attr-defined]
+    if axis.shape != (3,):
+        raise RobotLoadError(f"URDF {path}: joint {j.name!r} has axis "  # type: ignore[attr-defined]
+                             f"{axis}; expected 3 numbers")
     return UrdfJoint(
         j.name, kind, j.parent, j.child,  # type: ignore[attr-defined]
         _IDENTITY if j.origin is None else _frozen(j.origin),  # type: ignore[attr-defined]
         _frozen(axis),
-        -math.inf if lower is None else float(lower), math.inf if upper is None else float(upper),
+        float(lower), float(upper),
         0.0 if velocity is None else float(velocity), 0.0 if effort is None else float(effort))
 
 
@@ -305,7 +308,7 @@ def _read(path: Path) -> UrdfRobot:
                 _frozen(np.zeros((3, 3)) if inertial is None or inertial.inertia is None
                         else inertial.inertia),
                 shapes))
-        joints = tuple(_joint(j) for j in robot.joints)
+        joints = tuple(_joint(path, j) for j in robot.joints)
     except (ValueError, TypeError, KeyError, IndexError, AttributeError) as exc:
         raise RobotLoadError(f"URDF {path}: yourdfpy cannot read it: {exc}") from exc
     return UrdfRobot(path, robot.name, tuple(links.values()), joints,

@@ -21,7 +21,6 @@ from __future__ import annotations
 import json
 import os
 import statistics
-import xml.etree.ElementTree as ET
 from dataclasses import dataclass, field
 from functools import lru_cache
 from pathlib import Path
@@ -30,6 +29,7 @@ import numpy as np
 
 from bodymap.errors import ConfigError, MotionFileError, RobotLoadError
 from bodymap.motion.skeleton import MotionClip, Skeleton, axes_matrix
+from bodymap.urdf_reader import UrdfShape, read_urdf
 
 __all__ = [
     "DEEPMIMIC_FIELDS",
@@ -290,16 +290,6 @@ def humanoid_urdf_path() -> Path:
     return Path(pybullet_data.getDataPath()) / "humanoid" / "humanoid.urdf"
 
 
-def _floats(text: str | None, n: int, what: str, urdf: Path) -> np.ndarray:
-    try:
-        vals = np.array([float(x) for x in (text or "").split()])
-    except ValueError:
-        raise RobotLoadError(f"{urdf}: {what} {text!r} is not {n} numbers") from None
-    if vals.shape != (n,):
-        raise RobotLoadError(f"{urdf}: {what} {text!r} is not {n} numbers")
-    return vals
-
-
 @dataclass(frozen=True, eq=False)
 class _HumanoidModel:
     skeleton: Skeleton
@@ -311,83 +301,57 @@ class _HumanoidModel:
 
 @lru_cache(maxsize=8)
 def _humanoid_model(urdf: Path, scale: float) -> _HumanoidModel:
-    try:
-        # pybullet_data's humanoid.urdf ends in a NUL byte, which XML parsers reject
-        root = ET.fromstring(urdf.read_bytes().rstrip(b"\x00\r\n\t "))
-    except (OSError, ET.ParseError) as exc:
-        raise RobotLoadError(f"{urdf}: cannot read URDF: {exc}") from exc
-    links = {ln.get("name"): ln for ln in root.iter("link")}
+    robot = read_urdf(urdf)  # RobotLoadError names the file
     names: list[str] = []
     parents: list[int] = []
     offsets: list[np.ndarray] = []
     axes: dict[str, np.ndarray] = {}
     spherical: list[str] = []
     index: dict[str, int] = {}
-    joints = list(root.iter("joint"))
-    child_links = {j.find("child").get("link") for j in joints}  # type: ignore[union-attr]
-    base = [n for n in links if n not in child_links]
-    if len(base) != 1:
-        raise RobotLoadError(f"{urdf}: expected one base link, found {base}")
-    index[base[0]] = -1  # the massless "base" link; its fixed "root" child becomes joint 0
-    pending = joints
+    index[robot.tree.root] = -1  # the massless "base" link; its fixed "root" child becomes joint 0
+    pending = list(robot.joints)
     while pending:
         rest = []
         for j in pending:
-            parent = j.find("parent").get("link")  # type: ignore[union-attr]
-            child = j.find("child").get("link")  # type: ignore[union-attr]
-            if parent not in index:
+            if j.parent not in index:
                 rest.append(j)
                 continue
-            origin = j.find("origin")
-            xyz = _floats(
-                origin.get("xyz") if origin is not None else "0 0 0", 3, "origin xyz", urdf
-            )
-            rpy = _floats(
-                origin.get("rpy") if origin is not None else "0 0 0", 3, "origin rpy", urdf
-            )
-            if np.any(rpy != 0.0):
+            xyz = j.origin[:3, 3].copy()
+            if not np.array_equal(j.origin[:3, :3], np.eye(3)):
                 raise RobotLoadError(
-                    f"{urdf}: joint {j.get('name')!r} has rpy {rpy}; only 0 0 0 is supported"
+                    f"{urdf}: joint {j.name!r} has a rotated origin; only rpy 0 0 0 is supported"
                 )
-            kind = j.get("type")
-            if index[parent] == -1:
-                if kind != "fixed" or np.any(xyz != 0.0):
+            if index[j.parent] == -1:
+                if j.type != "fixed" or np.any(xyz != 0.0):
                     raise RobotLoadError(f"{urdf}: the base link's joint must be fixed at 0 0 0")
-            elif kind not in ("fixed", "spherical", "revolute", "continuous"):
-                raise RobotLoadError(
-                    f"{urdf}: joint {j.get('name')!r} has unsupported type {kind!r}"
-                )
-            index[child] = len(names)
-            names.append(child)
-            parents.append(index[parent])
+            elif j.type not in ("fixed", "spherical", "revolute", "continuous"):
+                raise RobotLoadError(f"{urdf}: joint {j.name!r} has unsupported type {j.type!r}")
+            index[j.child] = len(names)
+            names.append(j.child)
+            parents.append(index[j.parent])
             offsets.append(xyz * scale)
-            if kind == "spherical":
-                spherical.append(child)
-            elif kind in ("revolute", "continuous"):
-                ax = j.find("axis")
-                axes[child] = _floats(ax.get("xyz") if ax is not None else "1 0 0", 3, "axis", urdf)
+            if j.type == "spherical":
+                spherical.append(j.child)
+            elif j.type in ("revolute", "continuous"):
+                axes[j.child] = j.axis.copy()
         if len(rest) == len(pending):
             raise RobotLoadError(
-                f"{urdf}: joints not connected to the base: {[j.get('name') for j in rest]}"
+                f"{urdf}: joints not connected to the base: {[j.name for j in rest]}"
             )
         pending = rest
 
-    def collision(link: str, tag: str) -> tuple[np.ndarray, ET.Element]:
-        el = links[link].find("collision")
-        geom = el.find(f"geometry/{tag}") if el is not None else None
-        if el is None or geom is None:
-            raise RobotLoadError(f"{urdf}: link {link!r} has no {tag} collision geometry")
-        origin = el.find("origin")
-        return _floats(
-            origin.get("xyz") if origin is not None else "0 0 0", 3, "origin", urdf
-        ), geom
+    def collision(link: str, kind: str) -> tuple[np.ndarray, UrdfShape]:
+        shapes = robot.link(link).collisions
+        if not shapes or shapes[0].kind != kind:
+            raise RobotLoadError(f"{urdf}: link {link!r} has no {kind} collision geometry")
+        return shapes[0].xyz.copy(), shapes[0]
 
     extras: list[tuple[str, str, np.ndarray]] = []
     centre, _ = collision("neck", "sphere")
     extras.append(("head", "neck", centre))
     for side in ("right", "left"):
         centre, box = collision(f"{side}_ankle", "box")
-        size = _floats(box.get("size"), 3, "box size", urdf)
+        size = np.array(box.size)
         sole = centre[1] - size[1] / 2  # the box's bottom face, local -y
         heel = np.array([centre[0] - size[0] / 2, sole, centre[2]])
         toe = np.array([centre[0] + size[0] / 2, sole, centre[2]])
