@@ -77,3 +77,22 @@ def test_set_clipped_writes_only_the_given_dofs():
                   np.array([9, 8, 7, 6]), q)
     assert q[9] == 1.0 and q[8] == -1.0 and np.isnan(q[6])
     assert np.array_equal(q[:6], np.arange(6.0)) and q[7] == 7.0  # DOF 2 not given
+
+
+def test_the_plain_python_projection_makes_numbas_blas_calls():
+    """Under BODYMAP_NO_JIT the projection's product and solve call scipy's BLAS and LAPACK
+    as numba does (numpy's own differ in the last bits, which PyBullet runs amplify)."""
+    import os
+
+    import pytest
+    from scipy.linalg import blas, lapack
+
+    if os.environ.get("BODYMAP_NO_JIT"):
+        pytest.skip("kernels run as Python")
+    for _ in range(50):
+        k, n = RNG.integers(3, 25), RNG.integers(18, 50)
+        A = RNG.normal(size=(k, n))
+        G = FK._gram(A)
+        assert np.array_equal(G, blas.dgemm(1.0, A.T, A.T, trans_a=True))
+        M, b = G + 1e-4 * np.eye(k), RNG.normal(size=k)
+        assert np.array_equal(FK._solve(M, b), lapack.dgesv(M, b)[2])

@@ -13,7 +13,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from bodymap._jit import kernel
+from bodymap._jit import NO_JIT, kernel
 
 __all__ = ["drift_projection", "foot_heights", "foot_lift", "largest_gap", "point_drift",
            "point_foot_targets", "set_clipped"]
@@ -94,6 +94,29 @@ def point_drift(pts: np.ndarray, pt_rows: np.ndarray, anchors: np.ndarray, free_
     return worst
 
 
+if NO_JIT:  # plain Python: the BLAS and LAPACK calls numba makes, for the same bits
+    from scipy.linalg import blas as _blas
+    from scipy.linalg import lapack as _lapack
+
+    def _gram(A: np.ndarray) -> np.ndarray:
+        """``A A^T`` (k, k) of A (k, n), as numba's ``A @ A.T`` computes it."""
+        return _blas.dgemm(1.0, A.T, A.T, trans_a=True)
+
+    def _solve(M: np.ndarray, b: np.ndarray) -> np.ndarray:
+        """``M^-1 b`` (LU with partial pivoting), as numba's ``np.linalg.solve``."""
+        return _lapack.dgesv(M, b)[2]
+else:
+    @kernel
+    def _gram(A: np.ndarray) -> np.ndarray:
+        """``A A^T`` (k, k) of A (k, n)."""
+        return A @ A.T
+
+    @kernel
+    def _solve(M: np.ndarray, b: np.ndarray) -> np.ndarray:
+        """``M^-1 b`` (LU with partial pivoting)."""
+        return np.linalg.solve(M, b)
+
+
 @kernel
 def drift_projection(J: np.ndarray, feet: np.ndarray, rows: np.ndarray, b: np.ndarray,
                      damping: float, out: np.ndarray) -> None:
@@ -109,10 +132,10 @@ def drift_projection(J: np.ndarray, feet: np.ndarray, rows: np.ndarray, b: np.nd
         for r in range(rows[p]):
             Js[a + r] = J[feet[p], r]
         a += rows[p]
-    M = Js @ Js.T
+    M = _gram(Js)
     for i in range(k):
         M[i, i] += damping
-    y = np.linalg.solve(M, b)
+    y = _solve(M, b)
     a = 0
     for p in range(feet.shape[0]):
         for r in range(rows[p]):
