@@ -119,3 +119,25 @@ def test_models_live_as_long_as_their_problems() -> None:
 def test_bad_options_are_refused_at_construction(kwargs: dict, match: str) -> None:
     with pytest.raises(ConfigError, match=match):
         DAQPLayoutSolver(**kwargs)
+
+
+def test_a_callers_record_is_built_from_the_same_fields() -> None:
+    from typing import NamedTuple
+
+    class Record(NamedTuple):
+        x: np.ndarray
+        status: str
+        slack: float
+        active: int
+        solve_time: float
+        iterations: int | None = None
+        z: np.ndarray | None = None
+
+    problem, task, _ = clipping_problem()
+    task.set(t=[0.3, 0.0, -0.3, 0.05])
+    problem.update()
+    mine = DAQPLayoutSolver(result=Record).solve(problem)
+    ref = DAQPLayoutSolver().solve(problem)
+    assert isinstance(mine, Record)
+    assert mine.status == ref.status == "solved" and mine.active == ref.active == 2
+    assert np.array_equal(mine.x, ref.x) and np.array_equal(mine.z, ref.z)

@@ -366,7 +366,8 @@ class QPController:
             self._solver_factory = lambda: make_solver(name, **self.solver_settings)
             self._solver_factory()  # fail now, before the run, on an unknown name
         elif self._daqp is None:
-            self._daqp = DAQPLayoutSolver(self.solver_settings, check=self.check)
+            self._daqp = DAQPLayoutSolver(self.solver_settings, check=self.check,
+                                          result=StepResult)
         # velocity-order views of the per-DOF vectors (joint entries of x)
         o = self._dof_of_vj
         sig = (self._eps_idx.tobytes(), self.cap.tobytes(), self.solver_name)
@@ -760,8 +761,7 @@ class QPController:
     def _solve(self, lay: Layout, ctx: StepKinematics) -> StepResult:
         if self.solver_name == "daqp":
             lay.refill(ctx)
-            r = self._daqp.solve(lay.problem)
-            return StepResult(r.x, r.status, r.slack, r.active, r.solve_time, r.iterations, r.z)
+            return self._daqp.solve(lay.problem)
         p = lay.problem
         p.update(ctx)
         if self._solver is None:

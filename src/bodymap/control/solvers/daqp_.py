@@ -14,6 +14,7 @@ from __future__ import annotations
 import math
 import time
 import weakref
+from collections.abc import Callable
 from dataclasses import dataclass
 from typing import Any
 
@@ -149,7 +150,7 @@ class DAQPSolver(QPSolver):
 CHECKS = ("primal", "none")
 
 
-@dataclass
+@dataclass(slots=True)
 class LayoutSolution:
     """The result of one :meth:`DAQPLayoutSolver.solve`.
 
@@ -208,6 +209,10 @@ class DAQPLayoutSolver:
         check: ``"primal"`` or ``"none"``.
         check_tol: relative violation above which an answer is ``"solved_inaccurate"``.
         reject_tol: relative violation above which it is rejected.
+        result: the record each solve returns, called with the fields of
+            :class:`LayoutSolution` in its order (x, status, slack, active, solve_time,
+            iterations, z); default :class:`LayoutSolution`. A caller that keeps its own
+            record of these fields passes its class and saves a copy per step.
 
     Raises:
         ConfigError: an unknown setting or check, or tolerances out of order.
@@ -217,7 +222,8 @@ class DAQPLayoutSolver:
     name = "daqp"
 
     def __init__(self, settings: dict[str, Any] | None = None, *, check: str = "primal",
-                 check_tol: float = 1e-6, reject_tol: float = 1e-3) -> None:
+                 check_tol: float = 1e-6, reject_tol: float = 1e-3,
+                 result: Callable[..., Any] = LayoutSolution) -> None:
         if check not in CHECKS:
             raise ConfigError(f"check={check!r}; expected one of {CHECKS}")
         for label, v in (("check_tol", check_tol), ("reject_tol", reject_tol)):
@@ -234,9 +240,11 @@ class DAQPLayoutSolver:
         self.check_tol = float(check_tol)
         self.reject_tol = float(reject_tol)
         self._primal = check == "primal"
+        self._result = result
         self.scale = 1.0
         self._warm: weakref.WeakKeyDictionary[QPProblem, _Warm] = weakref.WeakKeyDictionary()
-        self._last: tuple[QPProblem | None, _Warm] = (None, _Warm())
+        self._last: QPProblem | None = None  # the problem of the last solve, and its state
+        self._last_state = _Warm()
 
     def start_run(self, scale: float = 1.0) -> None:
         """A run starts: every problem's next solve starts from an empty working set (a run
@@ -256,15 +264,13 @@ class DAQPLayoutSolver:
     def reset(self) -> None:
         """Forget every model (the next solves set up afresh)."""
         self._warm = weakref.WeakKeyDictionary()
-        self._last = (None, _Warm())
+        self._last, self._last_state = None, _Warm()
 
     def _state(self, problem: QPProblem) -> _Warm:
-        last, st = self._last
-        if problem is not last:
-            st = self._warm.get(problem)  # type: ignore[assignment]
-            if st is None:
-                st = self._warm[problem] = _Warm()
-            self._last = (problem, st)
+        st = self._warm.get(problem)
+        if st is None:
+            st = self._warm[problem] = _Warm()
+        self._last, self._last_state = problem, st
         return st
 
     def _setup(self, st: _Warm, problem: QPProblem) -> bool:
@@ -275,15 +281,20 @@ class DAQPLayoutSolver:
             st.sense = daqp_senses(problem)
         return flag >= 0
 
-    def solve(self, problem: QPProblem) -> LayoutSolution:
-        """Solve the problem as its arrays hold it now (never raises for a numerical reason)."""
+    def solve(self, problem: QPProblem) -> Any:
+        """Solve the problem as its arrays hold it now (never raises for a numerical reason).
+
+        Returns:
+            a :class:`LayoutSolution` (or the constructor's ``result`` record).
+        """
         p = problem
-        st = self._state(p)
+        result = self._result
+        st = self._last_state if p is self._last else self._state(p)
         t0 = time.perf_counter()
         warm = st.model is not None
         if not warm:
             if not self._setup(st, p):
-                return LayoutSolution(np.zeros(p.n), FAILED, math.nan, 0,
+                return result(np.zeros(p.n), FAILED, math.nan, 0,
                                       time.perf_counter() - t0)
         elif st.cold:  # the first solve of a run: from an empty working set
             st.cold = False
@@ -305,7 +316,7 @@ class DAQPLayoutSolver:
         solve_time = time.perf_counter() - t0
         if status != SOLVED:
             st.model = None  # a failed solve's active set is no warm start
-            return LayoutSolution(np.zeros(p.n), status, math.nan, 0, solve_time)
+            return result(np.zeros(p.n), status, math.nan, 0, solve_time)
         z = np.asarray(z)
         n = p.n
         # the answer's largest violation; active: bounds and rows in the optimal working set
@@ -316,7 +327,7 @@ class DAQPLayoutSolver:
             if not viol <= self.check_tol * scale:  # nan fails too
                 st.model = None
                 if not viol <= self.reject_tol * scale:
-                    return LayoutSolution(np.zeros(p.n), REJECTED, math.nan, 0, solve_time)
+                    return result(np.zeros(p.n), REJECTED, math.nan, 0, solve_time)
                 status = SOLVED_INACCURATE
-        return LayoutSolution(z[:n], status, slack, active, solve_time,
+        return result(z[:n], status, slack, active, solve_time,
                               int(info["iterations"]), z)
