@@ -110,7 +110,7 @@ def test_moving_rows_of_points_in_place_equals_a_new_polygon(line_width):
 
 def _humanoid_urdf():
     from bodymap.bodies import get_body
-    from bodymap.integration import urdf_for
+    from bodymap.sim.urdf_file import urdf_for
 
     return urdf_for(get_body("humanoid"))
 
@@ -300,7 +300,7 @@ def _shoved_diagonal(shove: float) -> list[tuple[int, int]]:
     phases = []
     with PyBulletRig(path, a1.dof_names, fixed_base=False, control_dt=DT,
                      rest_state=A1_STAND) as rig:
-        s = rig.reset(A1_STAND)
+        s = rig.reset(A1_STAND).state
         ctl.reset(a1.dof_names, eps, dt=DT, physics=True, start=A1_STAND)
         fr, rl = ctl.foot_index("FR_toe"), ctl.foot_index("RL_toe")
         for k in range(130):
@@ -310,7 +310,7 @@ def _shoved_diagonal(shove: float) -> list[tuple[int, int]]:
             if k == 8 and shove:  # on the trunk, sideways, for one physics substep
                 p.applyExternalForce(rig.world.robot_id, -1, (0.0, shove, 0.0), (0.0, 0.0, 0.0),
                                      p.LINK_FRAME, physicsClientId=rig.world.client_id)
-            s = rig.apply(cmd)
+            s = rig.apply(cmd).state
     return phases
 
 

@@ -25,10 +25,10 @@ from bodymap.control.options import QPOptions
 from bodymap.control.qp_controller import STATUS_CODES, QPController
 from bodymap.control.solvers import available_solvers, make_solver
 from bodymap.errors import ConfigError, SolverError, UnknownNameError
-from bodymap.integration import urdf_for
 from bodymap.report import RunOptions, run_scenario
 from bodymap.scenarios import SCENARIOS
 from bodymap.session import load_trace
+from bodymap.sim.urdf_file import urdf_for
 
 SECOND = "qpsolvers:quadprog" if "qpsolvers:quadprog" in available_solvers() else "osqp"
 RECORDED = ("qp_status", "qp_slack", "qp_active", "com_xy", "com_margin", "qp_solve_time")

@@ -11,8 +11,8 @@ from PIL import Image
 
 from bodymap.bodies import BUILTIN_BODIES, get_body
 from bodymap.errors import ConfigError, ShapeError
-from bodymap.integration import urdf_for
 from bodymap.sim.rig import DEFAULT_CLEARANCE, PyBulletRig
+from bodymap.sim.urdf_file import urdf_for
 from bodymap.sim.video import render_frame
 from bodymap.urdf import urdf_joint_name
 
@@ -41,7 +41,7 @@ def test_builtin_rigs_have_their_joints_in_dof_order_and_respond_by_name(name):
         target = body.lower + (body.upper - body.lower) * np.linspace(0.3, 0.7, body.n_dofs)
         rig.reset(target)
         for _ in range(10):
-            s = rig.apply(target)
+            s = rig.apply(target).state
         cid, rid = rig.world.client_id, rig.world.robot_id
         by_name = {p.getJointInfo(rid, j, physicsClientId=cid)[1].decode(): j
                    for j in range(p.getNumJoints(rid, physicsClientId=cid))}
@@ -61,7 +61,7 @@ def test_a_permuted_dof_order_is_mapped_by_name():
         np.testing.assert_allclose(rig.lower, body.lower[order])
         rig.reset(target[order])
         for _ in range(10):
-            s = rig.apply(target[order])
+            s = rig.apply(target[order]).state
         np.testing.assert_allclose(s, target[order], atol=5e-3)
         cid, rid = rig.world.client_id, rig.world.robot_id
         for k, dof in enumerate(names):
@@ -103,7 +103,7 @@ def test_mounted_rigs_hang_clear_of_the_plane(name):
         assert lowest_point(rig) == pytest.approx(DEFAULT_CLEARANCE, abs=1e-3)
         base0 = rig.world.base_pose()[0]
         for _ in range(20):  # 1 s holding the rest pose on the mount
-            s = rig.apply(body.rest_state())
+            s = rig.apply(body.rest_state()).state
         assert not rig.world.contact_points()
         np.testing.assert_allclose(rig.world.base_pose()[0], base0, atol=1e-9)
         np.testing.assert_allclose(s, body.rest_state(), atol=2e-3)
@@ -111,10 +111,9 @@ def test_mounted_rigs_hang_clear_of_the_plane(name):
         np.testing.assert_allclose(rig.base_pose()[0], base0, atol=1e-9)
         # so the rig reports the mount's pose without asking PyBullet every step: exactly
         # what PyBullet would say
-        rig.apply(body.rest_state())
+        obs = rig.apply(body.rest_state())
         pos, orn = rig.world.base_pose()
-        assert tuple(rig.last_extras["base_position"]) == tuple(pos)
-        assert tuple(rig.last_extras["base_orientation"]) == tuple(orn)
+        assert tuple(obs.base) == (*pos, *orn)
     if name == "humanoid":
         # hip joint 0.93 m above the sole, foot radius 0.04 m; AABBs carry a few mm of margin
         assert rig.base_height == pytest.approx(0.93 + 0.04 + DEFAULT_CLEARANCE, abs=5e-3)
@@ -125,12 +124,12 @@ def test_mounted_rigs_hang_clear_of_the_plane(name):
 def test_free_rig_stands_for_five_seconds(name, feet):
     body = get_body(name)
     with rig_for(name, fixed_base=False) as rig:
-        rig.reset(body.rest_state())
-        h0 = rig.last_extras["base_position"][2]
+        h0 = rig.reset(body.rest_state()).base[2]
         heights, tilts = [], []
         for _ in range(100):  # 5 s at the paper's 0.05 s control step
-            s = rig.apply(body.rest_state())
-            heights.append(rig.last_extras["base_position"][2])
+            obs = rig.apply(body.rest_state())
+            s = obs.state
+            heights.append(obs.base[2])
             tilts.append(rig.base_tilt())
         assert min(heights) > 0.98 * h0 and max(heights) < 1.02 * h0
         assert np.degrees(max(tilts)) < 2.0
@@ -157,24 +156,26 @@ def test_the_humanoid_survives_being_dropped():
 def test_what_is_recorded_is_read_back_not_commanded():
     body = get_body("dual-arm")
     with rig_for("dual-arm") as rig:
-        s0 = rig.reset(body.rest_state())
-        assert set(rig.last_extras) == {"joint_velocity", "base_position", "base_orientation"}
+        start = rig.reset(body.rest_state())
+        s0 = start.state
+        assert set(start.extras) == {"joint_velocity"} and start.base.shape == (7,)
         cmd = body.rest_state()
         k = body.dof_index("LS.phi")
         cmd[k] = 1.0  # far more than one step can reach at 3 rad/s x 0.05 s
-        s = rig.apply(cmd)
+        obs = rig.apply(cmd)
+        s = obs.state
         # moved, at most at its velocity limit over the 0.05 s step, not to 1.0
         assert 0.05 < s[k] - s0[k] < rig.velocity_limit[k] * 0.05 * 1.05
         cid, rid = rig.world.client_id, rig.world.robot_id
         j = rig.world.joint_indices[k]
         pos, vel = p.getJointState(rid, j, physicsClientId=cid)[:2]
-        assert s[k] == pytest.approx(pos) and rig.last_extras["joint_velocity"][k] == pytest.approx(vel)
+        assert s[k] == pytest.approx(pos) and obs.extras["joint_velocity"][k] == pytest.approx(vel)
         assert abs(vel) <= rig.velocity_limit[k] * 1.01
-        bp, bo = rig.last_extras["base_position"], rig.last_extras["base_orientation"]
-        assert len(bp) == 3 and len(bo) == 4
+        bp, bo = obs.base[:3], obs.base[3:]
         np.testing.assert_allclose(bp, rig.world.base_pose()[0])
+        np.testing.assert_allclose(bo, rig.world.base_pose()[1])
         # what the session records: arrays of the right shapes per step
-        assert np.asarray(rig.last_extras["joint_velocity"]).shape == (body.n_dofs,)
+        assert np.asarray(obs.extras["joint_velocity"]).shape == (body.n_dofs,)
 
 
 def test_ghost_replays_the_demonstrator_beside_the_rig():
@@ -185,7 +186,7 @@ def test_ghost_replays_the_demonstrator_beside_the_rig():
         ghost = rig.ghost
         assert ghost is not None and ghost.joint_names == tuple(
             urdf_joint_name(d) for d in human.dof_names)
-        s = rig.reset(dog.rest_state())
+        s = rig.reset(dog.rest_state()).state
         pose = human.state({"LS.phi": 1.0, "RK.theta": -0.5})
         rig.on_step(1, pose, s)
         cid = rig.world.client_id
@@ -213,11 +214,11 @@ def test_video_is_written_by_finish_and_dropped_on_failure(tmp_path):
     body = get_body("upper-torso")
     gif = tmp_path / "sub" / "run.gif"  # the folder is created up front
     with rig_for("upper-torso", video=gif, video_every=2, video_size=(80, 60)) as rig:
-        s = rig.reset(body.rest_state())
+        s = rig.reset(body.rest_state()).state
         rig.on_step(0, None, s)
         raise_arm = body.state({"LS.phi": 1.2})  # a moving scene (Pillow merges equal frames)
         for k in range(1, 9):
-            s = rig.apply(raise_arm)
+            s = rig.apply(raise_arm).state
             rig.on_step(k, None, s)
         assert not gif.exists()
         info = rig.finish()
@@ -226,7 +227,7 @@ def test_video_is_written_by_finish_and_dropped_on_failure(tmp_path):
         assert im.format == "GIF" and im.n_frames == 5 and im.size == (80, 60)
     broken = tmp_path / "broken.gif"
     rig = rig_for("upper-torso", video=broken, video_size=(80, 60))
-    rig.on_step(0, None, rig.reset(body.rest_state()))
+    rig.on_step(0, None, rig.reset(body.rest_state()).state)
     rig.close()  # closed without finish(): a failed run leaves no file
     assert not broken.exists() and rig.closed
 
@@ -265,11 +266,11 @@ def test_per_step_overhead_is_small_against_the_physics(name):
     body, human = get_body(name), get_body("humanoid")
     with rig_for(name) as rig:
         cid = rig.world.client_id
-        s = rig.reset(body.rest_state())
+        s = rig.reset(body.rest_state()).state
         alone = _median_us(lambda: p.stepSimulation(physicsClientId=cid), 300)
     with rig_for(name, demonstrator_urdf=urdf_for(human), demonstrator_dofs=human.dof_names) as rig:
         cid = rig.world.client_id
-        s = rig.reset(body.rest_state())
+        s = rig.reset(body.rest_state()).state
         step = _median_us(lambda: p.stepSimulation(physicsClientId=cid), 300)
         full = _median_us(lambda: rig.apply(s), 100)
         rig.world.substeps = 0  # the same call without physics: the overhead alone

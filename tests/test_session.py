@@ -14,9 +14,11 @@ from bodymap.errors import ConfigError
 from bodymap.metrics import InducedMetrics
 from bodymap.motion.scripted import keyframe_demonstration
 from bodymap.report import RunOptions, run_scenario
+from bodymap.run.recorder import load_trace, read_summary
+from bodymap.run.session import run_imitation
 from bodymap.scenarios import SCENARIOS
-from bodymap.session import load_trace, read_summary, run_imitation
 from bodymap.sim.kinematic import KinematicWorld
+from bodymap.sim.observation import Observation
 
 
 @pytest.fixture(scope="module")
@@ -153,20 +155,18 @@ def test_run_checks_its_inputs():
 
 
 class _ReportingWorld(KinematicWorld):
-    """A kinematic world that reports extras as the PyBullet rig does: one dict for the
-    run, its values replaced every step."""
+    """A kinematic world that reports extras as the PyBullet rig does: an observation per
+    step with its own values."""
 
     def __init__(self, *args) -> None:
         super().__init__(*args)
-        self.last_extras: dict = {}
         self.steps = 0
 
-    def apply(self, command: np.ndarray) -> np.ndarray:
-        s = super().apply(command)
+    def apply(self, command: np.ndarray, base=None) -> Observation:
+        obs = super().apply(command, base)
         self.steps += 1
-        self.last_extras["speed"] = self.velocity.copy()
-        self.last_extras["step"] = self.steps
-        return s
+        return Observation(obs.state, obs.base, {"speed": self.velocity.copy(),
+                                                 "step": self.steps})
 
 
 class _ReportingController(PaperController):

@@ -77,7 +77,7 @@ def robot_case(name: str) -> dict[str, Any] | None:
                 "model": None}
     if name == "humanoid":
         from bodymap.bodies import get_body
-        from bodymap.integration import urdf_for
+        from bodymap.sim.urdf_file import urdf_for
 
         b = get_body("humanoid")
         path = str(urdf_for(b))

@@ -107,7 +107,7 @@ def _leg_lift() -> Demonstration:
 
 
 def _exported(name: str) -> tuple[Any, Path]:
-    from bodymap.integration import urdf_for
+    from bodymap.sim.urdf_file import urdf_for
 
     body = get_body(name)
     return body, urdf_for(body)

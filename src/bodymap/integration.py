@@ -8,36 +8,16 @@ loop (:func:`bodymap.session.run_imitation`).
 
 from __future__ import annotations
 
-import hashlib
-import tempfile
 from collections.abc import Mapping
-from pathlib import Path
 from typing import Any
 
 import numpy as np
 
-from bodymap.body import Body
 from bodymap.control.paper import PaperController
-from bodymap.session import RunResult, run_imitation
+from bodymap.run.recorder import RunResult
+from bodymap.run.session import run_imitation
 from bodymap.sim.kinematic import KinematicWorld
-
-_URDF_CACHE: dict[str, Path] = {}
-
-
-def urdf_for(model: Any) -> Path:
-    """A URDF file for a paper body (exported once per process) or a URDF robot's own file."""
-    if not isinstance(model, Body):
-        return Path(model.path)
-    from bodymap.urdf import export_urdf
-
-    text = export_urdf(model)
-    key = hashlib.sha1(text.encode()).hexdigest()[:12]
-    if key not in _URDF_CACHE:
-        d = Path(tempfile.mkdtemp(prefix="bodymap-urdf-"))
-        path = d / f"{model.name}.urdf"
-        path.write_text(text)
-        _URDF_CACHE[key] = path
-    return _URDF_CACHE[key]
+from bodymap.sim.urdf_file import urdf_for
 
 
 def make_world(kind: str, imitator: Any, dt: float, options: Any, demonstrator: Any = None) -> Any:

@@ -100,7 +100,8 @@ from bodymap.motion.perception import (
 from bodymap.motion.skeleton import MotionClip
 from bodymap.report import RunOptions
 from bodymap.robots import Imitator, load_imitator
-from bodymap.session import RunResult, run_imitation
+from bodymap.run.recorder import RunResult
+from bodymap.run.session import run_imitation
 from bodymap.subgoals import SubgoalSource
 
 if sys.version_info >= (3, 11):
@@ -430,86 +431,6 @@ def _read_map_file(p: Path, demonstrator: Any, imitator: Any) -> Correspondence:
         raise CorrespondenceError(msg if msg.startswith(str(p)) else f"{p}: {msg}") from None
 
 
-# --------------------------------------------------------------------------- wrappers
-class _RecordingWorld:
-    """Wraps a world: the base pose of every row (the reset included), time spent in it."""
-
-    def __init__(self, world: Any) -> None:
-        self.world = world
-        self.name = world.name
-        self.bases: list[tuple[Any, Any]] = []  # (position, orientation xyzw) as read
-        self.apply_time = 0.0
-        on_step = getattr(world, "on_step", None)
-        self.on_step = on_step
-
-    @property
-    def last_extras(self) -> Any:
-        return getattr(self.world, "last_extras", None)
-
-    @property
-    def physics(self) -> bool:
-        return bool(getattr(self.world, "physics", False))
-
-    @property
-    def base(self) -> np.ndarray | None:
-        return getattr(self.world, "base", None)
-
-    def _record(self) -> None:
-        ex = getattr(self.world, "last_extras", None)
-        if ex and "base_position" in ex:
-            self.bases.append((ex["base_position"], ex["base_orientation"]))
-
-    def base_array(self) -> np.ndarray:
-        """(rows, 7) base poses recorded: position xyz [m], quaternion xyzw."""
-        return np.array([(*pos, *quat) for pos, quat in self.bases], dtype=float).reshape(-1, 7)
-
-    def reset(self, state: np.ndarray) -> np.ndarray:
-        s = self.world.reset(state)
-        self._record()
-        return s
-
-    def apply(self, command: np.ndarray) -> np.ndarray:
-        t0 = time.perf_counter()
-        s = self.world.apply(command)
-        self.apply_time += time.perf_counter() - t0
-        self._record()
-        return s
-
-    def finish(self) -> dict[str, Any]:
-        fin = getattr(self.world, "finish", None)
-        return (fin() or {}) if fin is not None else {}
-
-    def close(self) -> None:
-        self.world.close()
-
-
-class _TimedController:
-    """Wraps a controller: adds up the time spent in :meth:`command`."""
-
-    def __init__(self, controller: Any) -> None:
-        self.controller = controller
-        self.name = controller.name
-        self.command_time = 0.0
-
-    @property
-    def info(self) -> Any:
-        return self.controller.info
-
-    def reset(self, dof_names: tuple[str, ...], eps: np.ndarray, **context: Any) -> None:
-        self.controller.reset(dof_names, eps, **context)
-
-    def command(self, state: np.ndarray, subgoal: np.ndarray, target_action: np.ndarray,
-                absolute_target: np.ndarray | None = None, *,
-                base: np.ndarray | None = None) -> np.ndarray:
-        t0 = time.perf_counter()
-        out = self.controller.command(state, subgoal, target_action, absolute_target, base=base)
-        self.command_time += time.perf_counter() - t0
-        return out
-
-    def params(self) -> dict[str, Any]:
-        return self.controller.params()
-
-
 # --------------------------------------------------------------------------- the result
 @dataclass
 class Retargeting:
@@ -818,8 +739,8 @@ def _world(job: _Prepared, dt: float) -> Any:
         from bodymap.sim.kinematic import KinematicWorld
 
         return KinematicWorld(im.lower, im.upper, dt)
-    from bodymap.integration import urdf_for
     from bodymap.sim.rig import PyBulletRig
+    from bodymap.sim.urdf_file import urdf_for
 
     demo = job.seen.demonstration.body
     video = opt.extra.get("video")
@@ -841,7 +762,8 @@ def _controller(job: _Prepared, dt: float) -> Any:
         rate: Any = _rates(im, dt) if opt.rate_limit is None else opt.rate_limit
         return PaperController(opt.gain, rate)
     from bodymap.control.qp_controller import QPController
-    from bodymap.integration import balance_options, qp_options, urdf_for
+    from bodymap.integration import balance_options, qp_options
+    from bodymap.sim.urdf_file import urdf_for
 
     extra = opt.extra
     balance = bool(extra.get("balance", im.floating_base))
@@ -875,54 +797,46 @@ def run_prepared(job: _Prepared, subgoals: SubgoalSource | None = None, *,
     T = demo.n_steps
     max_steps = opt.max_steps if math.isinf(settle) else min(
         opt.max_steps, T - 1 + max(1, math.ceil(settle / dt - 1e-9)))
-    world = _RecordingWorld(_world(job, dt))
+    world = _world(job, dt)
     try:
-        controller = _TimedController(controller if controller is not None
-                                      else _controller(job, dt))
+        controller = controller if controller is not None else _controller(job, dt)
         t0 = time.perf_counter()
         res = run_imitation(demo, job.C, im.model, controller, world, subgoals, tol=opt.tol,
                             max_steps=max_steps, start=im.standing, name=demo.name, fk=job.fk,
                             patience=None if math.isinf(settle) or opt.world == "pybullet"
                             else max(1, math.ceil(SETTLE_PATIENCE / dt - 1e-9)),
-                            progress=progress, on_step=world.on_step)
+                            progress=progress, on_step=getattr(world, "on_step", None))
         loop_time = time.perf_counter() - t0
-        res.extras.update(world.finish())
+        finish = getattr(world, "finish", None)
+        if finish is not None:
+            res.extras.update(finish() or {})
     finally:
         world.close()
     a = res.arrays
     K = len(a["t"])
     joints = a["imitator_state"]
-    base = _base_poses(job, world, controller.controller, a, K)
+    base = _base_poses(job, res, K)
     if not (np.all(np.isfinite(joints)) and np.all(np.isfinite(base))):
         k = int(np.argwhere(~(np.isfinite(joints).all(1) & np.isfinite(base).all(1)))[0, 0])
         raise BodymapError(f"retargeting {job.clip.source} onto {im.name}: the run produced "
                            f"non-finite joint or base values at step {k}; nothing written")
     out = Retargeting(res, im, job.seen.info, a["t"].copy(), joints.copy(), base,
                       job.clip.loop, job.map_source, job.clip.source)
-    res.summary["retarget"] = _summary(job, out, world, loop_time, T)
-    res.summary["retarget"]["timing"]["controller_s"] = controller.command_time
+    res.summary["retarget"] = _summary(job, out, loop_time, T)
     res.summary["world_options"] = {k: v for k, v in opt.extra.items()
                                     if isinstance(v, (int, float, str, bool, type(None)))}
     return out
 
 
-def _base_poses(job: _Prepared, world: _RecordingWorld, controller: Any,
-                a: dict[str, np.ndarray], K: int) -> np.ndarray:
-    """(K, 7) root pose per row, quaternion w first."""
+def _base_poses(job: _Prepared, res: RunResult, K: int) -> np.ndarray:
+    """(K, 7) root pose per row, quaternion w first: the poses the world observed, else
+    (nothing observed) the robot standing where it started."""
     im = job.imitator
-    if len(world.bases) == K:  # PyBullet read back every row
-        xyzw = world.base_array()
-    elif "base_position" in a and im.floating_base:  # the QP's own free-flyer motion
-        xyzw = np.column_stack([a["base_position"], a["base_orientation"]])
-        start = getattr(controller, "start_base", None)
-        xyzw[0] = start if start is not None else _standing_base(im, im.standing)
-    else:
-        xyzw = np.tile(_standing_base(im, im.standing), (K, 1))
+    xyzw = res.base if res.base is not None else np.tile(_standing_base(im, im.standing), (K, 1))
     return np.column_stack([xyzw[:, :3], xyzw[:, 6:7], xyzw[:, 3:6]])
 
 
-def _summary(job: _Prepared, r: Retargeting, world: _RecordingWorld, loop_time: float,
-             T: int) -> dict[str, Any]:
+def _summary(job: _Prepared, r: Retargeting, loop_time: float, T: int) -> dict[str, Any]:
     im, res = job.imitator, r.run
     a = res.arrays
     C = job.C
@@ -965,7 +879,8 @@ def _summary(job: _Prepared, r: Retargeting, world: _RecordingWorld, loop_time: 
                          "max_excess_rad": float(max(0.0, over.max())) if over.size else 0.0,
                          "held": not bool(viol.any())},
         "timing": {"run_s": loop_time, "loop_s": float(res.summary["wall_time_s"]),
-                   "world_s": world.apply_time, "steps": n - 1},
+                   "world_s": res.timing["world_s"], "steps": n - 1,
+                   "controller_s": res.timing["controller_s"]},
         "files": {"joints_csv": "joints.csv", "motion": "motion.json",
                   "motion_layout": list(MOTION_LAYOUT)},
     }

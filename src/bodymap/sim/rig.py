@@ -1,19 +1,21 @@
 """A PyBullet rig: the imitator of a run as a simulated robot, on its mount or free on its feet.
 
 :class:`PyBulletRig` is the world of ``bodymap run SCENARIO --world pybullet``
-(:func:`bodymap.integration.make_world` builds it). It wraps one
+(:func:`bodymap.run.factory.make_world` builds it). It wraps one
 :class:`~bodymap.sim.pybullet_world.PyBulletWorld` (gravity, a ground plane, DIRECT mode
 unless a GUI is asked for) and speaks the session's World protocol
-(:class:`bodymap.session.World`):
+(:class:`bodymap.run.session.World`), answering each call with an
+:class:`~bodymap.sim.observation.Observation`:
 
-* ``reset(state) -> state``: teleport the joints (and, for a free rig, stand it on the plane);
-* ``apply(command) -> state``: send the command as POSITION_CONTROL targets (force = the
-  URDF effort limit, velocity clamp = the URDF velocity limit, targets clipped into the
+* ``reset(state) -> Observation``: teleport the joints (and, for a free rig, stand it on the
+  plane);
+* ``apply(command) -> Observation``: send the command as POSITION_CONTROL targets (force =
+  the URDF effort limit, velocity clamp = the URDF velocity limit, targets clipped into the
   position limits), step physics ``substeps`` times (240 Hz by default: 12 substeps for the
-  paper's 0.05 s control step) and return the joint positions **PyBullet reads back**;
-* ``last_extras``: per step, ``joint_velocity`` (m,) [rad/s], ``base_position`` (3,) [m]
-  and ``base_orientation`` (4,) quaternion xyzw of the root link frame, also read back;
-  the session records them into ``trace.npz`` beside its own ``command`` (the targets);
+  paper's 0.05 s control step) and return what **PyBullet reads back**: the joint positions,
+  the root link frame's pose (7,) (position [m], quaternion xyzw) and, as extras,
+  ``joint_velocity`` (m,) [rad/s]; the session records them into ``trace.npz`` beside its
+  own ``command`` (the targets);
 * ``on_step(k, demonstrator_state, imitator_state)``: pose the demonstrator's ghost (a
   kinematic, non-colliding copy beside the rig) and capture a video frame every
   ``video_every`` steps;
@@ -92,6 +94,7 @@ import pybullet as p
 
 from bodymap.errors import ConfigError
 from bodymap.robot import match_dofs
+from bodymap.sim.observation import Observation
 from bodymap.sim.pybullet_world import GRAVITY, PyBulletWorld, check_dof_vector
 
 if TYPE_CHECKING:
@@ -180,7 +183,7 @@ class PyBulletRig:
         dof_names, lower, upper, velocity_limit, effort_limit: In the run's DOF order (m,).
         substeps: Physics steps per control step.
         base_height: Root link height [m] at set-up (the mount height, or the standing height).
-        last_extras: What the last step read back besides the joint positions (module doc).
+        base: The root link's pose (7,) read back last (position [m], quaternion xyzw).
 
     Raises:
         ConfigError: rates that do not divide, names that do not match the file, a bad video
@@ -226,7 +229,7 @@ class PyBulletRig:
         self.settle_time = float(settle_time)
         self.ghost = None
         self.video = None
-        self.last_extras: dict[str, Any] = {}
+        self.base: np.ndarray | None = None
         self._finished = False
         self._closed = False
         # A free rig is spawned on the ground by the world itself; a mounted one is lifted below.
@@ -408,19 +411,20 @@ class PyBulletRig:
         return check_dof_vector(values, self.dof_names, what)
 
     # ------------------------------------------------------------------ the World protocol
-    def reset(self, state: np.ndarray) -> np.ndarray:
+    def reset(self, state: np.ndarray) -> Observation:
         """Teleport to ``state`` (m,) at rest (on the mount, or standing on the plane);
-        return the joint positions read back."""
+        return what is read back."""
         self._place(self._check(state, "state"))
         return self._read()
 
-    def apply(self, command: np.ndarray) -> np.ndarray:
-        """Position targets ``command`` (m,) [rad]; one control step; the positions read back."""
+    def apply(self, command: np.ndarray, base: np.ndarray | None = None) -> Observation:
+        """Position targets ``command`` (m,) [rad]; one control step; what is read back.
+        ``base`` (a controller's own base pose) is ignored: physics moves the base."""
         self.world.apply(command if self._inv is None else command[self._inv])
         return self._read()
 
-    def _read(self) -> np.ndarray:
-        """The joint positions (m,) now; velocities and base pose into :attr:`last_extras`.
+    def _read(self) -> Observation:
+        """The joint positions (m,), the base pose (7,) and the joint velocities (m,) now.
 
         Two PyBullet queries a step: every joint at once, then the base pose (none for a
         mounted rig, whose base stays where :meth:`_place` put it).
@@ -431,17 +435,8 @@ class PyBulletRig:
         q = np.array(pos)
         if self._perm is not None:
             q, vel = q[self._perm], np.array(vel)[self._perm]
-        ex = self.last_extras  # one dict for the run; the session copies out its values
-        ex["joint_velocity"], ex["base_position"], ex["base_orientation"] = vel, bp, bo
-        return q
-
-    @property
-    def base(self) -> np.ndarray | None:
-        """The root link's pose (7,) read back by the last step: position [m], quaternion xyzw."""
-        ex = self.last_extras
-        if "base_position" not in ex:
-            return None
-        return np.array((*ex["base_position"], *ex["base_orientation"]))
+        self.base = base = np.array((*bp, *bo))
+        return Observation(q, base, {"joint_velocity": vel})
 
     def _read_base(self) -> tuple[tuple[float, ...], tuple[float, ...]]:
         """The root link's pose as PyBullet has it now: position (3,) [m], quaternion xyzw."""
