@@ -34,10 +34,11 @@ from pathlib import Path
 
 import numpy as np
 
+from bodymap.balance.options import BalanceOptions
 from bodymap.bodies import humanoid
-from bodymap.report import RunOptions
 from bodymap.retarget import Retargeter, load_map, retarget
 from bodymap.robots import load_imitator
+from bodymap.run.options import RunOptions, WorldOptions
 
 
 def walk_clip() -> Path:
@@ -79,16 +80,14 @@ def main(argv: list[str] | None = None) -> dict:
     assert np.allclose(at_rest[C.eps > 0], a1.standing[C.eps > 0])
 
     for balance in (False, True):
-        opt = RunOptions(controller="qp", extra={"free_base": True, "balance": balance})
+        opt = RunOptions(WorldOptions(free_base=True), "qp", BalanceOptions(enabled=balance))
         r = retarget(walk, a1, options=opt,
                      out=out / f"a1-kinematic-balance-{balance}" if out else None)
         results[("a1", "kinematic", balance)] = r.summary
         print(_line(f"a1 kinematic, QP, balance {'on' if balance else 'off'}", r))
 
-    extra = {"free_base": True, "balance": True}
-    if args.video:
-        extra["video"] = args.video
-    r = retarget(walk, a1, options=RunOptions(world="pybullet", controller="qp", extra=extra),
+    world = WorldOptions("pybullet", free_base=True, video=args.video or None)
+    r = retarget(walk, a1, options=RunOptions(world, "qp", BalanceOptions(enabled=True)),
                  out=out / "a1-pybullet" if out else None)
     results[("a1", "pybullet")] = r.summary
     print(_line("a1 PyBullet standing free, QP", r))

@@ -19,7 +19,7 @@ from __future__ import annotations
 import argparse
 
 from bodymap.compare import compare_scenario
-from bodymap.report import RunOptions
+from bodymap.run.options import RunOptions
 from bodymap.subgoals import SubgoalMemory
 
 

@@ -26,8 +26,9 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
-from bodymap.report import RunOptions, run_scenario
+from bodymap.report import run_scenario
 from bodymap.retarget import retarget
+from bodymap.run.options import RunOptions, WorldOptions
 
 
 def walk_clip() -> Path:
@@ -55,9 +56,9 @@ def main(argv: list[str] | None = None) -> dict:
             r.write(Path(args.out) / f"fig5-{world}")
 
     for world in ("kinematic", "pybullet"):
-        extra = {"video": args.video} if world == "pybullet" and args.video else {}
+        video = args.video if world == "pybullet" and args.video else None
         folder = Path(args.out) / f"walk-quadruped-{world}" if args.out else None
-        r = retarget(walk_clip(), "quadruped", options=RunOptions(world=world, extra=extra),
+        r = retarget(walk_clip(), "quadruped", options=RunOptions(WorldOptions(world, video=video)),
                      out=folder)
         s = r.summary["retarget"]
         print(f"walk -> quadruped    {world:9s} {s['clip_frames']} frames + "

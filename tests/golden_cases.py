@@ -25,7 +25,8 @@ UNPINNED = ("qp_solve_time", "solve_time", "step_time", "controller_time", "wall
 
 def _paper(name: str, world: str, controller: str) -> Callable[[], dict[str, np.ndarray]]:
     def run() -> dict[str, np.ndarray]:
-        from bodymap.report import RunOptions, run_scenario
+        from bodymap.report import run_scenario
+        from bodymap.run.options import RunOptions
 
         tol = PHYSICS_TOL if world == "pybullet" else 1e-3
         return run_scenario(name, RunOptions(world=world, controller=controller,
@@ -35,7 +36,8 @@ def _paper(name: str, world: str, controller: str) -> Callable[[], dict[str, np.
 
 def _memory(name: str) -> Callable[[], dict[str, np.ndarray]]:
     def run() -> dict[str, np.ndarray]:
-        from bodymap.report import RunOptions, run_scenario
+        from bodymap.report import run_scenario
+        from bodymap.run.options import RunOptions
         from bodymap.subgoals import SubgoalMemory
 
         return run_scenario(name, RunOptions(), subgoals=SubgoalMemory("keypoints")).arrays
@@ -44,11 +46,12 @@ def _memory(name: str) -> Callable[[], dict[str, np.ndarray]]:
 
 def _walk(world: str, balance: bool) -> Callable[[], dict[str, np.ndarray]]:
     def run() -> dict[str, np.ndarray]:
-        from bodymap.report import RunOptions
+        from bodymap.balance.options import BalanceOptions
         from bodymap.retarget import retarget
         from bodymap.robot import pybullet_data_path
+        from bodymap.run.options import RunOptions
 
-        opt = RunOptions(world=world, controller="qp", extra={"balance": balance})
+        opt = RunOptions(world=world, controller="qp", balance=BalanceOptions(enabled=balance))
         r = retarget(pybullet_data_path(f"data/motions/{WALK}"), "a1", options=opt)
         return {**r.run.arrays, "base": r.base, "joints": r.joints}
     return run

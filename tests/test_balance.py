@@ -222,7 +222,7 @@ def _diagonal_lift(**options):
     from bodymap.correspondence import Correspondence
     from bodymap.motion.scripted import keyframe_demonstration
     from bodymap.robot import Robot, pybullet_data_path
-    from bodymap.session import run_imitation
+    from bodymap.run.session import run_imitation
     from bodymap.sim.kinematic import KinematicWorld
 
     h = get_body("humanoid")

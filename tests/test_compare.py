@@ -8,7 +8,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from bodymap.cli import _subgoals, build_parser, main
+from bodymap.cli import build_parser, main, options_from_args
 from bodymap.compare import (
     compare_scenario,
     discrete_frechet,
@@ -18,7 +18,9 @@ from bodymap.compare import (
     tip_paths,
 )
 from bodymap.errors import ConfigError
-from bodymap.report import RunOptions, run_scenario
+from bodymap.report import run_scenario
+from bodymap.run.factory import make_subgoals
+from bodymap.run.options import ControllerOptions, RunOptions
 from bodymap.subgoals import SubgoalMemory
 
 SC = "fig6-impersistence"
@@ -169,7 +171,7 @@ def test_memory_fidelity_at_most_half_the_reactive_and_the_cost(severe):
 
 
 def test_without_a_rate_cap_both_sources_agree():
-    cmp = compare_scenario(SC, RunOptions(rate_limit=math.inf), SubgoalMemory("every"), log=None)
+    cmp = compare_scenario(SC, RunOptions(controller=ControllerOptions(rate_limit=math.inf)), SubgoalMemory("every"), log=None)
     r, m = cmp.reactive, cmp.memory
     assert r.summary["converged"] and m.summary["converged"]
     eps = r.correspondence.eps
@@ -208,11 +210,12 @@ def test_run_memory_options_reach_the_memory():
     args = build_parser().parse_args(["run", SC, "--out", "x", "--subgoals", "memory",
                                       "--granularity", "keypoints", "--threshold", "0.2",
                                       "--reach-tol", "0.03", "--memory-size", "7", "--deferred"])
-    m = _subgoals(args)
+    m = make_subgoals(options_from_args(args).subgoals)
     assert isinstance(m, SubgoalMemory)
     assert (m.granularity, m.threshold, m.reach_tol, m.max_size, m.deferred) == (
         "keypoints", 0.2, 0.03, 7, True)
-    assert _subgoals(build_parser().parse_args(["run", SC, "--out", "x"])) is None  # reactive
+    reactive = options_from_args(build_parser().parse_args(["run", SC, "--out", "x"]))
+    assert make_subgoals(reactive.subgoals) is None
 
 
 def test_compare_command_writes_one_folder(tmp_path, capsys):

@@ -12,12 +12,13 @@ import pybullet as p
 import pytest
 
 from bodymap.balance.contacts import foot_contact_candidates
+from bodymap.balance.options import BalanceOptions
 from bodymap.bodies import get_body
 from bodymap.correspondence import Correspondence
 from bodymap.errors import RobotLoadError
-from bodymap.report import RunOptions
 from bodymap.retarget import load_map, read_motion, retarget, see_clip
 from bodymap.robots import NAMED_ROBOTS, load_imitator
+from bodymap.run.options import RunOptions
 from bodymap.sim.pybullet_world import PyBulletWorld
 
 pytest.importorskip("pinocchio")
@@ -261,7 +262,7 @@ def _lowest_foot_at_start(r, im) -> float:
 @pytest.mark.parametrize("name", ["g1", "go2"])
 def test_walk_onto_the_robot_in_the_kinematic_world(name):
     im = load_imitator(name)
-    r = retarget(_walk(), name, options=RunOptions(controller="qp", extra={"balance": True}))
+    r = retarget(_walk(), name, options=RunOptions(controller="qp", balance=BalanceOptions(enabled=True)))
     s = r.summary["retarget"]
     assert s["finished_clip"]
     assert s["joint_limits"]["held"] and s["joint_limits"]["violations"] == 0
@@ -272,7 +273,7 @@ def test_walk_onto_the_robot_in_the_kinematic_world(name):
 
 
 def test_go2_walks_the_clip_in_pybullet_with_qp_and_balance():
-    opt = RunOptions(world="pybullet", controller="qp", extra={"balance": True})
+    opt = RunOptions(world="pybullet", controller="qp", balance=BalanceOptions(enabled=True))
     r = retarget(_walk(), "go2", options=opt)
     s = r.summary["retarget"]
     bal = s["balance"]

@@ -17,9 +17,10 @@ import pytest
 from PIL import Image
 
 from bodymap.errors import ConfigError
-from bodymap.report import RunOptions, run_scenario
+from bodymap.report import run_scenario
+from bodymap.run.options import RunOptions, WorldOptions
+from bodymap.run.recorder import load_trace, read_summary
 from bodymap.scenarios import SCENARIOS, get_scenario
-from bodymap.session import load_trace, read_summary
 from bodymap.sim.rig import LIMIT_TOL, PHYSICS_TOL
 from bodymap.urdf import joint_limits
 
@@ -101,7 +102,7 @@ def test_every_scenario_runs_in_pybullet_with_a_step_cap(name):
 
 def test_free_base_run_records_a_moving_base():
     res = run_scenario("fig5-quadruped-legs",
-                       RunOptions(world="pybullet", max_steps=30, extra={"free_base": True}))
+                       RunOptions(world=WorldOptions("pybullet", free_base=True), max_steps=30))
     a = res.arrays
     assert res.summary["world_options"]["free_base"] is True
     z = a["base_position"][1:, 2]
@@ -117,8 +118,8 @@ def test_mp4_without_imageio_fails_before_the_run(tmp_path):
     except ImportError:
         pass
     with pytest.raises(ConfigError, match="imageio"):
-        run_scenario("fig6-partial", RunOptions(world="pybullet",
-                                                extra={"video": str(tmp_path / "run.mp4")}))
+        run_scenario("fig6-partial", RunOptions(world=WorldOptions(
+            "pybullet", video=str(tmp_path / "run.mp4"))))
     assert list(tmp_path.iterdir()) == []
 
 

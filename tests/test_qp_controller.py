@@ -25,9 +25,10 @@ from bodymap.control.options import QPOptions
 from bodymap.control.qp_controller import STATUS_CODES, QPController
 from bodymap.control.solvers import available_solvers, make_solver
 from bodymap.errors import ConfigError, SolverError, UnknownNameError
-from bodymap.report import RunOptions, run_scenario
+from bodymap.report import run_scenario
+from bodymap.run.options import ControllerOptions, RunOptions, WorldOptions
+from bodymap.run.recorder import load_trace
 from bodymap.scenarios import SCENARIOS
-from bodymap.session import load_trace
 from bodymap.sim.urdf_file import urdf_for
 
 SECOND = "qpsolvers:quadprog" if "qpsolvers:quadprog" in available_solvers() else "osqp"
@@ -300,8 +301,8 @@ def test_every_scenario_runs_with_the_qp_in_pybullet(name):
 def test_free_standing_paper_scenarios_run_with_balance(name):
     from bodymap.sim.rig import PHYSICS_TOL
 
-    res = run_scenario(name, RunOptions(controller="qp", world="pybullet", tol=PHYSICS_TOL,
-                                        max_steps=60, extra={"free_base": True}))
+    res = run_scenario(name, RunOptions(controller="qp", world=WorldOptions("pybullet", free_base=True),
+                                        tol=PHYSICS_TOL, max_steps=60))
     a = res.arrays
     assert res.summary["controller"]["balance"] is True
     assert np.all(a["qp_status"][1:] >= 0)  # never a failed step
@@ -327,10 +328,8 @@ def test_absolute_weight_minimises_the_papers_absolute_metric():
     # times the V's angles) and the absolute ones (C applied to the V's absolute angles) cannot
     # both be met. Minimising only the absolute-state metric (weights 0, 1, 0) drives it to 0
     # and leaves the relative one where the two disagree; the run ends settled, not converged.
-    from bodymap.report import RunOptions, run_scenario
-
-    s = run_scenario("fig7-v-arm", RunOptions(controller="qp",
-                                              extra={"weights": (0.0, 1.0, 0.0)})).summary
+    s = run_scenario("fig7-v-arm", RunOptions(controller=ControllerOptions(
+        "qp", weights=(0.0, 1.0, 0.0)))).summary
     m = s["metrics"]
     assert m["absolute_state"]["final"] < 1e-6
     assert m["relative_state"]["final"] > 0.5

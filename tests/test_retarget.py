@@ -9,13 +9,13 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from bodymap.balance.options import BalanceOptions
 from bodymap.bodies import humanoid
 from bodymap.cli import main
 from bodymap.correspondence import Correspondence
 from bodymap.errors import CorrespondenceError, MotionFileError, RobotLoadError, UnknownNameError
 from bodymap.metrics import InducedMetrics
 from bodymap.motion import clip_to_demonstration, deepmimic_humanoid_map, read_deepmimic
-from bodymap.report import RunOptions
 from bodymap.retarget import (
     Retargeting,
     bvh_marker_map,
@@ -25,6 +25,7 @@ from bodymap.retarget import (
     retarget,
 )
 from bodymap.robots import load_imitator
+from bodymap.run.options import ControllerOptions, RunOptions, WorldOptions
 
 
 def _motions() -> Path:
@@ -242,7 +243,7 @@ def test_rewriting_an_existing_folder_replaces_its_files(tmp_path):
     out = tmp_path / "run"
     retarget(WALK, "quadruped", out=out, figures=False)
     (out / "keep.txt").write_text("mine")
-    r = retarget(WALK, "quadruped", options=RunOptions(gain=1.0), out=out, figures=False)
+    r = retarget(WALK, "quadruped", options=RunOptions(controller=ControllerOptions(gain=1.0)), out=out, figures=False)
     assert (out / "keep.txt").read_text() == "mine"
     assert json.loads((out / "summary.json").read_text())["controller"]["gain"] == 1.0
     _check_folder(out, r, "quadruped")
@@ -485,7 +486,7 @@ def _qp_available() -> bool:
 
 @pytest.mark.skipif(not _qp_available(), reason="needs bodymap.control.qp_controller")
 def test_a1_walks_the_clip_in_pybullet_with_qp_and_balance(tmp_path):
-    opt = RunOptions(world="pybullet", controller="qp", extra={"free_base": True, "balance": True})
+    opt = RunOptions(WorldOptions("pybullet", free_base=True), "qp", BalanceOptions(enabled=True))
     out = tmp_path / "a1"
     r = retarget(WALK, "a1", options=opt, out=out, figures=False)
     s = r.summary["retarget"]
@@ -528,9 +529,9 @@ def test_retargeter_reuses_its_controller_with_the_same_results(controller):
 
     if controller != "paper" and not _qp_available():
         pytest.skip("needs bodymap.control.qp_controller")
-    extra = {"free_base": True, "balance": True} if controller == "qp-balance" else (
-        {"free_base": True} if controller == "qp" else {})
-    opt = RunOptions(controller=controller.split("-")[0], extra=extra)
+    free = controller != "paper"
+    balance = BalanceOptions(enabled=True) if controller == "qp-balance" else BalanceOptions()
+    opt = RunOptions(WorldOptions(free_base=free or None), controller.split("-")[0], balance)
     rt = Retargeter("a1", options=opt)
     first = rt.run(WALK)
     again = rt.run(WALK)
@@ -548,7 +549,7 @@ def test_settle_ends_once_the_final_pose_comes_no_closer(monkeypatch):
     # approach instead of ending the motion 1 s later in the middle of the shift
     import bodymap.retarget as rt
 
-    opt = RunOptions(controller="qp", extra={"free_base": True, "balance": True})
+    opt = RunOptions(WorldOptions(free_base=True), "qp", BalanceOptions(enabled=True))
     r = retarget(WALK, "a1", options=opt)
     a, s = r.run.arrays, r.summary
     T, dt = s["demonstration_steps"], s["dt"]
@@ -569,8 +570,8 @@ def test_settle_ends_once_the_final_pose_comes_no_closer(monkeypatch):
         "relative_state"]["final"]
     # with physics the settle runs on (a robot tipping over after the clip is seen to fall)
     monkeypatch.setattr(rt, "SETTLE_PATIENCE", 0.2)
-    pb = retarget(WALK, "a1", options=RunOptions(world="pybullet", controller="qp",
-                                                 extra={"free_base": True, "balance": True}))
+    pb = retarget(WALK, "a1", options=RunOptions(WorldOptions("pybullet", free_base=True), "qp",
+                                                 BalanceOptions(enabled=True)))
     assert pb.summary["steps"] == T - 1 + math.ceil(rt.DEFAULT_SETTLE / pb.summary["dt"] - 1e-9)
 
 
@@ -580,7 +581,7 @@ def test_a1_qp_with_balance_tracks_better_than_standing_still(world):
     # the mapped walk is a trot: diagonal feet are wanted up together, and the balance lets
     # them swing over the line between the other two (line_margin); without balance the
     # a1 follows more closely (RMS ratio ~0.2) but rolls ~25 degrees about that line
-    opt = RunOptions(world=world, controller="qp", extra={"free_base": True, "balance": True})
+    opt = RunOptions(WorldOptions(world, free_base=True), "qp", BalanceOptions(enabled=True))
     r = retarget(WALK, "a1", options=opt)
     a = r.run.arrays
     eps = r.run.correspondence.eps > 0
@@ -603,19 +604,19 @@ def test_a1_qp_with_balance_tracks_better_than_standing_still(world):
 def test_free_standing_qp_retargeting_caps_joint_speeds_for_the_balance():
     from bodymap.retarget import BALANCE_SPEED
 
-    opt = RunOptions(controller="qp", extra={"free_base": True})
+    opt = RunOptions(WorldOptions(free_base=True), "qp")
     r = retarget(WALK, "a1", options=opt)
     speed = np.abs(np.diff(r.run.arrays["imitator_state"], axis=0)).max() / r.summary["dt"]
     assert BALANCE_SPEED * 0.9 < speed <= BALANCE_SPEED * (1 + 1e-9)  # reached, never passed
-    fast = retarget(WALK, "a1", options=RunOptions(controller="qp", rate_limit=math.inf,
-                                                   extra={"free_base": True}))
+    fast = retarget(WALK, "a1", options=RunOptions(WorldOptions(free_base=True),
+                                                   ControllerOptions("qp", rate_limit=math.inf)))
     assert np.abs(np.diff(fast.run.arrays["imitator_state"], axis=0)).max() / fast.summary["dt"] > 2 * BALANCE_SPEED
 
 
 def test_a_crouch_in_the_kinematic_world_is_no_fall():
     # getup_facedown: the human lies on the ground and gets up; the a1 follows with its
     # root at under half its standing height while its feet stay held and its trunk level
-    opt = RunOptions(controller="qp", extra={"free_base": True})
+    opt = RunOptions(WorldOptions(free_base=True), "qp")
     r = retarget(_motions() / "humanoid3d_getup_facedown.txt", "a1", options=opt)
     bal = r.summary["retarget"]["balance"]
     z = r.base[:, 2]
@@ -631,7 +632,7 @@ def test_free_standing_quadruped_rig_holds_its_limits_in_pybullet():
     # push a joint held exactly there ~0.02 rad past it, so the QP keeps a margin in physics
     from bodymap.retarget import PHYSICS_LIMIT_MARGIN
 
-    opt = RunOptions(world="pybullet", controller="qp", extra={"free_base": True})
+    opt = RunOptions(WorldOptions("pybullet", free_base=True), "qp")
     r = retarget(WALK, "quadruped", options=opt)
     lim = r.summary["retarget"]["joint_limits"]
     assert lim["held"] and lim["violations"] == 0
@@ -650,7 +651,7 @@ def test_the_first_row_is_the_base_the_qp_started_from():
 
     from bodymap.balance.contacts import foot_contact_candidates
 
-    opt = RunOptions(controller="qp", extra={"free_base": True})
+    opt = RunOptions(WorldOptions(free_base=True), "qp")
     r = retarget(WALK, "a1", options=opt)
     base = r.base[0]  # x y z, quaternion w x y z
     robot = r.imitator.model

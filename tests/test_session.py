@@ -13,7 +13,8 @@ from bodymap.correspondence import Correspondence
 from bodymap.errors import ConfigError
 from bodymap.metrics import InducedMetrics
 from bodymap.motion.scripted import keyframe_demonstration
-from bodymap.report import RunOptions, run_scenario
+from bodymap.report import run_scenario
+from bodymap.run.options import ControllerOptions, RunOptions
 from bodymap.run.recorder import load_trace, read_summary
 from bodymap.run.session import run_imitation
 from bodymap.scenarios import SCENARIOS
@@ -81,7 +82,7 @@ def test_impersistence_under_a_severe_rate_cap(results):
     p = s["tip_path_length_m"]["LW"]
     assert p["imitator"] < 0.6 * p["demonstrator"]  # the loop is cut short
     # without the cap the same imitator keeps up and traces the loop
-    free = run_scenario("fig6-impersistence", RunOptions(rate_limit=math.inf)).summary
+    free = run_scenario("fig6-impersistence", RunOptions(controller=ControllerOptions(rate_limit=math.inf))).summary
     assert free["subgoal_reached_during_demonstration"]["steps"] > r["of"] / 2
     q = free["tip_path_length_m"]["LW"]
     assert q["imitator"] == pytest.approx(q["demonstrator"], rel=0.1)

@@ -10,7 +10,7 @@ from bodymap.control.paper import PaperController
 from bodymap.errors import ConfigError
 from bodymap.mappings import get_mapping
 from bodymap.motion.scripted import function_demonstration
-from bodymap.session import run_imitation
+from bodymap.run.session import run_imitation
 from bodymap.sim.kinematic import KinematicWorld
 from bodymap.subgoals import ReactiveSubgoals, SubgoalMemory, chord_deviation
 

@@ -34,7 +34,7 @@ from pathlib import Path
 import pybullet_data
 
 import bodymap.retarget as rt
-from bodymap.report import RunOptions
+from bodymap.balance.options import BalanceOptions
 from bodymap.retarget import (
     Retargeter,
     marker_map_for,
@@ -43,6 +43,7 @@ from bodymap.retarget import (
     run_prepared,
     see_clip,
 )
+from bodymap.run.options import RunOptions, WorldOptions
 
 
 def _median(xs: list[float]) -> float:
@@ -61,8 +62,8 @@ def _timed(fn):  # type: ignore[no-untyped-def]
 
 
 def kinematic(clip: Path, repeat: int, controller: str = "qp") -> dict[str, float]:
-    extra = {"free_base": True, "balance": True} if controller == "qp" else {"free_base": True}
-    opt = RunOptions(controller=controller, extra=extra)
+    balance = BalanceOptions(enabled=True) if controller == "qp" else BalanceOptions()
+    opt = RunOptions(WorldOptions(free_base=True), controller, balance)
     warm_rt = Retargeter("a1", options=opt)
     warm_rt.run(clip)  # warm-up (imports, caches)
     cold, warm, read, seen, setup, loop, steps = [], [], [], [], [], [], []
@@ -115,10 +116,8 @@ class _PhysicsClock:
 
 
 def physics(clip: Path, repeat: int, controller: str) -> dict[str, float]:
-    extra = {"free_base": True}
-    if controller == "qp":
-        extra["balance"] = True
-    opt = RunOptions(world="pybullet", controller=controller, extra=extra)
+    balance = BalanceOptions(enabled=True) if controller == "qp" else BalanceOptions()
+    opt = RunOptions(WorldOptions("pybullet", free_base=True), controller, balance)
     rt_ = Retargeter("a1", options=opt)
     job = rt_.prepare(clip)
     ctrl = rt_.controller(job.seen.demonstration.dt)

@@ -18,8 +18,9 @@ import time
 import numpy as np
 import pybullet_data
 
-from bodymap.report import RunOptions
+from bodymap.balance.options import BalanceOptions
 from bodymap.retarget import retarget
+from bodymap.run.options import RunOptions, WorldOptions
 
 CLIPS = ("walk", "run", "jump", "kick", "punch", "dance_a", "dance_b", "spin", "crawl",
          "backflip", "cartwheel", "roll", "spinkick", "getup_facedown", "getup_faceup")
@@ -27,7 +28,7 @@ CLIPS = ("walk", "run", "jump", "kick", "punch", "dance_a", "dance_b", "spin", "
 
 def survey(clip: str, robot: str, world: str, balance: bool) -> dict[str, float | bool]:
     path = f"{pybullet_data.getDataPath()}/data/motions/humanoid3d_{clip}.txt"
-    opt = RunOptions(world=world, controller="qp", extra={"free_base": True, "balance": balance})
+    opt = RunOptions(WorldOptions(world, free_base=True), "qp", BalanceOptions(enabled=balance))
     r = retarget(path, robot, options=opt)
     a = r.run.arrays
     eps = r.run.correspondence.eps > 0

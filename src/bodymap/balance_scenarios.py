@@ -4,8 +4,8 @@ Each scenario is built from bodymap's own pieces: a keyframe demonstration of th
 (:func:`bodymap.motion.scripted.keyframe_demonstration`), a correspondence
 (:meth:`bodymap.correspondence.Correspondence.from_weights`), the imitator standing free on
 the plane (:class:`bodymap.sim.rig.PyBulletRig`, or the kinematic world), the QP controller
-(:class:`bodymap.control.qp_controller.QPController`) and the session loop
-(:func:`bodymap.session.run_imitation`).
+(:class:`bodymap.control.qp_controller.QPController`), built by
+:mod:`bodymap.run.factory`, and the session loop (:func:`bodymap.run.session.run_imitation`).
 
 =====================  =========================================================================
 scenario               what happens
@@ -47,7 +47,10 @@ from bodymap.bodies import get_body
 from bodymap.correspondence import Correspondence
 from bodymap.errors import ConfigError, UnknownNameError
 from bodymap.motion.scripted import Demonstration, keyframe_demonstration
-from bodymap.session import RunResult, run_imitation
+from bodymap.run.factory import make_controller, make_world
+from bodymap.run.options import ControllerOptions, WorldOptions
+from bodymap.run.recorder import RunResult
+from bodymap.run.session import run_imitation
 
 __all__ = [
     "A1_STAND",
@@ -184,9 +187,9 @@ def run_balance(name: str, *, balance: bool = True, world: str = "pybullet",
     The summary gains ``balance`` with the run's tilt, margin and lift measurements.
     """
     from bodymap.control.options import QPOptions
-    from bodymap.control.qp_controller import QPController
-    from bodymap.sim.kinematic import KinematicWorld
 
+    if world not in ("pybullet", "kinematic"):
+        raise ConfigError(f"world={world!r}; expected 'pybullet' or 'kinematic'")
     sc = get_balance_scenario(name)
     model, urdf = sc.imitator()
     demo = sc.demonstration()
@@ -196,28 +199,19 @@ def run_balance(name: str, *, balance: bool = True, world: str = "pybullet",
         rate_limit = RATE if sc.rate_limit is None else sc.rate_limit
     qp_names = {f.name for f in fields(QPOptions)}
     qp = {k: v for k, v in controller_options.items() if k in qp_names}
-    if solver is not None:
-        qp["solver"] = solver
     more = {k: v for k, v in controller_options.items() if k not in qp_names}
     if margin is not None:
         more["margin"] = margin
-    controller = QPController(urdf, tuple(model.dof_names),
-                              QPOptions(gain=0.5, rate_limit=rate_limit, **qp),
-                              replace(sc.balance, enabled=balance, **more),
-                              floating_base=True, absolute_model=model)
+    controller = make_controller(ControllerOptions("qp", gain=0.5, solver=solver),
+                                 replace(sc.balance, enabled=balance, **more), model,
+                                 rate=rate_limit, urdf=urdf, floating_base=True, **qp)
+    w = make_world(WorldOptions(world, free_base=True, video=video), model, DT, urdf=urdf,
+                   free_base=True, rest_state=start, **(rig_options or {}))
     if world == "pybullet":
-        from bodymap.sim.rig import PyBulletRig
-
-        w: Any = PyBulletRig(urdf, tuple(model.dof_names), fixed_base=False, control_dt=DT,
-                             rest_state=start, video=video, **(rig_options or {}))
         # one control step holding the start pose before the run's reset: the rig has then
         # settled on its feet once (the one-foot humanoid balance is that sensitive to how
         # it starts; the runs' tests were measured so)
         w.apply(start)
-    elif world == "kinematic":
-        w = KinematicWorld(model.lower, model.upper, DT)
-    else:
-        raise ConfigError(f"world={world!r}; expected 'pybullet' or 'kinematic'")
     try:
         result = run_imitation(demo, C, model, controller, w, max_steps=max_steps, start=start,
                                name=name, fk="rigid", on_step=getattr(w, "on_step", None))

@@ -5,7 +5,7 @@ from __future__ import annotations
 import argparse
 import sys
 from collections.abc import Sequence
-from typing import Any
+from typing import Any, NamedTuple
 
 from bodymap.errors import BodymapError, ConfigError
 
@@ -30,36 +30,67 @@ def _cmd_scenarios(args: argparse.Namespace) -> int:
     return 0
 
 
-def _options(args: argparse.Namespace) -> Any:
-    from bodymap.report import RunOptions
+class _Chosen(NamedTuple):
+    """What the command line asked for, as options (nothing downstream sees ``args``)."""
 
-    opt = RunOptions(gain=args.gain, rate_limit=args.rate_limit, max_steps=args.max_steps,
-                     tol=args.tol, fk=args.fk, seed=args.seed, start_noise=args.start_noise,
-                     world=getattr(args, "world", "kinematic"),
-                     controller=getattr(args, "controller", "paper"))
-    for key in ("weights", "norm", "margin", "solver", "balance", "video", "free_base"):
-        if getattr(args, key, None) is not None:
-            opt.extra[key] = getattr(args, key)
-    opt.check()
-    return opt
+    run: Any  # RunOptions
+    subgoals: Any  # SubgoalOptions
+    output: Any  # OutputOptions
 
 
-def _subgoals(args: argparse.Namespace) -> Any:
-    if getattr(args, "subgoals", "reactive") == "reactive":
-        return None
-    from bodymap.subgoals import SubgoalMemory
+def options_from_args(args: argparse.Namespace) -> _Chosen:
+    """The command line's arguments as typed options (each checked once, by its class)."""
+    from bodymap.balance.options import BalanceOptions
+    from bodymap.run.options import (
+        ControllerOptions,
+        OutputOptions,
+        RunOptions,
+        SubgoalOptions,
+        WorldOptions,
+    )
 
-    return SubgoalMemory(args.granularity, every=args.every, threshold=args.threshold,
-                         reach_tol=args.reach_tol, max_size=args.memory_size,
-                         deferred=args.deferred)
+    def given(**kw: Any) -> dict[str, Any]:
+        return {k: v for k, v in kw.items() if v is not None}
+
+    balance = given(margin=getattr(args, "margin", None), enabled=getattr(args, "balance", None))
+    try:
+        balance_opt = BalanceOptions(**balance)
+    except ConfigError as e:
+        raise ConfigError(f"--margin {balance.get('margin')!r}: {e}") from None
+    run = RunOptions(
+        world=WorldOptions(getattr(args, "world", "kinematic"),
+                           free_base=getattr(args, "free_base", None),
+                           video=getattr(args, "video", None)),
+        controller=ControllerOptions(getattr(args, "controller", "paper"), gain=args.gain,
+                                     rate_limit=args.rate_limit,
+                                     weights=getattr(args, "weights", None),
+                                     norm=getattr(args, "norm", None),
+                                     solver=getattr(args, "solver", None)),
+        balance=balance_opt, max_steps=args.max_steps, tol=args.tol, fk=args.fk,
+        seed=args.seed, start_noise=args.start_noise)
+    subgoals = SubgoalOptions(getattr(args, "subgoals", "reactive"),
+                              **given(granularity=getattr(args, "granularity", None),
+                                      every=getattr(args, "every", None),
+                                      threshold=getattr(args, "threshold", None),
+                                      reach_tol=getattr(args, "reach_tol", None),
+                                      memory_size=getattr(args, "memory_size", None),
+                                      deferred=getattr(args, "deferred", None)))
+    output = OutputOptions(args.out, figures=not getattr(args, "no_figures", False))
+    return _Chosen(run, subgoals, output)
+
+
+def _subgoals(chosen: _Chosen) -> Any:
+    from bodymap.run.factory import make_subgoals
+
+    return make_subgoals(chosen.subgoals)
 
 
 def _cmd_run(args: argparse.Namespace) -> int:
     from bodymap.report import run_scenario
 
-    opt = _options(args)
-    res = run_scenario(args.scenario, opt, subgoals=_subgoals(args), progress=_progress)
-    out = res.write(args.out)
+    chosen = options_from_args(args)
+    res = run_scenario(args.scenario, chosen.run, subgoals=_subgoals(chosen), progress=_progress)
+    out = res.write(chosen.output.out)
     s = res.summary
     m = s["metrics"]
     print(f"{args.scenario}: {s['steps']} steps, converged={s['converged']}, final metrics "
@@ -73,8 +104,9 @@ def _cmd_run(args: argparse.Namespace) -> int:
 def _cmd_compare(args: argparse.Namespace) -> int:
     from bodymap.compare import compare_scenario
 
-    cmp = compare_scenario(args.scenario, _options(args), _subgoals(args), progress=_progress)
-    out = cmp.write(args.out)
+    chosen = options_from_args(args)
+    cmp = compare_scenario(args.scenario, chosen.run, _subgoals(chosen), progress=_progress)
+    out = cmp.write(chosen.output.out)
     print(cmp.headline() + f" -> {out}")
     return 0 if cmp.converged else 1
 
@@ -82,9 +114,10 @@ def _cmd_compare(args: argparse.Namespace) -> int:
 def _cmd_demo(args: argparse.Namespace) -> int:
     from bodymap.report import demo_report
 
-    results = demo_report(args.out, options=_options(args))
+    chosen = options_from_args(args)
+    results = demo_report(chosen.output.out, options=chosen.run)
     bad = [n for n, s in results.items() for c in s["claims"] if not c["holds"]]
-    print(f"{len(results)} scenarios written to {args.out}/index.md; "
+    print(f"{len(results)} scenarios written to {chosen.output.out}/index.md; "
           f"{'all claims hold' if not bad else 'claims failing in: ' + ', '.join(sorted(set(bad)))}")
     return 0 if not bad else 1
 
@@ -92,7 +125,10 @@ def _cmd_demo(args: argparse.Namespace) -> int:
 def _cmd_retarget(args: argparse.Namespace) -> int:
     from bodymap.retarget import retarget_command
 
-    return retarget_command(args, _options(args), _subgoals(args), progress=_progress)
+    chosen = options_from_args(args)
+    return retarget_command(args.motion, args.robot, args.map, chosen.run, _subgoals(chosen),
+                            chosen.output, settle=args.settle, bvh_up=args.bvh_up,
+                            bvh_forward=args.bvh_forward, progress=_progress)
 
 
 def _cmd_export_urdf(args: argparse.Namespace) -> int:
@@ -129,23 +165,29 @@ def _weights(text: str) -> tuple[float, float, float]:
 
 
 def _add_run_options(p: argparse.ArgumentParser) -> None:
+    from bodymap.run.options import ControllerOptions, RunOptions
+
+    run, ctl = RunOptions(), ControllerOptions()
     from bodymap.balance.options import BalanceOptions
 
     g = p.add_argument_group("imitation")
-    g.add_argument("--gain", type=float, default=0.5,
-                   help="fraction of the error removed per step (default 0.5, the paper's)")
+    g.add_argument("--gain", type=float, default=ctl.gain,
+                   help=f"fraction of the error removed per step (default {ctl.gain:g}, the "
+                        "paper's)")
     g.add_argument("--rate-limit", type=float, default=None,
                    help="cap on each DOF's change per step [rad/step] (default: the scenario's; "
                         "retarget: the URDF's velocity limits, and 2.5 rad/s for a free robot "
                         "with the QP and balance)")
-    g.add_argument("--max-steps", type=_positive_int, default=5000, help="step cap (default 5000)")
-    g.add_argument("--tol", type=float, default=1e-3,
-                   help="final tolerance on the relative-state metric [rad] (default 1e-3)")
+    g.add_argument("--max-steps", type=_positive_int, default=run.max_steps,
+                   help=f"step cap (default {run.max_steps})")
+    g.add_argument("--tol", type=float, default=run.tol,
+                   help=f"final tolerance on the relative-state metric [rad] (default {run.tol:g})")
     g.add_argument("--fk", choices=("paper", "rigid"), default=None,
                    help="forward kinematics of pictures and paths (default: paper in the "
                         "kinematic world, rigid in PyBullet)")
-    g.add_argument("--seed", type=int, default=0, help="seed of --start-noise (default 0)")
-    g.add_argument("--start-noise", type=float, default=0.0,
+    g.add_argument("--seed", type=int, default=run.seed,
+                   help=f"seed of --start-noise (default {run.seed})")
+    g.add_argument("--start-noise", type=float, default=run.start_noise,
                    help="random perturbation of the imitator's start [rad] (default 0)")
     w = p.add_argument_group("world")
     w.add_argument("--world", choices=("kinematic", "pybullet"), default="kinematic",
@@ -172,23 +214,27 @@ def _add_run_options(p: argparse.ArgumentParser) -> None:
 
 
 def _add_memory_options(p: argparse.ArgumentParser, source: bool = True) -> None:
+    from bodymap.run.options import GRANULARITIES, SubgoalOptions
+
+    sub = SubgoalOptions()
     g = p.add_argument_group("subgoal memory")
     if source:
         g.add_argument("--subgoals", choices=("reactive", "memory"), default="reactive",
                        help="reactive (the paper's, default) or a memory of subgoals")
-    g.add_argument("--granularity", choices=("every", "keypoints", "end"), default="every",
-                   help="how the demonstration is cut into subgoals (default every)")
-    g.add_argument("--every", type=_positive_int, default=1,
-                   help="with --granularity every: one subgoal per this many steps (default 1)")
-    g.add_argument("--threshold", type=float, default=0.1,
+    g.add_argument("--granularity", choices=GRANULARITIES, default=sub.granularity,
+                   help=f"how the demonstration is cut into subgoals (default {sub.granularity})")
+    g.add_argument("--every", type=_positive_int, default=sub.every,
+                   help=f"with --granularity every: one subgoal per this many steps "
+                        f"(default {sub.every})")
+    g.add_argument("--threshold", type=float, default=sub.threshold,
                    help="with --granularity keypoints: a key point once the target has moved "
-                        "this far on the induced L1 metric [rad] (default 0.1)")
-    g.add_argument("--reach-tol", type=float, default=0.02,
+                        f"this far on the induced L1 metric [rad] (default {sub.threshold:g})")
+    g.add_argument("--reach-tol", type=float, default=sub.reach_tol,
                    help="a subgoal is reached within this induced L1 distance [rad] "
-                        "(default 0.02)")
-    g.add_argument("--memory-size", type=_positive_int, default=10_000,
+                        f"(default {sub.reach_tol:g})")
+    g.add_argument("--memory-size", type=_positive_int, default=sub.memory_size,
                    help="most subgoals held at once; when full the one whose removal strays "
-                        "least from the demonstrated path is dropped (default 10000)")
+                        f"least from the demonstrated path is dropped (default {sub.memory_size})")
     g.add_argument("--deferred", action="store_true",
                    help="deferred imitation: start once the demonstration is over")
 

@@ -42,7 +42,7 @@ import numpy as np
 
 from bodymap.errors import ConfigError
 from bodymap.fileio import make_folder, write_json, write_with
-from bodymap.session import RunResult
+from bodymap.run.recorder import RunResult
 from bodymap.subgoals import ReactiveSubgoals, SubgoalMemory
 
 FIDELITY_MEASURE = ("discrete Frechet distance [m] between the imitator's segment-tip path and "
@@ -374,6 +374,17 @@ def _stderr(msg: str) -> None:
     print(msg, file=sys.stderr)
 
 
+def _json_safe(v: Any) -> Any:
+    """``v`` with infinite floats as ``"inf"`` (JSON has none), nested dicts and lists too."""
+    if isinstance(v, dict):
+        return {k: _json_safe(x) for k, x in v.items()}
+    if isinstance(v, (list, tuple)):
+        return [_json_safe(x) for x in v]
+    if isinstance(v, float) and math.isinf(v):
+        return "inf" if v > 0 else "-inf"
+    return v
+
+
 def compare_scenario(name: str, options: Any = None, memory: SubgoalMemory | None = None,
                      progress: Callable[[int, int], None] | None = None,
                      log: Callable[[str], None] | None = _stderr) -> Comparison:
@@ -381,39 +392,39 @@ def compare_scenario(name: str, options: Any = None, memory: SubgoalMemory | Non
 
     Both runs go through :func:`bodymap.report.run_scenario` with the same options, so any
     controller and world it supports (``RunOptions(controller=..., world=...)``) is compared
-    the same way. A video path in ``options.extra["video"]`` gets the run's role appended to
-    its stem (``run-reactive.mp4``, ``run-memory.mp4``).
+    the same way. A video path (``options.world.video``) gets the run's role appended to its
+    stem (``run-reactive.mp4``, ``run-memory.mp4``).
 
     Args:
         name: Scenario name.
-        options: A :class:`~bodymap.report.RunOptions` (default: the scenario's defaults).
+        options: A :class:`~bodymap.run.options.RunOptions` (default: the scenario's defaults).
         memory: The memory of the second run (default ``SubgoalMemory()``: every step).
         progress: Passed to each run (``progress(step, max_steps)``).
         log: Called with one line per run on the way (default: stderr; ``None``: silent).
     """
-    from bodymap.report import RunOptions, run_scenario
+    from bodymap.report import run_scenario
+    from bodymap.run.options import RunOptions
     from bodymap.scenarios import get_scenario
 
     sc = get_scenario(name)
     opt = options or RunOptions()
-    opt.check()
     memory = memory if memory is not None else SubgoalMemory()
     if not isinstance(memory, SubgoalMemory):
         raise ConfigError(f"memory={memory!r}; expected a SubgoalMemory")
     runs = {}
     for k, (role, source) in enumerate((("reactive", ReactiveSubgoals()), ("memory", memory)), 1):
         t0 = time.perf_counter()
-        run_opt = dataclasses.replace(opt, extra=dict(opt.extra))
-        if run_opt.extra.get("video"):  # one video per run: NAME-reactive.mp4, NAME-memory.mp4
-            v = Path(run_opt.extra["video"])
-            run_opt.extra["video"] = str(v.with_name(f"{v.stem}-{role}{v.suffix}"))
+        run_opt = opt
+        if opt.world.video:  # one video per run: NAME-reactive.mp4, NAME-memory.mp4
+            v = Path(opt.world.video)
+            run_opt = dataclasses.replace(opt, world=dataclasses.replace(
+                opt.world, video=str(v.with_name(f"{v.stem}-{role}{v.suffix}"))))
         runs[role] = res = run_scenario(name, run_opt, subgoals=source, progress=progress)
         if log:
             log(f"[{k}/2] {name} {role}: {res.summary['steps']} steps, converged="
                 f"{res.summary['converged']} ({time.perf_counter() - t0:.1f} s)")
     t0 = time.perf_counter()
-    options_used = {k: (v if not (isinstance(v, float) and math.isinf(v)) else "inf")
-                    for k, v in dataclasses.asdict(opt).items()}
+    options_used = _json_safe(dataclasses.asdict(opt))
     cmp = compare_runs(runs["reactive"], runs["memory"], memory, sc.tracked, name, options_used)
     if log:
         log(f"measures: {time.perf_counter() - t0:.1f} s")

@@ -2,100 +2,55 @@
 
 from __future__ import annotations
 
-import math
 import sys
 import time
 from collections.abc import Callable
-from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-import numpy as np
-
 from bodymap.bodies import get_body
-from bodymap.control.paper import PaperController
 from bodymap.errors import ConfigError
 from bodymap.fileio import write_json, write_text
 from bodymap.mappings import get_mapping
 from bodymap.plots import path_length, segment_points
+from bodymap.run.factory import make_controller, make_world, start_state
+from bodymap.run.options import RunOptions
+from bodymap.run.recorder import RunResult
+from bodymap.run.session import run_imitation
 from bodymap.scenarios import SCENARIOS, get_scenario
-from bodymap.session import RunResult, run_imitation
-from bodymap.sim.kinematic import KinematicWorld
 from bodymap.subgoals import SubgoalSource
-
-
-@dataclass
-class RunOptions:
-    """Options of ``bodymap run`` (all optional; ``None`` = the scenario's default).
-
-    Attributes:
-        gain: Fraction of the error removed per step, (0, 1].
-        rate_limit: Cap per DOF [rad/step] (``inf``: none).
-        max_steps: Step cap.
-        tol: Final tolerance on the induced relative-state L1 metric [rad].
-        fk: ``"paper"`` or ``"rigid"`` forward kinematics for the pictures and paths.
-        seed: With ``start_noise`` > 0, seeds a random perturbation of the imitator's start.
-        start_noise: Std-dev [rad] of that perturbation (clipped to the ranges).
-        world: ``"kinematic"`` or ``"pybullet"``.
-        controller: ``"paper"`` or ``"qp"``.
-    """
-
-    gain: float = 0.5
-    rate_limit: float | None = None
-    max_steps: int = 5000
-    tol: float = 1e-3
-    fk: str | None = None
-    seed: int = 0
-    start_noise: float = 0.0
-    world: str = "kinematic"
-    controller: str = "paper"
-    extra: dict[str, Any] = field(default_factory=dict)
-
-    def check(self) -> None:
-        if not (0 < self.gain <= 1):
-            raise ConfigError(f"--gain {self.gain!r}: expected a fraction in (0, 1]")
-        if self.rate_limit is not None and not (self.rate_limit > 0):
-            raise ConfigError(f"--rate-limit {self.rate_limit!r}: expected a positive cap "
-                              "[rad/step] or inf")
-        if self.max_steps < 1:
-            raise ConfigError(f"--max-steps {self.max_steps!r}: expected an integer >= 1")
-        if not (self.tol > 0 and math.isfinite(self.tol)):
-            raise ConfigError(f"--tol {self.tol!r}: expected a positive tolerance [rad]")
-        if self.fk not in (None, "paper", "rigid"):
-            raise ConfigError(f"--fk {self.fk!r}: expected 'paper' or 'rigid'")
-        if self.world not in ("kinematic", "pybullet"):
-            raise ConfigError(f"--world {self.world!r}: expected 'kinematic' or 'pybullet'")
-        if self.controller not in ("paper", "qp"):
-            raise ConfigError(f"--controller {self.controller!r}: expected 'paper' or 'qp'")
-        if self.start_noise < 0:
-            raise ConfigError(f"--start-noise {self.start_noise!r}: expected >= 0 [rad]")
 
 
 def run_scenario(name: str, options: RunOptions | None = None,
                  subgoals: SubgoalSource | None = None,
                  progress: Callable[[int, int], None] | None = None) -> RunResult:
-    """Run a paper scenario by name with the given options; returns the result (not written)."""
+    """Run a paper scenario by name with the given options; returns the result (not written).
+
+    The world and the controller come from :mod:`bodymap.run.factory` (the paper's
+    reproduction: the paper's controller in the kinematic world, at the scenario's rate cap).
+    """
     opt = options or RunOptions()
-    opt.check()
     sc = get_scenario(name)
     C = get_mapping(sc.mapping)
     demo = sc.demonstration()
     imitator = get_body(C.imitator or "")
-    rate = sc.rate_limit if opt.rate_limit is None else opt.rate_limit
-    start = imitator.rest_state()
-    if opt.start_noise > 0:
-        rng = np.random.default_rng(opt.seed)
-        start = imitator.clip(start + rng.normal(0, opt.start_noise, imitator.n_dofs))
-    if opt.world != "kinematic" or opt.controller != "paper":
-        from bodymap import integration
-
-        return integration.run_scenario_extended(sc, C, demo, imitator, opt, rate, start,
-                                                 subgoals, progress)
-    controller = PaperController(opt.gain, rate)
-    world = KinematicWorld(imitator.lower, imitator.upper, demo.dt)
-    result = run_imitation(demo, C, imitator, controller, world, subgoals, tol=opt.tol,
-                           max_steps=opt.max_steps, start=start, name=name,
-                           fk=opt.fk or "paper", progress=progress)
+    start = start_state(imitator, opt.start_noise, opt.seed)
+    free = bool(opt.world.free_base)
+    world = make_world(opt.world, imitator, demo.dt, free_base=free, demonstrator=demo.body)
+    try:
+        controller = make_controller(opt.controller, opt.balance, imitator,
+                                     rate=sc.rate_limit, floating_base=free)
+        fk = opt.fk or ("rigid" if opt.world.kind == "pybullet" else "paper")
+        result = run_imitation(demo, C, imitator, controller, world, subgoals, tol=opt.tol,
+                               max_steps=opt.max_steps, start=start, name=name, fk=fk,
+                               progress=progress, on_step=getattr(world, "on_step", None))
+        finish = getattr(world, "finish", None)
+        if finish is not None:
+            result.extras.update(finish() or {})
+    finally:
+        world.close()
+    if opt.world.kind != "kinematic" or opt.controller.kind != "paper":
+        result.summary["world_options"] = opt.summary()
     annotate(result, sc.tracked)
     return result
 

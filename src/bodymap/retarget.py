@@ -98,8 +98,9 @@ from bodymap.motion.perception import (
     deepmimic_v_map,
 )
 from bodymap.motion.skeleton import MotionClip
-from bodymap.report import RunOptions
 from bodymap.robots import Imitator, load_imitator
+from bodymap.run.factory import make_controller, make_world
+from bodymap.run.options import OutputOptions, RunOptions
 from bodymap.run.recorder import RunResult
 from bodymap.run.session import run_imitation
 from bodymap.subgoals import SubgoalSource
@@ -437,7 +438,7 @@ class Retargeting:
     """A retargeting run: the session's result plus the robot's joint trajectory.
 
     Attributes:
-        run: The :class:`~bodymap.session.RunResult` (arrays, summary, correspondence).
+        run: The :class:`~bodymap.run.recorder.RunResult` (arrays, summary, correspondence).
         imitator: The robot or rig.
         perception: What perception gave up (:class:`~bodymap.motion.perception.PerceptionInfo`).
         times: (K,) time of each recorded row [s].
@@ -632,9 +633,9 @@ class Retargeter:
             (:func:`bodymap.robots.load_imitator`), or an :class:`~bodymap.robots.Imitator`.
         mapping: A correspondence file, a ready-made map's name, or a
             :class:`~bodymap.correspondence.Correspondence`; default the robot's own map.
-        options: World, controller, gain, rate limit, tolerance, ... (``RunOptions``; its
-            ``extra`` holds ``free_base``, ``balance``, ``margin``, ``video``, ...). The rate
-            limit defaults to each joint's velocity limit times the step; the FK to ``"rigid"``.
+        options: World, controller, balance, tolerance, ...
+            (:class:`~bodymap.run.options.RunOptions`). The rate limit defaults to each
+            joint's velocity limit times the step; the FK to ``"rigid"``.
         settle: A run stops this long [s] after the clip's last frame at the latest (or at
             ``options.max_steps``), or earlier once the final pose is reached within tol
             or (kinematic world) has come no closer for :data:`SETTLE_PATIENCE`.
@@ -651,11 +652,10 @@ class Retargeter:
         from bodymap.bodies import get_body
 
         opt = options or RunOptions()
-        opt.check()
         if settle is not None and not (settle >= 0 and math.isfinite(settle)):
             raise ConfigError(f"settle={settle!r}; expected a time >= 0 [s]")
         imitator = robot if isinstance(robot, Imitator) else load_imitator(
-            robot, free_base=opt.extra.get("free_base"))
+            robot, free_base=opt.world.free_base)
         spec = mapping if mapping is not None else imitator.default_map
         if spec is None:
             raise ConfigError(f"robot {imitator.name!r} has no ready-made map; give --map FILE "
@@ -681,7 +681,7 @@ class Retargeter:
             motion, bvh_up=bvh_up, bvh_forward=bvh_forward)
         mm = marker_map_for(clip, body)
         seen = see_clip(clip, body, mm, fk=fk)
-        if opt.world == "pybullet":
+        if opt.world.kind == "pybullet":
             from bodymap.sim.rig import PHYSICS_HZ
 
             step = _physics_dt(seen.demonstration.dt, PHYSICS_HZ)
@@ -735,52 +735,30 @@ def prepare(motion: str | os.PathLike[str] | MotionClip, robot: str | os.PathLik
 
 def _world(job: _Prepared, dt: float) -> Any:
     im, opt = job.imitator, job.options
-    if opt.world == "kinematic":
-        from bodymap.sim.kinematic import KinematicWorld
-
-        return KinematicWorld(im.lower, im.upper, dt)
-    from bodymap.sim.rig import PyBulletRig
-    from bodymap.sim.urdf_file import urdf_for
-
-    demo = job.seen.demonstration.body
-    video = opt.extra.get("video")
     # The demonstrator's ghost is only worth its cost (posing 28 joints every step, ~3x the
     # rest of the framework's work per step) when someone watches: with a video.
-    ghost = video is not None
-    return PyBulletRig(im.urdf or urdf_for(im.model), im.dof_names,
-                       fixed_base=not im.floating_base, control_dt=dt,
-                       demonstrator_urdf=urdf_for(demo) if ghost else None,
-                       demonstrator_dofs=demo.dof_names if ghost else None,
-                       video=video, rest_state=im.standing)
+    ghost = opt.world.video is not None
+    return make_world(opt.world, im.model, dt, urdf=im.urdf, free_base=im.floating_base,
+                      demonstrator=job.seen.demonstration.body if ghost else None, rest_state=im.standing)
 
 
 def _controller(job: _Prepared, dt: float) -> Any:
     im, opt = job.imitator, job.options
-    if opt.controller == "paper":
-        from bodymap.control.paper import PaperController
-
-        rate: Any = _rates(im, dt) if opt.rate_limit is None else opt.rate_limit
-        return PaperController(opt.gain, rate)
-    from bodymap.control.qp_controller import QPController
-    from bodymap.integration import balance_options, qp_options
-    from bodymap.sim.urdf_file import urdf_for
-
-    extra = opt.extra
-    balance = bool(extra.get("balance", im.floating_base))
-    if opt.rate_limit is not None:
-        rate: float = opt.rate_limit
-    elif im.floating_base and balance:
+    if opt.controller.kind == "paper":
+        return make_controller(opt.controller, opt.balance, im.model, rate=_rates(im, dt))
+    if im.floating_base and opt.balance.active(im.floating_base):
         rate = BALANCE_SPEED * dt  # quasi-static balance: see BALANCE_SPEED
     else:
         rate = math.inf  # the URDF's velocity limits only
-    limit_margin = PHYSICS_LIMIT_MARGIN if opt.world == "pybullet" else 0.0
-    return QPController(im.urdf or urdf_for(im.model), im.dof_names,
-                        qp_options(opt.gain, rate, extra, limit_margin=limit_margin),
-                        # a clip's targets never pass through the standing pose: feet go up
-                        # when the subgoal lifts them, not when it moves them from the start
-                        balance_options({**extra, "balance": balance},
-                                        move_threshold=math.inf),
-                        floating_base=im.floating_base, absolute_model=im.model)
+    physics = opt.world.kind == "pybullet"
+    return make_controller(
+        opt.controller,
+        # a clip's targets never pass through the standing pose: feet go up when the
+        # subgoal lifts them, not when it moves them from the start
+        dataclasses.replace(opt.balance, enabled=opt.balance.active(im.floating_base),
+                move_threshold=math.inf),
+        im.model, rate=rate, urdf=im.urdf, floating_base=im.floating_base,
+        limit_margin=PHYSICS_LIMIT_MARGIN if physics else 0.0)
 
 
 def run_prepared(job: _Prepared, subgoals: SubgoalSource | None = None, *,
@@ -803,7 +781,7 @@ def run_prepared(job: _Prepared, subgoals: SubgoalSource | None = None, *,
         t0 = time.perf_counter()
         res = run_imitation(demo, job.C, im.model, controller, world, subgoals, tol=opt.tol,
                             max_steps=max_steps, start=im.standing, name=demo.name, fk=job.fk,
-                            patience=None if math.isinf(settle) or opt.world == "pybullet"
+                            patience=None if math.isinf(settle) or opt.world.kind == "pybullet"
                             else max(1, math.ceil(SETTLE_PATIENCE / dt - 1e-9)),
                             progress=progress, on_step=getattr(world, "on_step", None))
         loop_time = time.perf_counter() - t0
@@ -823,8 +801,7 @@ def run_prepared(job: _Prepared, subgoals: SubgoalSource | None = None, *,
     out = Retargeting(res, im, job.seen.info, a["t"].copy(), joints.copy(), base,
                       job.clip.loop, job.map_source, job.clip.source)
     res.summary["retarget"] = _summary(job, out, loop_time, T)
-    res.summary["world_options"] = {k: v for k, v in opt.extra.items()
-                                    if isinstance(v, (int, float, str, bool, type(None)))}
+    res.summary["world_options"] = opt.summary()
     return out
 
 
@@ -845,7 +822,7 @@ def _summary(job: _Prepared, r: Retargeting, loop_time: float, T: int) -> dict[s
     demo_rows = slice(1, min(T, n))
     err = (a["imitator_state"] - a["target_state"])[:, eps]
     tol = 0.0
-    if job.options.world == "pybullet":
+    if job.options.world.kind == "pybullet":
         from bodymap.sim.rig import LIMIT_TOL
 
         tol = LIMIT_TOL
@@ -903,7 +880,7 @@ def _summary(job: _Prepared, r: Retargeting, loop_time: float, T: int) -> dict[s
         # with physics a root that sinks below half its height has collapsed; in the
         # kinematic world nothing can pull it down: the QP lowered it (a crouch) with the
         # feet held and the CoM over them, which no fall is
-        physics = job.options.world == "pybullet"
+        physics = job.options.world.kind == "pybullet"
         bal["fell"] = bool(tilt.max() > FALL_TILT or (physics and z.min() < 0.5 * z[0]))
         bal["fall_rule"] = (f"tilt > {math.degrees(FALL_TILT):.0f} deg"
                             + (" or the root below half its starting height" if physics
@@ -925,10 +902,10 @@ def retarget(motion: str | os.PathLike[str] | MotionClip, robot: str | os.PathLi
             or an :class:`~bodymap.robots.Imitator`.
         mapping: A correspondence file, a ready-made map's name, or a
             :class:`~bodymap.correspondence.Correspondence`; default the robot's own map.
-        options: World, controller, gain, rate limit, tolerance, ... (``RunOptions``; its
-            ``extra`` holds ``free_base``, ``balance``, ``margin``, ``video``, ...). The rate
-            limit defaults to each joint's velocity limit times the step. The FK defaults to
-            ``"rigid"``.
+        options: World (kind, free base, video), controller (kind, gain, rate limit, QP
+            options), balance, tolerance, ... (:class:`~bodymap.run.options.RunOptions`).
+            The rate limit defaults to each joint's velocity limit times the step. The FK
+            defaults to ``"rigid"``.
         subgoals: Reactive (default) or a :class:`~bodymap.subgoals.SubgoalMemory`.
         out: The run folder; checked before the run, written after it.
         figures: Write ``metrics.png`` and ``traces.png``.
@@ -946,19 +923,20 @@ def retarget(motion: str | os.PathLike[str] | MotionClip, robot: str | os.PathLi
         progress=progress)
 
 
-def retarget_command(args: Any, options: RunOptions, subgoals: SubgoalSource | None,
+def retarget_command(motion: str, robot: str, mapping: str | None, options: RunOptions,
+                     subgoals: SubgoalSource | None, output: OutputOptions, *,
+                     settle: float | None = None, bvh_up: str = "y",
+                     bvh_forward: str | None = None,
                      progress: Callable[[int, int], None] | None = None) -> int:
     """``bodymap retarget``: run, write, print one line; exit 0, or 1 if the robot fell or
     left its joint limits."""
-    r = retarget(args.motion, args.robot, args.map, options, subgoals, out=args.out,
-                 figures=not getattr(args, "no_figures", False),
-                 settle=getattr(args, "settle", None),
-                 bvh_up=getattr(args, "bvh_up", "y"), bvh_forward=getattr(args, "bvh_forward", None),
+    r = retarget(motion, robot, mapping, options, subgoals, out=output.out,
+                 figures=output.figures, settle=settle, bvh_up=bvh_up, bvh_forward=bvh_forward,
                  progress=progress)
     s = r.summary["retarget"]
     tr = s["tracking"]
     bal = s.get("balance", {})
-    parts = [(f"{Path(args.motion).name} -> {s['robot']['name']} ({r.summary['world']}, "
+    parts = [(f"{Path(motion).name} -> {s['robot']['name']} ({r.summary['world']}, "
              f"{r.summary['controller']['controller']}): {len(r.times)} frames"),
              f"tracking rms {tr['rms_error_rad']:.3g} rad",
              f"joint limits {'held' if s['joint_limits']['held'] else 'VIOLATED'}"]
@@ -966,7 +944,7 @@ def retarget_command(args: Any, options: RunOptions, subgoals: SubgoalSource | N
         parts.append(f"max tilt {bal['max_tilt_deg']:.1f} deg{' (FELL)' if bal['fell'] else ''}")
     if bal.get("com_margin_m", {}).get("min") is not None:
         parts.append(f"min CoM margin {bal['com_margin_m']['min'] * 1000:.1f} mm")
-    print(", ".join(parts) + f" -> {args.out}")
+    print(", ".join(parts) + f" -> {output.out}")
     bad = not s["joint_limits"]["held"] or bal.get("fell", False)
     if bad:
         print("bodymap: the retargeted motion " + ("fell" if bal.get("fell") else

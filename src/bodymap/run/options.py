@@ -1,0 +1,233 @@
+"""The options of a run, typed and frozen, each checked once (the error names the option).
+
+One :class:`RunOptions` says how a run is done, whatever the command:
+
+* :class:`WorldOptions`: kinematic integration or PyBullet physics, a free base, a video;
+* :class:`ControllerOptions`: the paper's rule or the QP, its gain and rate cap, and the
+  QP's metric weights, norm and solver (given ones; the rest are
+  :class:`~bodymap.control.options.QPOptions`' defaults);
+* :class:`~bodymap.balance.options.BalanceOptions`: whether and how a free-standing rig
+  keeps its balance (composed as is);
+* the run's tolerance, step cap, forward kinematics and start perturbation.
+
+:class:`SubgoalOptions` (reactive or a memory) and :class:`OutputOptions` (the run folder,
+figures) are the command line's other choices. :mod:`bodymap.run.factory` builds worlds,
+controllers and subgoals from these; nothing else reads them apart. Every default is
+written once, here or in the composed classes; the command line takes its defaults from
+these classes. A bad value raises :class:`~bodymap.errors.ConfigError` naming the command
+line's flag (``--gain 1.5: expected a fraction in (0, 1]``).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+from bodymap.balance.options import BalanceOptions
+from bodymap.errors import ConfigError
+
+__all__ = ["ControllerOptions", "OutputOptions", "RunOptions", "SubgoalOptions",
+           "WorldOptions"]
+
+WORLDS = ("kinematic", "pybullet")
+CONTROLLERS = ("paper", "qp")
+GRANULARITIES = ("every", "keypoints", "end")
+
+
+def _bad(flag: str, value: Any, expected: str) -> ConfigError:
+    return ConfigError(f"{flag} {value!r}: expected {expected}")
+
+
+@dataclass(frozen=True)
+class WorldOptions:
+    """The world of a run.
+
+    Attributes:
+        kind: ``"kinematic"`` (states applied within the ranges) or ``"pybullet"`` (physics:
+            a rig on its mount, or free on its feet). ``--world``
+        free_base: The imitator stands free on its feet (PyBullet) and has a floating base
+            (the QP); None: the robot's own choice (a named robot, e.g. the a1, stands free;
+            a paper body is mounted). ``--free-base``
+        video: With PyBullet, a ``.gif`` or ``.mp4`` path for an offscreen video. ``--video``
+    """
+
+    kind: str = "kinematic"
+    free_base: bool | None = None
+    video: str | None = None
+
+    def __post_init__(self) -> None:
+        if self.kind not in WORLDS:
+            raise _bad("--world", self.kind, "'kinematic' or 'pybullet'")
+        if self.free_base is not None:
+            object.__setattr__(self, "free_base", bool(self.free_base))
+        if self.video is not None:
+            object.__setattr__(self, "video", str(self.video))
+
+
+@dataclass(frozen=True)
+class ControllerOptions:
+    """The controller of a run.
+
+    Attributes:
+        kind: ``"paper"`` (Sec. VI-A: a fraction of the error per step, rate-capped) or
+            ``"qp"`` (one QP per step: the induced metrics under joint limits, velocity
+            bounds and balance). ``--controller``
+        gain: Fraction of the error removed per step, (0, 1]. ``--gain``
+        rate_limit: Cap per DOF [rad/step] (``inf``: none); None: the command's default
+            (a scenario's own cap; retargeting: the URDF's velocity limits). ``--rate-limit``
+        weights: QP: ``(relative, absolute, action)`` weights of the induced metrics;
+            None: the QP's default. ``--weights``
+        norm: QP: ``"l2"`` or ``"l1"``; None: the QP's default. ``--norm``
+        solver: QP: the solver's name; None: the QP's default. ``--solver``
+    """
+
+    kind: str = "paper"
+    gain: float = 0.5
+    rate_limit: float | None = None
+    weights: tuple[float, float, float] | None = None
+    norm: str | None = None
+    solver: str | None = None
+
+    def __post_init__(self) -> None:
+        if self.kind not in CONTROLLERS:
+            raise _bad("--controller", self.kind, "'paper' or 'qp'")
+        if not (0 < self.gain <= 1):
+            raise _bad("--gain", self.gain, "a fraction in (0, 1]")
+        if self.rate_limit is not None and not (self.rate_limit > 0):
+            raise _bad("--rate-limit", self.rate_limit, "a positive cap [rad/step] or inf")
+        if self.weights is not None:
+            object.__setattr__(self, "weights", tuple(float(w) for w in self.weights))
+        # the QP's own checks, once, with the flag named
+        from bodymap.control.options import QPOptions
+
+        for flag, key in (("--weights", "weights"), ("--norm", "norm"), ("--solver", "solver")):
+            value = getattr(self, key)
+            if value is not None:
+                try:
+                    QPOptions(**{key: value})
+                except ConfigError as e:
+                    raise ConfigError(f"{flag} {value!r}: {e}") from None
+
+    def qp_given(self) -> dict[str, Any]:
+        """The QP options this run sets (``weights``, ``norm``, ``solver`` where given)."""
+        return {k: getattr(self, k) for k in ("weights", "norm", "solver")
+                if getattr(self, k) is not None}
+
+
+@dataclass(frozen=True)
+class RunOptions:
+    """Options of a run (``bodymap run``, ``compare``, ``demo``, ``retarget``).
+
+    ``world`` and ``controller`` may be given as a kind's name: ``RunOptions(world="pybullet",
+    controller="qp")`` is ``RunOptions(WorldOptions("pybullet"), ControllerOptions("qp"))``.
+
+    Attributes:
+        world: :class:`WorldOptions`.
+        controller: :class:`ControllerOptions`.
+        balance: :class:`~bodymap.balance.options.BalanceOptions` (``--balance``,
+            ``--margin``).
+        max_steps: Step cap. ``--max-steps``
+        tol: Final tolerance on the induced relative-state L1 metric [rad]. ``--tol``
+        fk: ``"paper"`` or ``"rigid"`` forward kinematics for the pictures and paths; None:
+            the paper's in the kinematic world, the rigid chain in PyBullet (retargeting:
+            the rigid chain). ``--fk``
+        seed: With ``start_noise`` > 0, seeds a random perturbation of the imitator's
+            start. ``--seed``
+        start_noise: Std-dev [rad] of that perturbation (clipped to the ranges).
+            ``--start-noise``
+    """
+
+    world: WorldOptions = field(default_factory=WorldOptions)
+    controller: ControllerOptions = field(default_factory=ControllerOptions)
+    balance: BalanceOptions = field(default_factory=BalanceOptions)
+    max_steps: int = 5000
+    tol: float = 1e-3
+    fk: str | None = None
+    seed: int = 0
+    start_noise: float = 0.0
+
+    def __post_init__(self) -> None:
+        if isinstance(self.world, str):
+            object.__setattr__(self, "world", WorldOptions(self.world))
+        if isinstance(self.controller, str):
+            object.__setattr__(self, "controller", ControllerOptions(self.controller))
+        for name, cls in (("world", WorldOptions), ("controller", ControllerOptions),
+                          ("balance", BalanceOptions)):
+            if not isinstance(getattr(self, name), cls):
+                raise ConfigError(f"{name}={getattr(self, name)!r}; expected a {cls.__name__}")
+        if int(self.max_steps) < 1:
+            raise _bad("--max-steps", self.max_steps, "an integer >= 1")
+        if not (self.tol > 0 and math.isfinite(self.tol)):
+            raise _bad("--tol", self.tol, "a positive tolerance [rad]")
+        if self.fk not in (None, "paper", "rigid"):
+            raise _bad("--fk", self.fk, "'paper' or 'rigid'")
+        if not (self.start_noise >= 0):
+            raise _bad("--start-noise", self.start_noise, ">= 0 [rad]")
+        object.__setattr__(self, "max_steps", int(self.max_steps))
+
+    def summary(self) -> dict[str, Any]:
+        """The world and balance choices of the run (its summary's ``world_options``)."""
+        out: dict[str, Any] = {"free_base": self.world.free_base, "video": self.world.video,
+                               "balance": self.balance.enabled, "margin": self.balance.margin}
+        c = self.controller
+        if c.kind == "qp":
+            out.update({k: v for k, v in c.qp_given().items() if k != "weights"})
+        return out
+
+
+@dataclass(frozen=True)
+class SubgoalOptions:
+    """Where the subgoals come from (``bodymap run/compare/retarget --subgoals ...``).
+
+    Attributes:
+        kind: ``"reactive"`` (the paper's: the current induced target) or ``"memory"`` (a
+            :class:`~bodymap.subgoals.SubgoalMemory`). ``--subgoals``
+        granularity: How the demonstration is cut into subgoals: ``"every"``,
+            ``"keypoints"`` or ``"end"``. ``--granularity``
+        every: With ``"every"``: one subgoal per this many steps (>= 1). ``--every``
+        threshold: With ``"keypoints"``: a key point once the target has moved this far on
+            the induced L1 metric [rad] (> 0). ``--threshold``
+        reach_tol: A subgoal is reached within this induced L1 distance [rad] (> 0).
+            ``--reach-tol``
+        memory_size: Most subgoals held at once (>= 2). ``--memory-size``
+        deferred: Deferred imitation: start once the demonstration is over. ``--deferred``
+    """
+
+    kind: str = "reactive"
+    granularity: str = "every"
+    every: int = 1
+    threshold: float = 0.1
+    reach_tol: float = 0.02
+    memory_size: int = 10_000
+    deferred: bool = False
+
+    def __post_init__(self) -> None:
+        if self.kind not in ("reactive", "memory"):
+            raise _bad("--subgoals", self.kind, "'reactive' or 'memory'")
+        if self.granularity not in GRANULARITIES:
+            raise _bad("--granularity", self.granularity, "'every', 'keypoints' or 'end'")
+        if int(self.every) < 1:
+            raise _bad("--every", self.every, "an integer >= 1 (demonstration steps)")
+        for flag, v in (("--threshold", self.threshold), ("--reach-tol", self.reach_tol)):
+            if not (v > 0 and math.isfinite(v)):
+                raise _bad(flag, v, "a finite distance > 0 [rad]")
+        if int(self.memory_size) < 2:
+            raise _bad("--memory-size", self.memory_size, "an integer >= 2")
+
+
+@dataclass(frozen=True)
+class OutputOptions:
+    """Where a run goes.
+
+    Attributes:
+        out: The run folder (or report folder). ``--out``
+        figures: Write the PNG figures (``--no-figures`` turns them off).
+    """
+
+    out: Path
+    figures: bool = True
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "out", Path(self.out))
