@@ -547,7 +547,7 @@ def test_settle_ends_once_the_final_pose_comes_no_closer(monkeypatch):
     # after the walk the last frame wants RL up: the a1 first shifts its weight away from
     # that pose; in the kinematic world the settle stops SETTLE_PATIENCE after its closest
     # approach instead of ending the motion 1 s later in the middle of the shift
-    import bodymap.retarget as rt
+    import bodymap.retarget.runner as rt
 
     opt = RunOptions(WorldOptions(free_base=True), "qp", BalanceOptions(enabled=True))
     r = retarget(WALK, "a1", options=opt)

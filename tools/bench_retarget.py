@@ -33,7 +33,7 @@ from pathlib import Path
 
 import pybullet_data
 
-import bodymap.retarget as rt
+import bodymap.retarget.runner as rt
 from bodymap.balance.options import BalanceOptions
 from bodymap.retarget import (
     Retargeter,
@@ -92,7 +92,7 @@ class _PhysicsClock:
     """Reads the time the run's PyBullet world spent stepping physics during the control loop
     (``PyBulletWorld.physics_time``: the substep loop of each ``apply``, timed as a whole;
     the rig's set-down before the loop is left out). Keeps the world each run builds
-    (``bodymap.retarget._world``) to read it after the run."""
+    (``bodymap.retarget.runner._world``) to read it after the run."""
 
     def __init__(self) -> None:
         self.real = rt._world

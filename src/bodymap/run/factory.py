@@ -1,7 +1,7 @@
 """The one place where a run's world, controller and subgoals are built from its options.
 
 Every command goes through here: ``bodymap run`` / ``compare`` / ``demo``
-(:func:`bodymap.report.run_scenario`), ``bodymap retarget`` (:mod:`bodymap.retarget.run`)
+(:func:`bodymap.report.run_scenario`), ``bodymap retarget`` (:mod:`bodymap.retarget.runner`)
 and the balance scenarios (:func:`bodymap.balance_scenarios.run_balance`). What differs
 between them (a scenario's own rate cap, the retargeter's joint-speed defaults, a balance
 scenario's tuned balance options) is handed in as arguments; what the user chose comes in

@@ -1,0 +1,347 @@
+"""Retargeting runs: :class:`Retargeter` (one robot and map, many clips), :func:`retarget`
+(one clip), :func:`prepare` and :func:`run_prepared` (read and check; run). The world and the
+controller come from :mod:`bodymap.run.factory`, the loop is :mod:`bodymap.run.session`."""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+import os
+import time
+from collections.abc import Callable
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from bodymap.body import Body
+from bodymap.correspondence import Correspondence
+from bodymap.errors import (
+    BodymapError,
+    ConfigError,
+    CorrespondenceError,
+    MotionFileError,
+)
+from bodymap.motion.perception import (
+    ClipPerception,
+)
+from bodymap.motion.skeleton import MotionClip
+from bodymap.retarget.files import Retargeting, _check_output
+from bodymap.retarget.maps import _declared_demonstrator, _map_file, load_map, map_names
+from bodymap.retarget.motion import _DEMONSTRATORS, marker_map_for, read_motion, see_clip
+from bodymap.retarget.summary import _summary
+from bodymap.robots import Imitator, load_imitator
+from bodymap.run.factory import make_controller, make_world
+from bodymap.run.options import RunOptions
+from bodymap.run.recorder import RunResult
+from bodymap.run.session import run_imitation
+from bodymap.subgoals import SubgoalSource
+
+#: Seconds the run may go on after the clip's last frame to reach its final pose.
+DEFAULT_SETTLE = 1.0
+
+#: Seconds after the clip's last frame without coming closer to the final pose that end a
+#: run's settle early (kinematic world, finite settle): a balance controller that must first
+#: shift its weight away from that pose to lift a foot for it would otherwise end the motion
+#: in the middle of the shift (the a1 walk: the relative-state metric 0.19 rad at the clip's
+#: end, 1.6 after 1 s of settle). With physics the settle runs on: a robot that tips over
+#: after the clip (the a1 after ``humanoid3d_dance_a``) is then seen to fall.
+SETTLE_PATIENCE = 0.2
+
+#: Default joint speed cap [rad/s] of a free-standing robot retargeted with the QP and balance
+#: (``rate_limit`` None). The balance is quasi-static (the centre of mass over the support,
+#: no dynamics): joints swung at the URDF's limits (21 rad/s on the a1) whip the body about.
+#: ``tools/survey_clips.py``, the 15 shipped clips onto the a1 in PyBullet: 11 tip it over
+#: uncapped, 2 at 2.5 rad/s (1 at 2, 4 at 3; 1 at 2.5 with the limit margin below); the
+#: walk's tracking RMS goes from 0.081 to 0.084 rad (0.221 standing still).
+BALANCE_SPEED = 2.5
+
+#: How far inside its limits [rad] the QP keeps each joint in PyBullet: a joint held at a
+#: limit under load deflects past it (the built-in quadruped's lower legs, landing in the
+#: walk: by up to 0.021 rad, against the 0.002 rad the joint-limit check allows).
+PHYSICS_LIMIT_MARGIN = 0.025
+
+
+# --------------------------------------------------------------------------- the run
+def _physics_dt(dt: float, hz: float) -> float:
+    k = max(1, round(dt * hz))
+    return k / hz
+
+
+def _rates(imitator: Imitator, dt: float) -> dict[str, float]:
+    """Per-DOF cap [rad/step]: the velocity limit (URDF, or the exported body's) times dt."""
+    model = imitator.model
+    if isinstance(model, Body):
+        from bodymap.urdf import joint_limits
+
+        v = joint_limits(model).velocity
+    else:
+        v = model.velocity_limit
+    return {n: float(x) * dt for n, x in zip(model.dof_names, v)}
+
+
+_STANDING_BASES: dict[tuple[str, bool, bytes], np.ndarray] = {}
+
+
+def _standing_base(imitator: Imitator, state: np.ndarray) -> np.ndarray:
+    """Root pose (7: xyz, quaternion xyzw) of a robot at ``state`` with its lowest contact
+    point on the plane z = 0 (a floating base), or the identity (a mount). Cached."""
+    base = np.array([0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 1.0])
+    model = imitator.model
+    if not imitator.floating_base or isinstance(model, Body) or not model.feet:
+        return base
+    key = (str(model.path), imitator.floating_base, np.asarray(state, dtype=float).tobytes())
+    if key in _STANDING_BASES:
+        return _STANDING_BASES[key].copy()
+    model.update(state)
+    lowest = np.inf
+    try:
+        from bodymap.balance.contacts import foot_contact_points
+
+        for foot in model.feet:
+            R, p = model.frame_rotation(foot), model.frame_position(foot)
+            pts = foot_contact_points(model.path, foot) @ R.T + p
+            lowest = min(lowest, float(pts[:, 2].min()))
+    except ImportError:
+        lowest = float(model.foot_positions()[:, 2].min())
+    base[2] = -lowest
+    _STANDING_BASES[key] = base.copy()
+    return base
+
+
+class _Prepared:
+    """Everything a run needs, read and checked; nothing written yet."""
+
+    def __init__(self, clip: MotionClip, seen: ClipPerception, imitator: Imitator,
+                 C: Correspondence, map_source: str, options: RunOptions, fk: str) -> None:
+        self.clip, self.seen, self.imitator = clip, seen, imitator
+        self.C, self.map_source, self.options, self.fk = C, map_source, options, fk
+
+
+class Retargeter:
+    """One robot and one map, any number of clips: the robot model, the map and the
+    controller are loaded and checked once (:meth:`run` per clip).
+
+    Args:
+        robot: A built-in rig, a named robot or a URDF path
+            (:func:`bodymap.robots.load_imitator`), or an :class:`~bodymap.robots.Imitator`.
+        mapping: A correspondence file, a ready-made map's name, or a
+            :class:`~bodymap.correspondence.Correspondence`; default the robot's own map.
+        options: World, controller, balance, tolerance, ...
+            (:class:`~bodymap.run.options.RunOptions`). The rate limit defaults to each
+            joint's velocity limit times the step; the FK to ``"rigid"``.
+        settle: A run stops this long [s] after the clip's last frame at the latest (or at
+            ``options.max_steps``), or earlier once the final pose is reached within tol
+            or (kinematic world) has come no closer for :data:`SETTLE_PATIENCE`.
+            Default (None): :data:`DEFAULT_SETTLE` with reactive subgoals; no limit but
+            ``max_steps`` with a subgoal memory (which pursues its subgoals after the clip).
+
+    Raises:
+        CorrespondenceError, UnknownNameError, ConfigError, RobotLoadError: bad inputs.
+    """
+
+    def __init__(self, robot: str | os.PathLike[str] | Imitator,
+                 mapping: str | os.PathLike[str] | Correspondence | None = None,
+                 options: RunOptions | None = None, *, settle: float | None = None) -> None:
+        from bodymap.bodies import get_body
+
+        opt = options or RunOptions()
+        if settle is not None and not (settle >= 0 and math.isfinite(settle)):
+            raise ConfigError(f"settle={settle!r}; expected a time >= 0 [s]")
+        imitator = robot if isinstance(robot, Imitator) else load_imitator(
+            robot, free_base=opt.world.free_base)
+        spec = mapping if mapping is not None else imitator.default_map
+        if spec is None:
+            raise ConfigError(f"robot {imitator.name!r} has no ready-made map; give --map FILE "
+                              f"(a correspondence file from the humanoid's DOFs to its joints; "
+                              f"ready-made maps to copy from: {', '.join(map_names())})")
+        demo_name = _declared_demonstrator(spec) or "humanoid"
+        if demo_name not in _DEMONSTRATORS:
+            raise CorrespondenceError(f"{_map_file(spec)}: demonstrator {demo_name!r}: a motion "
+                                      f"clip is perceived as {' or '.join(_DEMONSTRATORS)} only")
+        self.demonstrator = get_body(demo_name)
+        self.correspondence, self.map_source = load_map(spec, self.demonstrator, imitator.model)
+        self.imitator = imitator
+        self.options = opt
+        self.fk = opt.fk or "rigid"
+        self.settle = None if settle is None else float(settle)
+        self._controllers: dict[float, Any] = {}
+
+    def prepare(self, motion: str | os.PathLike[str] | MotionClip, *, bvh_up: str = "y",
+                bvh_forward: str | None = None) -> _Prepared:
+        """Read, check and perceive a clip (nothing run, nothing written)."""
+        opt, body, C, fk = self.options, self.demonstrator, self.correspondence, self.fk
+        clip = motion if isinstance(motion, MotionClip) else read_motion(
+            motion, bvh_up=bvh_up, bvh_forward=bvh_forward)
+        mm = marker_map_for(clip, body)
+        seen = see_clip(clip, body, mm, fk=fk)
+        if opt.world.kind == "pybullet":
+            from bodymap.sim.rig import PHYSICS_HZ
+
+            step = _physics_dt(seen.demonstration.dt, PHYSICS_HZ)
+            if abs(step - seen.demonstration.dt) > 0.01 * step:
+                seen = see_clip(clip, body, mm, fk=fk, dt=step)
+            else:  # retime by < 1 % (e.g. 0.033332 s frames -> 8 physics steps of 1/240 s)
+                seen = seen._replace(demonstration=dataclasses.replace(seen.demonstration,
+                                                                       dt=step))
+        targets = C.target_state(seen.demonstration.states)
+        bad = np.argwhere(~np.isfinite(targets))
+        if len(bad):
+            k, j = bad[0]
+            raise MotionFileError(f"{clip.source}: frame {k}: the target of {C.columns[j]} is "
+                                  "not finite")
+        return _Prepared(clip, seen, self.imitator, C, self.map_source, opt, fk)
+
+    def controller(self, dt: float) -> Any:
+        """The run's controller for step ``dt`` [s], built once (``reset`` starts each run)."""
+        if dt not in self._controllers:
+            job = _Prepared(None, None, self.imitator, self.correspondence,  # type: ignore[arg-type]
+                            self.map_source, self.options, self.fk)
+            self._controllers[dt] = _controller(job, dt)
+        return self._controllers[dt]
+
+    def run(self, motion: str | os.PathLike[str] | MotionClip,
+            subgoals: SubgoalSource | None = None, *, out: str | os.PathLike[str] | None = None,
+            figures: bool = True, bvh_up: str = "y", bvh_forward: str | None = None,
+            progress: Callable[[int, int], None] | None = None) -> Retargeting:
+        """Retarget one clip; write the run folder if ``out`` (checked before the run)."""
+        if out is not None:
+            _check_output(Path(out))
+        job = self.prepare(motion, bvh_up=bvh_up, bvh_forward=bvh_forward)
+        settle = self.settle
+        if settle is None:
+            settle = DEFAULT_SETTLE if subgoals is None or subgoals.name == "reactive" else math.inf
+        r = run_prepared(job, subgoals, settle=settle, progress=progress,
+                         controller=self.controller(job.seen.demonstration.dt))
+        if out is not None:
+            r.write(out, figures=figures)
+        return r
+
+
+def prepare(motion: str | os.PathLike[str] | MotionClip, robot: str | os.PathLike[str] | Imitator,
+            mapping: str | os.PathLike[str] | Correspondence | None = None,
+            options: RunOptions | None = None, *, bvh_up: str = "y",
+            bvh_forward: str | None = None) -> _Prepared:
+    """Read and check every input of a run (module doc); raise before anything is run."""
+    return Retargeter(robot, mapping, options).prepare(motion, bvh_up=bvh_up,
+                                                        bvh_forward=bvh_forward)
+
+
+def _world(job: _Prepared, dt: float) -> Any:
+    im, opt = job.imitator, job.options
+    # The demonstrator's ghost is only worth its cost (posing 28 joints every step, ~3x the
+    # rest of the framework's work per step) when someone watches: with a video.
+    ghost = opt.world.video is not None
+    return make_world(opt.world, im.model, dt, urdf=im.urdf, free_base=im.floating_base,
+                      demonstrator=job.seen.demonstration.body if ghost else None, rest_state=im.standing)
+
+
+def _controller(job: _Prepared, dt: float) -> Any:
+    im, opt = job.imitator, job.options
+    if opt.controller.kind == "paper":
+        return make_controller(opt.controller, opt.balance, im.model, rate=_rates(im, dt))
+    if im.floating_base and opt.balance.active(im.floating_base):
+        rate = BALANCE_SPEED * dt  # quasi-static balance: see BALANCE_SPEED
+    else:
+        rate = math.inf  # the URDF's velocity limits only
+    physics = opt.world.kind == "pybullet"
+    return make_controller(
+        opt.controller,
+        # a clip's targets never pass through the standing pose: feet go up when the
+        # subgoal lifts them, not when it moves them from the start
+        dataclasses.replace(opt.balance, enabled=opt.balance.active(im.floating_base),
+                move_threshold=math.inf),
+        im.model, rate=rate, urdf=im.urdf, floating_base=im.floating_base,
+        limit_margin=PHYSICS_LIMIT_MARGIN if physics else 0.0)
+
+
+def run_prepared(job: _Prepared, subgoals: SubgoalSource | None = None, *,
+                 settle: float = DEFAULT_SETTLE,
+                 progress: Callable[[int, int], None] | None = None,
+                 controller: Any = None) -> Retargeting:
+    r"""Run a :func:`prepare`\ d retargeting (in memory; nothing written); ``controller``
+    (default: a new one) is reset at the start of the run."""
+    if not settle >= 0:
+        raise ConfigError(f"settle={settle!r}; expected a time >= 0 [s]")
+    demo = job.seen.demonstration
+    dt = demo.dt
+    im, opt = job.imitator, job.options
+    T = demo.n_steps
+    max_steps = opt.max_steps if math.isinf(settle) else min(
+        opt.max_steps, T - 1 + max(1, math.ceil(settle / dt - 1e-9)))
+    world = _world(job, dt)
+    try:
+        controller = controller if controller is not None else _controller(job, dt)
+        t0 = time.perf_counter()
+        res = run_imitation(demo, job.C, im.model, controller, world, subgoals, tol=opt.tol,
+                            max_steps=max_steps, start=im.standing, name=demo.name, fk=job.fk,
+                            patience=None if math.isinf(settle) or opt.world.kind == "pybullet"
+                            else max(1, math.ceil(SETTLE_PATIENCE / dt - 1e-9)),
+                            progress=progress, on_step=getattr(world, "on_step", None))
+        loop_time = time.perf_counter() - t0
+        finish = getattr(world, "finish", None)
+        if finish is not None:
+            res.extras.update(finish() or {})
+    finally:
+        world.close()
+    a = res.arrays
+    K = len(a["t"])
+    joints = a["imitator_state"]
+    base = _base_poses(job, res, K)
+    if not (np.all(np.isfinite(joints)) and np.all(np.isfinite(base))):
+        k = int(np.argwhere(~(np.isfinite(joints).all(1) & np.isfinite(base).all(1)))[0, 0])
+        raise BodymapError(f"retargeting {job.clip.source} onto {im.name}: the run produced "
+                           f"non-finite joint or base values at step {k}; nothing written")
+    out = Retargeting(res, im, job.seen.info, a["t"].copy(), joints.copy(), base,
+                      job.clip.loop, job.map_source, job.clip.source)
+    res.summary["retarget"] = _summary(job, out, loop_time, T)
+    res.summary["world_options"] = opt.summary()
+    return out
+
+
+def _base_poses(job: _Prepared, res: RunResult, K: int) -> np.ndarray:
+    """(K, 7) root pose per row, quaternion w first: the poses the world observed, else
+    (nothing observed) the robot standing where it started."""
+    im = job.imitator
+    xyzw = res.base if res.base is not None else np.tile(_standing_base(im, im.standing), (K, 1))
+    return np.column_stack([xyzw[:, :3], xyzw[:, 6:7], xyzw[:, 3:6]])
+
+
+def retarget(motion: str | os.PathLike[str] | MotionClip, robot: str | os.PathLike[str] | Imitator,
+             mapping: str | os.PathLike[str] | Correspondence | None = None,
+             options: RunOptions | None = None, subgoals: SubgoalSource | None = None, *,
+             out: str | os.PathLike[str] | None = None, figures: bool = True,
+             settle: float | None = None, bvh_up: str = "y", bvh_forward: str | None = None,
+             progress: Callable[[int, int], None] | None = None) -> Retargeting:
+    """Retarget a motion file onto a robot (module doc); write the run folder if ``out``.
+
+    Args:
+        motion: A DeepMimic clip or BVH file (or a :class:`MotionClip`).
+        robot: A built-in rig, a named robot or a URDF path (:func:`bodymap.robots.load_imitator`),
+            or an :class:`~bodymap.robots.Imitator`.
+        mapping: A correspondence file, a ready-made map's name, or a
+            :class:`~bodymap.correspondence.Correspondence`; default the robot's own map.
+        options: World (kind, free base, video), controller (kind, gain, rate limit, QP
+            options), balance, tolerance, ... (:class:`~bodymap.run.options.RunOptions`).
+            The rate limit defaults to each joint's velocity limit times the step. The FK
+            defaults to ``"rigid"``.
+        subgoals: Reactive (default) or a :class:`~bodymap.subgoals.SubgoalMemory`.
+        out: The run folder; checked before the run, written after it.
+        figures: Write ``metrics.png`` and ``traces.png``.
+        settle: How long [s] the run may go on after the clip's last frame (see
+            :class:`Retargeter`; default 1 s reactive, until done with a memory).
+
+    Raises:
+        MotionFileError, CorrespondenceError, UnknownNameError, ConfigError, RobotLoadError:
+            bad inputs, before anything runs or is written.
+    """
+    if out is not None:
+        _check_output(Path(out))
+    return Retargeter(robot, mapping, options, settle=settle).run(
+        motion, subgoals, out=out, figures=figures, bvh_up=bvh_up, bvh_forward=bvh_forward,
+        progress=progress)
+
+
+
+__all__ = ["BALANCE_SPEED", "DEFAULT_SETTLE", "PHYSICS_LIMIT_MARGIN", "SETTLE_PATIENCE",
+           "Retargeter", "prepare", "retarget", "run_prepared"]

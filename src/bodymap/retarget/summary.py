@@ -1,0 +1,109 @@
+"""The ``retarget`` section of a retargeting's ``summary.json``: perception, robot, map,
+tracking, joint limits, balance (fall or not) and timing."""
+
+from __future__ import annotations
+
+import math
+from collections import Counter
+from typing import Any
+
+import numpy as np
+
+from bodymap.retarget.files import MOTION_LAYOUT, Retargeting
+
+#: A free-standing robot whose root tilts more than this [rad] has fallen (60 degrees).
+FALL_TILT = math.radians(60.0)
+
+
+def _tilt(quat_xyzw: np.ndarray) -> np.ndarray:
+    """(K,) angle [rad] between the root's z axis and the world's z axis."""
+    x, y = quat_xyzw[:, 0], quat_xyzw[:, 1]
+    zz = 1.0 - 2.0 * (x * x + y * y)
+    return np.arccos(np.clip(zz, -1.0, 1.0))
+
+
+def _stats(x: np.ndarray) -> dict[str, float | None]:
+    x = np.asarray(x, dtype=float)
+    x = x[np.isfinite(x)]
+    if not x.size:
+        return {"min": None, "max": None, "mean": None}
+    return {"min": float(x.min()), "max": float(x.max()), "mean": float(x.mean())}
+
+
+def _summary(job: Any, r: Retargeting, loop_time: float, T: int) -> dict[str, Any]:
+    im, res = job.imitator, r.run
+    a = res.arrays
+    C = job.C
+    eps = C.eps > 0
+    n = len(a["t"])
+    demo_rows = slice(1, min(T, n))
+    err = (a["imitator_state"] - a["target_state"])[:, eps]
+    tol = 0.0
+    if job.options.world.kind == "pybullet":
+        from bodymap.sim.rig import LIMIT_TOL
+
+        tol = LIMIT_TOL
+    S = a["imitator_state"]
+    over = np.maximum(S - im.upper, im.lower - S)
+    viol = over > tol
+    info = job.seen.info
+    out: dict[str, Any] = {
+        "motion": job.clip.source,
+        "clip_frames": job.clip.frames,
+        "demonstration_steps": T,
+        "finished_clip": n >= T,
+        "demonstrator": job.seen.demonstration.body.name,
+        "perception": {"fk": info.fk, "clipped_frames": info.clipped_frames,
+                       "held_frame_dofs": int(np.count_nonzero(info.held)),
+                       "max_residual_deg": math.degrees(info.max_residual)},
+        "robot": {"name": im.name, "kind": im.kind, "urdf": None if im.urdf is None
+                  else str(im.urdf), "floating_base": im.floating_base,
+                  "joint_names": list(im.joint_names),
+                  "standing": dict(zip(im.joint_names, map(float, im.standing)))},
+        "map": {"name": C.name, "file": job.map_source, "affine": C.has_offset,
+                "mapped_dofs": [c for c, e in zip(C.columns, eps) if e]},
+        "tracking": {
+            "metric": "induced relative-state metric (eq. 5, L1 over the mapped DOFs) [rad]",
+            "during_clip": _stats(a["metric_relative_state"][demo_rows]),
+            "final": float(a["metric_relative_state"][-1]),
+            "rms_error_rad": float(np.sqrt(np.mean(err[demo_rows] ** 2))) if err.size else 0.0,
+            "max_error_rad": float(np.abs(err[demo_rows]).max()) if err[demo_rows].size else 0.0,
+        },
+        "joint_limits": {"tol_rad": tol, "violations": int(np.count_nonzero(viol)),
+                         "max_excess_rad": float(max(0.0, over.max())) if over.size else 0.0,
+                         "held": not bool(viol.any())},
+        "timing": {"run_s": loop_time, "loop_s": float(res.summary["wall_time_s"]),
+                   "world_s": res.timing["world_s"], "steps": n - 1,
+                   "controller_s": res.timing["controller_s"]},
+        "files": {"joints_csv": "joints.csv", "motion": "motion.json",
+                  "motion_layout": list(MOTION_LAYOUT)},
+    }
+    for key, what in (("com_margin", "com_margin_m"), ("qp_slack", "slack")):
+        if key in a:
+            out.setdefault("balance", {})[what] = _stats(a[key][1:])
+    if "qp_status" in a:
+        # per status code, in increasing order (as np.unique's counts, without its set-up)
+        counts = Counter(np.asarray(a["qp_status"][1:]).ravel().tolist())
+        out.setdefault("balance", {})["qp_status_counts"] = {
+            str(int(k)): counts[k] for k in sorted(counts)}
+    if im.floating_base:
+        quat = r.base[:, [4, 5, 6, 3]]  # back to xyzw
+        tilt = _tilt(quat)
+        z = r.base[:, 2]
+        bal = out.setdefault("balance", {})
+        bal["max_tilt_deg"] = math.degrees(float(tilt.max()))
+        bal["min_base_height_m"] = float(z.min())
+        bal["start_base_height_m"] = float(z[0])
+        # with physics a root that sinks below half its height has collapsed; in the
+        # kinematic world nothing can pull it down: the QP lowered it (a crouch) with the
+        # feet held and the CoM over them, which no fall is
+        physics = job.options.world.kind == "pybullet"
+        bal["fell"] = bool(tilt.max() > FALL_TILT or (physics and z.min() < 0.5 * z[0]))
+        bal["fall_rule"] = (f"tilt > {math.degrees(FALL_TILT):.0f} deg"
+                            + (" or the root below half its starting height" if physics
+                               else " (kinematic world: a low root is a crouch)"))
+    return out
+
+
+
+__all__ = ["FALL_TILT"]
