@@ -226,3 +226,39 @@ def test_cli_run_and_scenarios(tmp_path):
     r = _cli("run", "fig7-v-arm", "--out", str(tmp_path / "v"))
     assert r.returncode == 0, r.stderr
     assert read_summary(tmp_path / "v" / "summary.json")["converged"]
+
+
+class _BaseMovingController(PaperController):
+    """The paper's rule, plus a free base it moves 1 cm along x a step (as the QP's own
+    free-flyer integration does in a world without physics)."""
+
+    def reset(self, *args, **context):
+        super().reset(*args, **context)
+        self.start_base = np.array([0.0, 0.0, 0.5, 0.0, 0.0, 0.0, 1.0])
+        self.base_command = None
+        self.seen = []
+
+    def command(self, state, subgoal, target_action, absolute_target=None, *, base=None):
+        self.seen.append(base)
+        prev = self.start_base if self.base_command is None else self.base_command
+        self.base_command = prev + np.array([0.01, 0, 0, 0, 0, 0, 0])
+        return super().command(state, subgoal, target_action, absolute_target)
+
+
+def test_a_free_base_without_physics_is_the_observed_one_the_controller_reached():
+    h = get_body("humanoid")
+    demo = keyframe_demonstration(h, [(0, {}), (0.5, {"LS.phi": 10})])
+    C = Correspondence.identity(h)
+    ctl = _BaseMovingController()
+    res = run_imitation(demo, C, h, ctl, KinematicWorld(h.lower, h.upper, demo.dt))
+    n = len(res.arrays["t"])
+    # row 0: where the controller placed the base; row k: the base its step k reached
+    np.testing.assert_allclose(res.base[:, 0], 0.01 * np.arange(n), atol=1e-15)
+    assert np.isnan(res.arrays["base_position"][0]).all()  # a per-step series: row 0 padded
+    np.testing.assert_array_equal(res.arrays["base_position"][1:], res.base[1:, :3])
+    np.testing.assert_array_equal(res.arrays["base_orientation"][1:], res.base[1:, 3:])
+    # the session handed the controller the base the world observed (none at the start)
+    assert ctl.seen[0] is None
+    np.testing.assert_array_equal(ctl.seen[1], res.base[1])
+    assert set(res.timing) == {"controller_s", "world_s", "loop_s"}
+    assert 0 < res.timing["controller_s"] + res.timing["world_s"] <= res.timing["loop_s"]
