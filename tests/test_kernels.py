@@ -124,3 +124,19 @@ def test_the_first_compile_says_so_once_and_the_cache_is_silent(tmp_path):
     assert first.stdout.strip() == again.stdout.strip() == "0.5"
     assert first.stderr.count("compiling the QP step's kernels") == 1
     assert again.stderr == ""
+
+
+def test_cost_term_kernels_gather_and_multiply():
+    a, b = RNG.normal(size=9), RNG.normal(size=9)
+    idx = np.array([4, 0, 8, 3])
+    out = np.zeros(4)
+    K.gather_difference(a, b, idx, 0.3, out)
+    assert np.array_equal(out, (a[idx] - b[idx]) * 0.3)  # elementwise: to the bit
+    K.gather(a, idx, out)
+    assert np.array_equal(out, a[idx])
+    A, x = RNG.normal(size=(6, 5)), RNG.normal(size=5)
+    y = np.full(6, np.nan)
+    K.matvec(A, x, y)
+    np.testing.assert_allclose(y, A @ x, rtol=0, atol=1e-14)
+    K.matvec(A[:, :0], x[:0], y)
+    assert np.all(y == 0.0)  # no L2 term: no linear cost

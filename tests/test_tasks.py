@@ -40,7 +40,7 @@ def _tasks(T, c, w=0.8, norm="l2"):
             AbsoluteStateTask(N, MAPPED, T, c, COLS, w, norm=norm),
             ActionTask(N, MAPPED, COLS[MAPPED], w, norm=norm),
             LevelTask(N, 1.5),
-            PostureTask(N, M, REST, COLS[REST], 0.3)]
+            PostureTask(N, REST, COLS[REST], 0.3)]
 
 
 @pytest.mark.parametrize("to_target", [False, True])

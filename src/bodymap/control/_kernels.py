@@ -18,8 +18,9 @@ import numpy as np
 
 from bodymap._jit import kernel
 
-__all__ = ["advance", "answer_check", "ground_rows", "joint_box", "limit_excess",
-           "polygon_rows", "set_configuration", "stance_rows"]
+__all__ = ["advance", "answer_check", "gather", "gather_difference", "ground_rows",
+           "joint_box", "limit_excess", "matvec", "polygon_rows", "set_configuration",
+           "stance_rows"]
 
 
 @kernel
@@ -113,6 +114,35 @@ def answer_check(A: np.ndarray, z: np.ndarray, lo: np.ndarray, hi: np.ndarray,
             if z[i] > slack:
                 slack = z[i]
     return viol, active, slack
+
+
+# ---------------------------------------------------------------------------- cost terms
+@kernel
+def gather_difference(a: np.ndarray, b: np.ndarray, index: np.ndarray, scale: float,
+                      out: np.ndarray) -> None:
+    """``out[i] = (a[k] - b[k]) * scale`` for ``k = index[i]`` (a cost term's target: the
+    scaled error of some DOFs)."""
+    for i in range(index.shape[0]):
+        k = index[i]
+        out[i] = (a[k] - b[k]) * scale
+
+
+@kernel
+def gather(a: np.ndarray, index: np.ndarray, out: np.ndarray) -> None:
+    """``out[i] = a[index[i]]``."""
+    for i in range(index.shape[0]):
+        out[i] = a[index[i]]
+
+
+@kernel
+def matvec(A: np.ndarray, x: np.ndarray, out: np.ndarray) -> None:
+    """``out = A @ x`` (A (n, k)), each entry summed in order over ``k`` (the L2 cost
+    terms' stacked linear term)."""
+    for i in range(A.shape[0]):
+        s = 0.0
+        for j in range(A.shape[1]):
+            s += A[i, j] * x[j]
+        out[i] = s
 
 
 # ---------------------------------------------------------------------------- held feet

@@ -97,10 +97,7 @@ class Layout:
         ``q_x`` (n,), in place."""
         for task in self.tasks:
             task.target(ctx)
-        if self.t_l2.shape[0]:
-            np.dot(self.neg_WJT, self.t_l2, out=self.qx)
-        else:
-            self.qx[...] = 0.0
+        _kernels.matvec(self.neg_WJT, self.t_l2, self.qx)
 
     def refill(self, ctx: StepKinematics) -> None:
         """Write this step's bounds and rows (the Hessian is constant, the linear term

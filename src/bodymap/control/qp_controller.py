@@ -418,7 +418,7 @@ class QPController:
             if self.balance and self._feet:
                 owner = self._rest_foot
                 w[(owner >= 0) & ~_member(owner, held)] = self.swing_posture
-            tasks.append(PostureTask(n, self.n_dofs, rest, self._v_of_dof[rest], w))
+            tasks.append(PostureTask(n, rest, self._v_of_dof[rest], w))
         return tasks
 
     def _build_layout(self, key: tuple[tuple[int, ...], tuple[int, ...], int],

@@ -29,6 +29,7 @@ from typing import Any
 
 import numpy as np
 
+from bodymap.control import _kernels
 from bodymap.control.qp import Objective, QPTask, Residual
 from bodymap.errors import ShapeError
 
@@ -44,7 +45,7 @@ __all__ = [
 
 
 class TaskContext:
-    """What the cost terms read in one step; its arrays are refilled in place.
+    """What the cost terms read in one step (the step's arrays, handed over each step).
 
     Attributes:
         gain: fraction of the error to the subgoal removed per step (0, 1].
@@ -55,29 +56,24 @@ class TaskContext:
         hold: (m,) the posture the DOFs nobody imitates hold [rad].
         base_rotation: (3, 3) the base's orientation in the world (a free-standing rig), or
             None.
-        error: (m,) ``g (subgoal - state)`` [rad], written by :meth:`update`.
     """
 
-    __slots__ = ("absolute_target", "action", "base_rotation", "error", "gain", "hold",
-                 "state", "subgoal")
+    __slots__ = ("absolute_target", "action", "base_rotation", "gain", "hold", "state",
+                 "subgoal")
 
     def __init__(self, m: int, gain: float) -> None:
         self.gain = float(gain)
-        self.error = np.zeros(m)
-        self.state = self.subgoal = self.action = self.hold = self.error
+        self.state = self.subgoal = self.action = self.hold = np.zeros(m)
         self.absolute_target: np.ndarray | None = None
         self.base_rotation: np.ndarray | None = None
 
     def update(self, state: np.ndarray, subgoal: np.ndarray, action: np.ndarray,
                hold: np.ndarray, absolute_target: np.ndarray | None = None,
                base_rotation: np.ndarray | None = None) -> TaskContext:
-        """Hand this step's arrays over (not copied) and compute :attr:`error`; returns self."""
+        """Hand this step's arrays over (not copied); returns self."""
         self.state, self.subgoal, self.action, self.hold = state, subgoal, action, hold
         self.absolute_target = absolute_target
         self.base_rotation = base_rotation
-        e = self.error
-        np.subtract(subgoal, state, out=e)
-        np.multiply(e, self.gain, out=e)
         return self
 
 
@@ -149,7 +145,8 @@ class RelativeStateTask(ConstantTask):
         self.mapped = np.asarray(mapped, dtype=np.intp)
 
     def target(self, ctx: TaskContext) -> np.ndarray:
-        return np.take(ctx.error, self.mapped, out=self.t, mode="clip")
+        _kernels.gather_difference(ctx.subgoal, ctx.state, self.mapped, ctx.gain, self.t)
+        return self.t
 
 
 class AbsoluteStateTask(ConstantTask):
@@ -178,15 +175,19 @@ class AbsoluteStateTask(ConstantTask):
         self.mapped = mapped
         self.T = Tk
         self.c = np.asarray(c, dtype=float)[mapped].copy()
+        self._error = np.zeros(self.T.shape[1])
         self._buf = np.zeros(len(mapped))
 
     def target(self, ctx: TaskContext) -> np.ndarray:
         t = self.t
         if ctx.absolute_target is None:
-            return np.dot(self.T, ctx.error, out=t)
+            e = self._error
+            np.subtract(ctx.subgoal, ctx.state, out=e)
+            e *= ctx.gain
+            return np.dot(self.T, e, out=t)
         np.dot(self.T, ctx.state, out=t)
         t += self.c
-        np.take(ctx.absolute_target, self.mapped, out=self._buf, mode="clip")
+        _kernels.gather(ctx.absolute_target, self.mapped, self._buf)
         np.subtract(self._buf, t, out=t)
         t *= ctx.gain
         return t
@@ -204,7 +205,8 @@ class ActionTask(ConstantTask):
         self.mapped = np.asarray(mapped, dtype=np.intp)
 
     def target(self, ctx: TaskContext) -> np.ndarray:
-        return np.take(ctx.action, self.mapped, out=self.t, mode="clip")
+        _kernels.gather(ctx.action, self.mapped, self.t)
+        return self.t
 
 
 class LevelTask(ConstantTask):
@@ -238,18 +240,15 @@ class PostureTask(ConstantTask):
 
     Args:
         n: size of ``x``.
-        m: number of DOFs.
         rest: (k,) the DOFs with eps = 0 (run order); columns: (k,) their entries in ``x``.
         w: (k,) or scalar weights.
     """
 
-    def __init__(self, n: int, m: int, rest: np.ndarray, columns: np.ndarray,
+    def __init__(self, n: int, rest: np.ndarray, columns: np.ndarray,
                  w: float | np.ndarray, *, name: str = "posture") -> None:
         super().__init__(_selection(n, columns), w, norm="l2", name=name)
         self.rest = np.asarray(rest, dtype=np.intp)
-        self._d = np.zeros(m)
 
     def target(self, ctx: TaskContext) -> np.ndarray:
-        d = self._d
-        np.subtract(ctx.hold, ctx.state, out=d)
-        return np.take(d, self.rest, out=self.t, mode="clip")
+        _kernels.gather_difference(ctx.hold, ctx.state, self.rest, 1.0, self.t)
+        return self.t
