@@ -225,38 +225,23 @@ class QPController:
         if on and not floating_base:
             raise ConfigError("balance needs a free-standing rig (floating_base=True, "
                               "--free-base); a mounted rig cannot fall")
-        self.options = opt
+        self.options = opt  # read where used: checked and frozen
         self.balance_options = bal
-        self.gain = opt.gain
-        self.weights = opt.weights
-        self.norm = opt.norm
-        self.solver_name = opt.solver
         self.balance = on
         self.floating_base = floating_base
-        self.damping = opt.damping
-        self.penalty = opt.penalty
-        self.posture = opt.posture_weight(on)
-        self.limit_margin = opt.limit_margin
-        self.rate_limit = opt.rate_limit
-        self.default_rate = opt.default_rate
+        self.gain = opt.gain
+        self.posture = opt.posture_weight(on)  # the one place of the default's rule
+        self.solver_name = opt.solver
         self.check = opt.check
         self.solver_settings = dict(opt.solver_settings)
+        # what the balance's set-up and steps read
         self.margin = bal.margin
         self.com_speed = bal.com_speed
-        self.lift_height = bal.lift_height
         self.move_threshold = bal.move_threshold
-        self.swing_posture = bal.swing_posture
-        self.line_margin = bal.line_margin
         self.contact_tol = bal.contact_tol
-        self.release_tol = bal.release_tol
         self.foot_gain = bal.foot_gain
-        self.level = bal.level
-        self.land_tol = bal.land_tol
-        self._com_accel_opt = bal.com_accel
-        self._com_accel = 1.0
-        self.unload_depth = bal.unload_depth
         self.lift_feet = bal.lift_feet
-        self.held_weight = bal.held_weight
+        self._com_accel = 1.0
         feet = bal.feet
         self.dof_names = tuple(dof_names)
 
@@ -307,7 +292,7 @@ class QPController:
         self._daqp: DAQPLayoutSolver | None = None  # the fast path (solver "daqp")
         self._layouts = LayoutCache(self._build_layout)
         self._task_ctx = TaskContext(m, self.gain)
-        self._levels = self.balance and self.level > 0  # a LevelTask reads the base
+        self._levels = self.balance and bal.level > 0  # a LevelTask reads the base's rotation
         self._reset_sig: Any = None
         self._contact_sig: Any = None
         self._contact_pose: Any = None
@@ -342,14 +327,16 @@ class QPController:
         self._eps_idx = np.flatnonzero(eps != 0)
         self._lower_eps, self._upper_eps = self.lower[self._eps_idx], self.upper[self._eps_idx]
         self._eps = (eps != 0).astype(float)
-        if isinstance(self.rate_limit, Mapping):
-            unknown = set(self.rate_limit) - set(self.dof_names)
+        rate_limit = self.options.rate_limit
+        if isinstance(rate_limit, Mapping):
+            unknown = set(rate_limit) - set(self.dof_names)
             if unknown:
                 raise UnknownNameError("imitator DOF (rate limit)", min(unknown),
                                        self.dof_names)
-            rate = np.array([self.rate_limit.get(n, self.default_rate) for n in self.dof_names])
+            rate = np.array([rate_limit.get(n, self.options.default_rate)
+                             for n in self.dof_names])
         else:
-            rate = np.full(self.n_dofs, float(self.rate_limit))
+            rate = np.full(self.n_dofs, float(rate_limit))
         self.cap = np.minimum(rate, self.velocity_limit * dt)  # [rad/step], our DOF order
         self._check_scale = 1.0 + float(np.max(self.cap))
         n = self.nv
@@ -377,7 +364,7 @@ class QPController:
             self._reset_sig = sig
             self._layouts.clear()
             # the box keeps limit_margin off each limit (never past the middle of the range)
-            m = np.minimum(self.limit_margin, 0.5 * (self.upper - self.lower))
+            m = np.minimum(self.options.limit_margin, 0.5 * (self.upper - self.lower))
             self._box = JointBox(n, (self.lower + m)[o], (self.upper - m)[o], self.cap[o],
                                  first=self._first)
         if self._daqp is not None:
@@ -400,24 +387,25 @@ class QPController:
         posture with ``swing_posture``, the others with ``posture``."""
         k = self._eps_idx
         cols = self._v_of_dof[k]  # the mapped DOFs' entries of x
-        scale = np.where(quiet[k], self.held_weight, 1.0)
+        opt, bal = self.options, self.balance_options
+        scale = np.where(quiet[k], bal.held_weight, 1.0)
         tasks: list[ConstantTask] = []
-        w_rel, w_abs, w_act = self.weights
+        w_rel, w_abs, w_act = opt.weights
         if w_rel > 0 and len(k):
-            tasks.append(RelativeStateTask(n, k, cols, w_rel * scale, norm=self.norm))
+            tasks.append(RelativeStateTask(n, k, cols, w_rel * scale, norm=opt.norm))
         if w_abs > 0 and len(k):
             tasks.append(AbsoluteStateTask(n, k, self.absolute_matrix, self.absolute_offset,
-                                           self._v_of_dof, w_abs * scale, norm=self.norm))
+                                           self._v_of_dof, w_abs * scale, norm=opt.norm))
         if w_act > 0 and len(k):
-            tasks.append(ActionTask(n, k, cols, w_act * scale, norm=self.norm))
-        if self.balance and self.level > 0:
-            tasks.append(LevelTask(n, self.level))
+            tasks.append(ActionTask(n, k, cols, w_act * scale, norm=opt.norm))
+        if self.balance and bal.level > 0:
+            tasks.append(LevelTask(n, bal.level))
         rest = self._rest_idx
         if self.posture > 0 and len(rest):
             w = np.full(len(rest), self.posture)
             if self.balance and self._feet:
                 owner = self._rest_foot
-                w[(owner >= 0) & ~_member(owner, held)] = self.swing_posture
+                w[(owner >= 0) & ~_member(owner, held)] = bal.swing_posture
             tasks.append(PostureTask(n, rest, self._v_of_dof[rest], w))
         return tasks
 
@@ -432,14 +420,15 @@ class QPController:
         feet = polygon = None
         if self.balance and held:
             feet = StanceFeet(held, tuple(self._feet[f].rows for f in held), soft=relaxed == 2,
-                              penalty=self.penalty, name="stance_feet")
+                              penalty=self.options.penalty, name="stance_feet")
             constraints.append(feet)
         if self.balance:
             # hard here (its rows already let an outside CoM come back at com_step); soft,
             # with the feet, in the relaxed layout of a step that is infeasible
-            rows = max(len(self._contact_frames), 4 if self.line_margin > 0 else 0)
+            rows = max(len(self._contact_frames),
+                       4 if self.balance_options.line_margin > 0 else 0)
             polygon = CoMPolygon(rows, soft=relaxed > 0,
-                                 penalty=self.penalty, name="com_polygon")
+                                 penalty=self.options.penalty, name="com_polygon")
             constraints.append(polygon)
         clearance = None
         air = (tuple(i for i, f in enumerate(self._contact_owner) if f not in held)
@@ -453,8 +442,8 @@ class QPController:
         tasks = self._make_tasks(self.nv, quiet, held)
         # slacks get a unit quadratic weight: with only the linear penalty the problem is
         # nearly an LP and daqp's active set can cycle on it
-        problem = QPProblem(self.nv, tasks, constraints, damping=self.damping,
-                            slack_damping=1.0, default_penalty=self.penalty)
+        problem = QPProblem(self.nv, tasks, constraints, damping=self.options.damping,
+                            slack_damping=1.0, default_penalty=self.options.penalty)
         problem.update(ctx)  # the constant parts (Hessian, L1 rows, slack costs), once
         return Layout(problem, tasks, self._box, feet, polygon, clearance)
 
@@ -792,25 +781,27 @@ class QPController:
         raise UnknownNameError("foot link", link, [ln for f in self._feet for ln in f.links])
 
     def params(self) -> dict[str, Any]:
-        rl = (dict(self.rate_limit) if isinstance(self.rate_limit, Mapping)
-              else (None if math.isinf(self.rate_limit) else float(self.rate_limit)))
+        """The controller's options and codes, for the run's summary (JSON-ready)."""
+        opt, bal = self.options, self.balance_options
+        rl = (dict(opt.rate_limit) if isinstance(opt.rate_limit, Mapping)
+              else (None if math.isinf(opt.rate_limit) else float(opt.rate_limit)))
+        w_rel, w_abs, w_act = opt.weights
         return {
-            "controller": self.name, "gain": self.gain, "rate_limit": rl,
+            "controller": self.name, "gain": opt.gain, "rate_limit": rl,
             "rate_limit_units": "rad/step", "velocity_bound": "min(rate_limit, v_max * dt)",
-            "weights": {"relative_state": self.weights[0], "absolute_state": self.weights[1],
-                        "action": self.weights[2]},
-            "norm": self.norm, "solver": self.solver_name, "balance": self.balance,
-            "margin_m": self.margin, "floating_base": self.floating_base,
-            "feet": ["+".join(f) for f in self.feet], "damping": self.damping,
-            "penalty": self.penalty, "posture": self.posture, "level": self.level,
-            "com_speed_m_per_s": self.com_speed, "com_accel_m_per_s2": self._com_accel,
-            "lift_height_m": self.lift_height, "line_margin_m": self.line_margin,
-            "move_threshold_m": None if math.isinf(self.move_threshold) else self.move_threshold,
-            "swing_posture": self.swing_posture,
-            "contact_tol_m": self.contact_tol,
-            "unload_depth": self.unload_depth, "held_weight": self.held_weight,
-            "lift_feet": self.lift_feet, "check": self.check,
-            "limit_margin_rad": self.limit_margin,
+            "weights": {"relative_state": w_rel, "absolute_state": w_abs, "action": w_act},
+            "norm": opt.norm, "solver": opt.solver, "balance": self.balance,
+            "margin_m": bal.margin, "floating_base": self.floating_base,
+            "feet": ["+".join(f) for f in self.feet], "damping": opt.damping,
+            "penalty": opt.penalty, "posture": self.posture, "level": bal.level,
+            "com_speed_m_per_s": bal.com_speed, "com_accel_m_per_s2": self._com_accel,
+            "lift_height_m": bal.lift_height, "line_margin_m": bal.line_margin,
+            "move_threshold_m": None if math.isinf(bal.move_threshold) else bal.move_threshold,
+            "swing_posture": bal.swing_posture,
+            "contact_tol_m": bal.contact_tol,
+            "unload_depth": bal.unload_depth, "held_weight": bal.held_weight,
+            "lift_feet": bal.lift_feet, "check": opt.check,
+            "limit_margin_rad": opt.limit_margin,
             "qp_status_codes": {v: k for k, v in STATUS_CODES.items()},
             "foot_phase_codes": dict(PHASE_NAMES),
             "absolute_target": "C applied to the demonstrator's absolute state (from the session); "
