@@ -1,5 +1,9 @@
 """Worlds the imitator acts in.
 
+* :mod:`bodymap.sim.observation`: what a world reports (state, base pose, extras);
+* :mod:`bodymap.sim.kinematic`: the kinematic world (no physics; a free base adopted);
+* :mod:`bodymap.sim.rig`: a run's PyBullet rig (on its mount or free), the session's world;
+* :mod:`bodymap.sim.urdf_file`: the URDF file of a run's model;
 * :mod:`bodymap.sim.pybullet_world`: PyBullet physics — gravity, ground contact, position
   motors with effort and velocity limits, kinematic ghosts for the demonstrator.
 * :mod:`bodymap.sim.video`: offscreen TinyRenderer video of a PyBullet world (GIF / MP4).

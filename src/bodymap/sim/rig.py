@@ -73,11 +73,8 @@ soft): :data:`LIMIT_TOL` = 2e-3.
 Cost. Per control step the rig adds to the ``substeps`` calls of ``stepSimulation``: one
 motor call for every joint (index, force and gain tuples built once), one ``getJointStates``
 for every joint, one base-pose read (a free rig only: a mounted rig's base pose is read once,
-when it is mounted) and the array of the returned state, ~12-14 us against 660 us (upper
-torso) to 3.3 ms (humanoid) of physics; posing the ghost costs ~11 us. Inside a run, with the
-caches cold after the physics and the controller, the same calls cost 2-3 times as much: ~30
-us a step for the free a1 of ``tools/bench_retarget.py``, ~18 us of which are the four
-PyBullet calls themselves (motor, joint states, base pose and its frame change). The ghost
+when it is mounted) and the arrays of the observation; posing the ghost adds one call. The
+measurements are in ``docs/benchmarks.md`` (``tools/bench_retarget.py``). The ghost
 is put to sleep (it moves only when posed): awake, its hold motors would make each physics
 step 2-6 times dearer.
 """
