@@ -19,8 +19,8 @@ absolute matrix and offset; paper eqs. 3-7.) ``J`` and the weights ``w`` are con
 task's life: the base class :class:`ConstantTask` computes the L2 Hessian ``J^T W J`` once,
 and each subclass only says how its target follows the step (:meth:`ConstantTask.target`),
 writing it in place into arrays allocated at set-up. What a step hands the terms is one
-:class:`TaskContext`, refilled in place by the controller; in the QP layer's calls
-(``compute_residual(context)``) it is ``context.tasks``.
+:class:`TaskContext` (the step's arrays, handed over by the controller); in the QP layer's
+calls (``compute_residual(context)``) it is ``context.tasks``.
 """
 
 from __future__ import annotations
