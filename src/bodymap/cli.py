@@ -272,7 +272,8 @@ def build_parser() -> argparse.ArgumentParser:
     r.set_defaults(func=_cmd_run)
     rt = sub.add_parser("retarget", help="retarget a motion clip (DeepMimic, BVH) onto a rig, "
                         "a named robot or any URDF")
-    rt.add_argument("motion", help="motion file: DeepMimic clip (.txt, .json) or BVH (.bvh)")
+    rt.add_argument("motion", help="motion file: DeepMimic clip (.txt, .json) or BVH (.bvh), or "
+                    "the name of a clip shipped with pybullet_data (humanoid3d_walk.txt)")
     rt.add_argument("--robot", required=True,
                     help="built-in rig (humanoid, upper-torso, quadruped, dual-arm, v), named "
                          "robot (a1, dual-panda, panda) or the path of a URDF file")

@@ -24,18 +24,63 @@ _DEMONSTRATORS = ("humanoid", "v")
 
 
 # --------------------------------------------------------------------------- motion files
+_MOTION_SUFFIXES = (".txt", ".json", ".bvh")
+_SHIPPED = "data/motions"  # the DeepMimic clips' folder in pybullet_data
+
+
+def shipped_clips() -> dict[str, Path]:
+    """The motion clips shipped with ``pybullet_data`` (its ``data/motions`` folder, the
+    DeepMimic humanoid's clips), by file name (``humanoid3d_walk.txt``), sorted; empty if
+    pybullet_data is missing."""
+    try:
+        import pybullet_data  # lazy: only needed to find the files
+    except ImportError:
+        return {}
+    folder = Path(pybullet_data.getDataPath()) / _SHIPPED
+    if not folder.is_dir():
+        return {}
+    return {f.name: f for f in sorted(folder.iterdir())
+            if f.suffix.lower() in _MOTION_SUFFIXES and f.is_file()}
+
+
+def motion_path(path: str | os.PathLike[str]) -> Path:
+    """The motion file ``path`` names: the file itself if it exists, else the clip of that
+    file name shipped with ``pybullet_data`` (``humanoid3d_walk.txt``, or without its
+    suffix, ``humanoid3d_walk``), so that the README's commands work from any folder.
+
+    Raises:
+        MotionFileError: ``path`` is neither a file nor a shipped clip (the message quotes
+            it as given and lists the shipped clips), or it is a folder.
+    """
+    p = Path(path)
+    if p.is_file():
+        return p
+    if p.exists():
+        raise MotionFileError(f"{os.fspath(path)}: not a file")
+    if p.parent == Path("."):  # a bare name: perhaps a shipped clip
+        clips = shipped_clips()
+        found = clips.get(p.name) or next(
+            (f for n, f in clips.items() if Path(n).stem == p.name), None)
+        if found is not None:
+            return found
+        names = ", ".join(clips) if clips else "none (pybullet_data is not installed)"
+        raise MotionFileError(f"{os.fspath(path)}: motion file does not exist, and no clip of "
+                              f"that name is shipped with pybullet_data; shipped clips: {names}")
+    raise MotionFileError(f"{os.fspath(path)}: motion file does not exist")
+
+
 def read_motion(path: str | os.PathLike[str], *, bvh_up: str = "y",
                 bvh_forward: str | None = None) -> MotionClip:
     """A motion file as a :class:`MotionClip`: DeepMimic (``.txt``, ``.json``) or BVH (``.bvh``).
 
+    ``path`` is a file, or the name of a clip shipped with ``pybullet_data`` (see
+    :func:`motion_path`).
+
     Raises:
-        MotionFileError: a missing, unreadable, malformed or truncated file, or non-finite
+        MotionFileError: neither a file nor a shipped clip (lists the shipped clips), a unreadable, malformed or truncated file, or non-finite
             values; the message names the file and the place (line, frame, field).
     """
-    p = Path(path)
-    if not p.is_file():
-        raise MotionFileError(f"{p}: motion file does not exist" if not p.exists()
-                              else f"{p}: not a file")
+    p = motion_path(path)
     suffix = p.suffix.lower()
     if suffix == ".bvh":
         from bodymap.motion.bvh import read_bvh
@@ -154,4 +199,5 @@ def see_clip(clip: MotionClip, body: Body, marker_map: MarkerMap, fk: str = "rig
 
 
 
-__all__ = ["bvh_marker_map", "marker_map_for", "read_motion", "see_clip"]
+__all__ = ["bvh_marker_map", "marker_map_for", "motion_path", "read_motion", "see_clip",
+           "shipped_clips"]

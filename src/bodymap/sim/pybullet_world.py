@@ -18,24 +18,124 @@ PyBullet facts this module relies on (checked in ``tests/test_pybullet_world.py`
 * ``loadURDF`` places the base's URDF link frame, but ``getBasePositionAndOrientation`` and
   ``resetBasePositionAndOrientation`` use the base's *inertial* frame. Base poses in and out
   of this module are the URDF link frame (as Pinocchio's free-flyer), converted here.
+
+PyBullet writes its banner and its model warnings to the process's stdout and stderr (C
+code, past ``sys.stdout``); they are held back (:func:`quiet_native_output`): pybullet is
+imported here (the other ``bodymap.sim`` modules take ``p`` from this one), and ``connect``
+and ``loadURDF`` run inside that block. A file PyBullet cannot load raises
+:class:`~bodymap.errors.RobotLoadError` quoting what PyBullet said.
 """
 
 from __future__ import annotations
 
+import ctypes
+import logging
 import os
-from collections.abc import Sequence
+import re
+import sys
+import tempfile
+from collections.abc import Iterator, Sequence
+from contextlib import contextmanager
 from dataclasses import dataclass
 from pathlib import Path
 from time import perf_counter
 
 import numpy as np
-import pybullet as p
 import pybullet_data
 
 from bodymap.errors import ConfigError, RobotLoadError, ShapeError, UnknownNameError
 from bodymap.robot import DEFAULT_EFFORT_LIMIT, DEFAULT_VELOCITY_LIMIT, Robot
 
-__all__ = ["Ghost", "PyBulletWorld", "WorldState"]
+__all__ = ["Ghost", "PyBulletWorld", "WorldState", "quiet_native_output"]
+
+log = logging.getLogger(__name__)
+
+
+def _c_flush() -> None:
+    """Flush C's stdio buffers (``fflush(NULL)``): text printed by C code into a pipe sits
+    there until then, and would reach the restored descriptor later."""
+    try:
+        ctypes.CDLL(None).fflush(None)
+    except (OSError, AttributeError, TypeError):  # no C library to reach (not POSIX)
+        pass
+
+
+@contextmanager
+def quiet_native_output() -> Iterator[list[str]]:
+    """Hold back what C code writes to file descriptors 1 and 2 during the block.
+
+    PyBullet prints its banner (``pybullet build time: ...``) when imported and its model
+    warnings (``b3Printf: ...``, ``b3Warning[...]``) when loading a URDF, straight to the
+    process's stdout and stderr, past ``sys.stdout``. Inside this block both descriptors
+    point to a temporary file; at the end C's buffers are flushed, the descriptors restored
+    and the text held back appended to the yielded list (to log, or to quote in an error).
+    Python's own streams are flushed first, so that nothing printed before is lost. Used at
+    set-up only (import, connect, loadURDF), never per step; process-wide while active.
+    """
+    said: list[str] = []
+    for stream in (sys.stdout, sys.stderr):
+        try:
+            stream.flush()
+        except (AttributeError, OSError, ValueError):
+            pass
+    try:
+        saved = (os.dup(1), os.dup(2))
+    except OSError:  # no descriptors to redirect (closed): nothing would reach a terminal
+        yield said
+        return
+    try:
+        with tempfile.TemporaryFile() as tmp:
+            os.dup2(tmp.fileno(), 1)
+            os.dup2(tmp.fileno(), 2)
+            try:
+                yield said
+            finally:
+                _c_flush()
+                for stream in (sys.stdout, sys.stderr):
+                    try:
+                        stream.flush()
+                    except (AttributeError, OSError, ValueError):
+                        pass
+                os.dup2(saved[0], 1)
+                os.dup2(saved[1], 2)
+                tmp.seek(0)
+                said.append(tmp.read().decode(errors="replace"))
+    finally:
+        os.close(saved[0])
+        os.close(saved[1])
+
+
+_B3_HEADER = re.compile(r"(b3(?:Warning|Printf|Error))(?:\[[^\]]*\])?:|\n")
+
+
+def _pybullet_reasons(text: str, errors_only: bool = False) -> list[str]:
+    """PyBullet's messages without their source locations and without the banner.
+
+    PyBullet writes ``b3Warning[file,line]:`` (or ``b3Error``, ``b3Printf``) then the
+    message, often without a newline before the next header; a message naming a link or
+    joint comes as a second one-word message, joined here to the first (``No inertial data
+    for link, ...: wheel``). ``errors_only``: the ``b3Error`` messages only, if there are any.
+    """
+    found: list[tuple[str, str]] = []  # (kind, message)
+    kind = ""
+    parts = _B3_HEADER.split(text)  # text, kind, text, kind, ... (kind None for a newline)
+    for k, part in enumerate(parts):
+        if k % 2:
+            kind = part or kind
+            continue
+        msg = " ".join(part.split())
+        if not msg or msg.startswith("pybullet build time"):
+            continue
+        if found and " " not in msg:
+            found[-1] = (found[-1][0], f"{found[-1][1]}: {msg}")
+        else:
+            found.append((kind, msg))
+    errors = [m for c, m in found if c == "b3Error"]
+    return errors if errors_only and errors else [m for _, m in found]
+
+
+with quiet_native_output():  # the banner line
+    import pybullet as p
 
 GRAVITY = -9.81  # [m/s^2] along z
 _ONE_DOF = (p.JOINT_REVOLUTE, p.JOINT_PRISMATIC)
@@ -95,10 +195,17 @@ class _Body:
         self._cid = cid
         self.path = path
         try:
-            self.id = p.loadURDF(str(path), list(position), list(orientation),
-                                 useFixedBase=fixed_base, flags=flags, physicsClientId=cid)
+            with quiet_native_output() as said:
+                self.id = p.loadURDF(str(path), list(position), list(orientation),
+                                     useFixedBase=fixed_base, flags=flags, physicsClientId=cid)
         except p.error as exc:
-            raise RobotLoadError(f"PyBullet cannot load URDF {path}: {exc}") from exc
+            reasons = _pybullet_reasons("".join(said), errors_only=True)
+            why = f" ({'; '.join(reasons)})" if reasons else ""
+            raise RobotLoadError(f"PyBullet cannot load URDF {path}: {exc}{why}") from exc
+        #: What PyBullet said while loading the file (warnings: missing axes, inertias).
+        self.load_messages = tuple(_pybullet_reasons("".join(said)))
+        if self.load_messages:
+            log.debug("PyBullet on %s: %s", path, "; ".join(self.load_messages))
         info = [p.getJointInfo(self.id, j, physicsClientId=cid)
                 for j in range(p.getNumJoints(self.id, physicsClientId=cid))]
         self.joint_info = info
@@ -268,7 +375,8 @@ class PyBulletWorld:
         if gui and not os.environ.get("DISPLAY"):
             raise ConfigError("gui=True needs a display, but $DISPLAY is not set; use gui=False "
                               "(DIRECT mode) and record a video instead")
-        self.client_id = p.connect(p.GUI if gui else p.DIRECT)
+        with quiet_native_output():
+            self.client_id = p.connect(p.GUI if gui else p.DIRECT)
         if self.client_id < 0:
             raise ConfigError("could not connect to PyBullet")
         self._closed = False
@@ -289,8 +397,9 @@ class PyBulletWorld:
         p.setTimeStep(1.0 / self.physics_hz, physicsClientId=cid)
         self.plane_id = -1
         if ground:
-            self.plane_id = p.loadURDF(os.path.join(pybullet_data.getDataPath(), "plane.urdf"),
-                                       physicsClientId=cid)
+            with quiet_native_output():
+                self.plane_id = p.loadURDF(os.path.join(pybullet_data.getDataPath(),
+                                                        "plane.urdf"), physicsClientId=cid)
         if len(base_position) != 3 or len(base_orientation) != 4:
             raise ConfigError("base_position must have 3 values [m] and base_orientation 4 (xyzw)")
         self._rig = _Body(cid, path, fixed_base, base_position, base_orientation, flags)

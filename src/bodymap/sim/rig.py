@@ -87,12 +87,11 @@ from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
-import pybullet as p
 
 from bodymap.errors import ConfigError
 from bodymap.robot import match_dofs
 from bodymap.sim.observation import Observation
-from bodymap.sim.pybullet_world import GRAVITY, PyBulletWorld, check_dof_vector
+from bodymap.sim.pybullet_world import GRAVITY, PyBulletWorld, check_dof_vector, p
 
 if TYPE_CHECKING:
     from typing_extensions import Self

@@ -15,10 +15,10 @@ from pathlib import Path
 from typing import TYPE_CHECKING
 
 import numpy as np
-import pybullet as p
 
 from bodymap.errors import ConfigError
 from bodymap.fileio import atomic_open, atomic_path
+from bodymap.sim.pybullet_world import p
 
 if TYPE_CHECKING:
     from bodymap.sim.pybullet_world import PyBulletWorld
