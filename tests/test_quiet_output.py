@@ -126,3 +126,15 @@ def test_unknown_clip_lists_the_shipped_ones(tmp_path: Path) -> None:
     assert res.returncode == 2
     assert res.stderr.count("\n") == 1 and "Traceback" not in res.stderr
     assert res.stderr.startswith("bodymap: error: humanoid3d_wakl.txt: motion file does not")
+
+
+def test_inspect_quotes_pybullet_in_its_report_not_on_the_terminal(tmp_path: Path) -> None:
+    import pybullet_data
+
+    path = Path(pybullet_data.getDataPath()) / "mini_cheetah" / "mini_cheetah.urdf"
+    res = _bodymap(["inspect", str(path), "--seconds", "0.2"], tmp_path)
+    assert res.returncode == 0, res.stderr
+    _assert_quiet(res)  # PyBullet's "b3Printf: Bad inertia tensor ..." lines held back
+    assert res.stderr == ""
+    assert "  - PyBullet: Bad inertia tensor properties, setting inertia to zero for link: " \
+           "thigh_fr" in res.stdout.splitlines()

@@ -144,6 +144,20 @@ def _cmd_export_urdf(args: argparse.Namespace) -> int:
     return 0
 
 
+def _cmd_inspect(args: argparse.Namespace) -> int:
+    import json
+
+    from bodymap.inspect_robot import inspect_robot
+
+    report = inspect_robot(args.robot, free_base=args.free_base, seconds=args.seconds,
+                           pybullet=not args.no_pybullet)
+    if args.json:
+        print(json.dumps(report.to_dict(), indent=1, allow_nan=False))
+    else:
+        print(report.table())
+    return 0
+
+
 def _positive_int(text: str) -> int:
     try:
         v = int(text)
@@ -295,6 +309,21 @@ def build_parser() -> argparse.ArgumentParser:
                          "(.gif, or .mp4 with imageio)")
     _add_memory_options(rt)
     rt.set_defaults(func=_cmd_retarget)
+    ins = sub.add_parser("inspect", help="a robot's joints, limits, mass, feet and standing "
+                         "pose, checked (on the ground and in PyBullet)")
+    ins.add_argument("robot", help="built-in rig, named robot (a1, panda, dual-panda, g1, go2) "
+                     "or the path of a URDF file")
+    base = ins.add_mutually_exclusive_group()
+    base.add_argument("--free-base", dest="free_base", action="store_true", default=None,
+                      help="stand it free on its feet (default: a named robot's own; a URDF "
+                           "free if its leaf links hang below its root)")
+    base.add_argument("--fixed-base", dest="free_base", action="store_false",
+                      help="fix its root (an arm)")
+    ins.add_argument("--seconds", type=float, default=2.0, metavar="S",
+                     help="how long the PyBullet check holds the standing pose [s] (default 2)")
+    ins.add_argument("--no-pybullet", action="store_true", help="skip the PyBullet check")
+    ins.add_argument("--json", action="store_true", help="the report as JSON")
+    ins.set_defaults(func=_cmd_inspect)
     e = sub.add_parser("export-urdf", help="write a built-in body as URDF")
     e.add_argument("body", help="body name (see `bodymap bodies`)")
     e.add_argument("-o", "--output", required=True, help="URDF file to write")

@@ -357,8 +357,9 @@ class Robot:
         pin.computeJointJacobians(model, data, q)
         axes = np.zeros((m, 3))
         revolute = np.zeros(m, dtype=bool)
+        J = np.asarray(data.J).reshape(6, model.nv)  # (one DOF: Pinocchio hands back (6,))
         for k, (jid, iv) in enumerate(zip(self._pin_ids, self.idx_v)):
-            ang = data.J[3:, iv]
+            ang = J[3:, iv]
             if np.linalg.norm(ang) > 0.5:
                 revolute[k] = True
                 axes[k] = ang / np.linalg.norm(ang)
