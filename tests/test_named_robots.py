@@ -253,10 +253,30 @@ def test_map_files_name_the_robot():
 
 # ------------------------------------------------------------------------- retargeting
 def _lowest_foot_at_start(r, im) -> float:
-    """Lowest bottom [m] of the feet's contact shapes at the run's first row."""
+    """Lowest bottom [m] of the feet's contact shapes and meshes at the run's first row."""
+    import coal
+    import pinocchio as pin
+
     base = r.base[0]  # xyz, then quaternion w, x, y, z
     im.model.update(r.joints[0], np.r_[base[:3], base[4:7], base[3]])
-    return float(_contact_points_world(im)[:, 2].min())
+    lowest = float(_contact_points_world(im)[:, 2].min())
+    # mesh feet (the Go2's): the lowest vertex, read here from the geometry model Pinocchio
+    # builds (coal) rather than through bodymap
+    model = pin.buildModelFromUrdf(str(im.urdf), pin.JointModelFreeFlyer())
+    geom = pin.buildGeomFromUrdf(model, str(im.urdf), pin.COLLISION)
+    q = pin.neutral(model)
+    q[:7] = np.r_[base[:3], base[4:7], base[3]]
+    for name, v in zip(im.model.joint_names, r.joints[0]):
+        q[model.joints[model.getJointId(name)].idx_q] = v
+    data, gdata = model.createData(), geom.createData()
+    pin.updateGeometryPlacements(model, data, geom, gdata, q)
+    for k, g in enumerate(geom.geometryObjects):
+        link = model.frames[g.parentFrame].name
+        if link in im.model.feet and isinstance(g.geometry, coal.BVHModelBase):
+            M = gdata.oMg[k]
+            lowest = min(lowest, float((np.asarray(g.geometry.vertices()) @ M.rotation[2]).min()
+                                       + M.translation[2]))
+    return lowest
 
 
 @pytest.mark.parametrize("name", ["g1", "go2"])

@@ -24,6 +24,7 @@ from bodymap.retarget import (
     read_motion,
     retarget,
 )
+from bodymap.retarget.summary import FALL_HEIGHT
 from bodymap.robots import load_imitator
 from bodymap.run.options import ControllerOptions, RunOptions, WorldOptions
 
@@ -622,7 +623,11 @@ def test_a_crouch_in_the_kinematic_world_is_no_fall():
     z = r.base[:, 2]
     assert z.min() < 0.5 * z[0] and bal["min_base_height_m"] == z.min()  # a deep crouch
     assert bal["max_tilt_deg"] < 30.0 and r.summary["retarget"]["joint_limits"]["held"]
-    assert not bal["fell"] and "crouch" in bal["fall_rule"]
+    # the fall rule is the same in both worlds, measured from the standing height
+    assert not bal["fell"] and bal["fall_time_s"] is None
+    assert bal["standing_base_height_m"] == pytest.approx(z[0], abs=1e-12)
+    assert z.min() > FALL_HEIGHT * bal["standing_base_height_m"]
+    assert "0.4 of its standing height" in bal["fall_rule"]
     phases = r.run.arrays["foot_phase"][1:]
     assert (phases != 0).sum(axis=1).min() >= 2  # never fewer than two feet held
 

@@ -67,7 +67,8 @@ def options_from_args(args: argparse.Namespace) -> _Chosen:
                                      norm=getattr(args, "norm", None),
                                      solver=getattr(args, "solver", None)),
         balance=balance_opt, max_steps=args.max_steps, tol=args.tol, fk=args.fk,
-        seed=args.seed, start_noise=args.start_noise)
+        seed=args.seed, start_noise=args.start_noise,
+        allow_limit_targets=bool(getattr(args, "allow_limit_targets", False)))
     subgoals = SubgoalOptions(getattr(args, "subgoals", "reactive"),
                               **given(granularity=getattr(args, "granularity", None),
                                       every=getattr(args, "every", None),
@@ -303,6 +304,9 @@ def build_parser() -> argparse.ArgumentParser:
                     help="go on at most this long after the clip's last frame to reach its "
                          "final pose [s] (default 1; with --subgoals memory: until done)")
     rt.add_argument("--no-figures", action="store_true", help="skip the PNG figures")
+    rt.add_argument("--allow-limit-targets", action="store_true",
+                    help="run even if the map targets a joint outside its limits on more "
+                    "than 5%% of the clip's frames (counts in summary.json)")
     _add_run_options(rt)
     rt.add_argument("--video", default=None, metavar="PATH",
                     help="with --world pybullet: write an offscreen video of the run "

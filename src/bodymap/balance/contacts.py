@@ -20,6 +20,7 @@ and where a subgoal would put them.
 
 from __future__ import annotations
 
+import functools
 import math
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
@@ -40,6 +41,7 @@ __all__ = [
     "FootPrediction",
     "foot_contact_candidates",
     "foot_contact_points",
+    "mesh_vertices",
 ]
 
 
@@ -55,7 +57,8 @@ def foot_contact_candidates(urdf: str | Path, link: str,
     """Candidate contact points of a link, from its collision shapes, in the link frame [m].
 
     Sphere: its centre. Cylinder or capsule: the centres of its two ends. Box: its eight
-    corners. Mesh (or no collision shape): the link origin. Pick the touching ones with
+    corners. Mesh (or no collision shape): the link origin (where a mesh reaches lowest, for
+    standing a robot on the ground: :func:`mesh_vertices`). Pick the touching ones with
     :func:`bodymap.balance.geometry.lowest_points`.
 
     Args:
@@ -93,7 +96,7 @@ def foot_contact_candidates(urdf: str | Path, link: str,
                     for cz in (-sz, sz):
                         points.append(xyz + R @ np.array([cx, cy, cz]))
                         reach.append(0.0)
-        else:  # mesh: no cheap skeleton; the link origin
+        else:  # mesh: no cheap skeleton; the link origin (its bottom: mesh_vertices)
             points.append(np.zeros(3))
             reach.append(0.0)
     if not points:
@@ -102,6 +105,47 @@ def foot_contact_candidates(urdf: str | Path, link: str,
         points.append(np.zeros(3))
         reach.append(0.0)
     return np.array(points), np.array(reach)
+
+
+def _mesh_file(urdf: Path, name: str) -> Path | None:
+    """The file a URDF's mesh ``name`` refers to: absolute, relative to the URDF's folder,
+    or ``package://PKG/...`` found in a folder named PKG above the URDF."""
+    if name.startswith("package://"):
+        pkg, _, rest = name.removeprefix("package://").partition("/")
+        for d in urdf.resolve().parents:
+            if d.name == pkg and (d / rest).is_file():
+                return d / rest
+            if (d / pkg / rest).is_file():
+                return d / pkg / rest
+        return None
+    p = Path(name.removeprefix("file://"))
+    p = p if p.is_absolute() else urdf.parent / p
+    return p if p.is_file() else None
+
+
+@functools.lru_cache(maxsize=256)
+def _mesh_file_vertices(path: Path) -> np.ndarray:
+    try:
+        import coal
+
+        v = np.asarray(coal.MeshLoader().load(str(path)).vertices(), dtype=float)
+    except Exception:  # noqa: BLE001 - a mesh coal cannot read: none
+        return np.zeros((0, 3))
+    v.setflags(write=False)
+    return v
+
+
+def mesh_vertices(urdf: str | Path, link: str) -> np.ndarray:
+    """The vertices (k, 3) of a link's collision meshes in the link frame [m] (read with coal,
+    unscaled), for where a mesh foot (the Go2's) reaches lowest; (0, 3) for a link without
+    meshes or with files coal cannot read."""
+    out = [np.zeros((0, 3))]
+    for shape in read_urdf(urdf).link(link).collisions:
+        if shape.kind == "mesh":
+            path = _mesh_file(Path(urdf), shape.filename)
+            if path is not None:
+                out.append(_mesh_file_vertices(path) @ shape.rotation.T + shape.xyz)
+    return np.concatenate(out)
 
 
 # ---------------------------------------------------------------------------- feet
@@ -141,6 +185,7 @@ class FootContacts:
         self.reach = np.zeros(0)
         self.starts = np.zeros(0, dtype=np.intp)
         self._M: list[Any] = []
+        self.meshes: list[tuple[int, np.ndarray]] = []  # (frame of a foot link, its vertices)
         self.pred_M: list[Any] = []
         self.hold_M: list[Any] = []
         self._add_frames(robot, Path(urdf_path), tuple(links))
@@ -170,6 +215,10 @@ class FootContacts:
                     cf = pin.Frame(f"{link}__contact{i}", frame.parentJoint, fid, placement,
                                    pin.FrameType.OP_FRAME)
                     cands.append((model.addFrame(cf, False), float(r)))
+            for link in members:
+                v = mesh_vertices(urdf_path, link)
+                if len(v):
+                    self.meshes.append((robot.frame_id(link), v))
             body_frame = robot.frame_id(members[0])
             foot = Foot(tuple(members), body_frame, [c[0] for c in cands], 3, body_frame)
             foot.candidates = cands
@@ -204,6 +253,17 @@ class FootContacts:
     def points(self) -> np.ndarray:
         """World positions (k, 3) of every contact point [m] (after the frame placements)."""
         return np.array([M.translation for M in self._M])
+
+    def bottom(self, data: Any) -> float:
+        """Lowest point [m] of the feet's contact geometry in the configuration ``data``
+        holds (after :meth:`select`): the contact points less their shapes' reach, and the
+        vertices of the foot links' meshes (:func:`mesh_vertices`); the rule of
+        :func:`bodymap.standing.standing_base`."""
+        z = float((self.points()[:, 2] - self.reach).min())
+        for fid, v in self.meshes:
+            M = data.oMf[fid]
+            z = min(z, float((v @ M.rotation[2]).min() + M.translation[2]))
+        return z
 
     def heights(self, points: np.ndarray) -> np.ndarray:
         """Lowest contact point of each foot (n_feet,) [m] (a foot's points are contiguous)."""

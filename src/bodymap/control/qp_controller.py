@@ -521,8 +521,8 @@ class QPController:
                 self._foot_eps, self._rest_foot = legs.foot_eps, legs.rest_foot
         if self.floating_base and base is None:
             base = np.array([0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 1.0])
-            if self._feet:  # the lowest contact shape on the ground
-                base[2] = -float((contacts.points()[:, 2] - contacts.reach).min())
+            if self._feet:  # the lowest contact geometry on the ground (standing_base's rule)
+                base[2] = -contacts.bottom(self._data)
         self.base_pose = base
         self.start_base = None if base is None else np.array(base, dtype=float)
         if self._hold_state is None:

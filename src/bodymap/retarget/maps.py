@@ -47,19 +47,19 @@ def conform(C: Correspondence, demonstrator: Any, imitator: Any, source: str = "
 
     A hand-written file may list any subset of the DOFs in any order (left-out rows and
     columns are zero, i.e. ignored); a name the body does not have is an error that names the
-    file and lists the DOFs that exist. The declared ``demonstrator`` / ``imitator`` names
-    must match the bodies' names (when both are given).
+    file and lists the DOFs that exist. The declared ``demonstrator`` name must match the
+    demonstrator body's (when both are given); the ``imitator`` is matched by its DOF names
+    only (a URDF calls itself ``a1_description`` or ``plane``; the runner warns about a
+    differing name).
 
     Raises:
-        CorrespondenceError: wrong body names, or unknown DOF names.
+        CorrespondenceError: a wrong demonstrator name, or unknown DOF names.
     """
     where = f"{source}: " if source else ""
-    for role, declared, body in (("demonstrator", C.demonstrator, demonstrator),
-                                 ("imitator", C.imitator, imitator)):
-        name = getattr(body, "name", None)
-        if declared is not None and name is not None and declared != name:
-            raise CorrespondenceError(f"{where}map {C.name!r} is for {role} {declared!r}, not "
-                                      f"{name!r}")
+    name = getattr(demonstrator, "name", None)
+    if C.demonstrator is not None and name is not None and C.demonstrator != name:
+        raise CorrespondenceError(f"{where}map {C.name!r} is for demonstrator "
+                                  f"{C.demonstrator!r}, not {name!r}")
     rows, cols = tuple(demonstrator.dof_names), tuple(imitator.dof_names)
     if C.rows == rows and C.columns == cols:
         return C

@@ -26,9 +26,12 @@ from bodymap.motion.perception import (
     ClipPerception,
 )
 from bodymap.motion.skeleton import MotionClip
+from bodymap.retarget.checks import check_map_drives, check_targets, target_limit_counts
 from bodymap.retarget.files import Retargeting, _check_output
 from bodymap.retarget.maps import _declared_demonstrator, _map_file, load_map, map_names
 from bodymap.retarget.motion import _DEMONSTRATORS, marker_map_for, read_motion, see_clip
+from bodymap.retarget.robot_table import robot_table
+from bodymap.retarget.start import RunStart, run_start
 from bodymap.retarget.summary import _summary
 from bodymap.robots import Imitator, load_imitator
 from bodymap.run.factory import make_controller, make_world
@@ -80,42 +83,29 @@ def _rates(imitator: Imitator, dt: float) -> dict[str, float]:
     return {n: float(x) * dt for n, x in zip(model.dof_names, v)}
 
 
-_STANDING_BASES: dict[tuple[str, bool, bytes], np.ndarray] = {}
-
-
-def _standing_base(imitator: Imitator, state: np.ndarray) -> np.ndarray:
-    """Root pose (7: xyz, quaternion xyzw) of a robot at ``state`` with its lowest contact
-    point on the plane z = 0 (a floating base), or the identity (a mount). Cached."""
-    base = np.array([0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 1.0])
-    model = imitator.model
-    if not imitator.floating_base or isinstance(model, Body) or not model.feet:
-        return base
-    key = (str(model.path), imitator.floating_base, np.asarray(state, dtype=float).tobytes())
-    if key in _STANDING_BASES:
-        return _STANDING_BASES[key].copy()
-    model.update(state)
-    lowest = np.inf
-    try:
-        from bodymap.balance.contacts import foot_contact_points
-
-        for foot in model.feet:
-            R, p = model.frame_rotation(foot), model.frame_position(foot)
-            pts = foot_contact_points(model.path, foot) @ R.T + p
-            lowest = min(lowest, float(pts[:, 2].min()))
-    except ImportError:
-        lowest = float(model.foot_positions()[:, 2].min())
-    base[2] = -lowest
-    _STANDING_BASES[key] = base.copy()
-    return base
+def _name_warnings(C: Correspondence, im: Imitator) -> tuple[str, ...]:
+    """A map for an imitator of another name, matched by its DOF names: a warning."""
+    names = {im.name, getattr(im.model, "name", im.name)}
+    if C.imitator is None or C.imitator in names:
+        return ()
+    shown = " / ".join(sorted(names))
+    msg = (f"map {C.name!r} is for imitator {C.imitator!r}, not {shown}; its DOF names "
+           "match, so it is used")
+    return (msg,)
 
 
 class _Prepared:
     """Everything a run needs, read and checked; nothing written yet."""
 
     def __init__(self, clip: MotionClip, seen: ClipPerception, imitator: Imitator,
-                 C: Correspondence, map_source: str, options: RunOptions, fk: str) -> None:
+                 C: Correspondence, map_source: str, options: RunOptions, fk: str,
+                 start: RunStart, limit_targets: dict[str, int] | None = None,
+                 warnings: tuple[str, ...] = ()) -> None:
         self.clip, self.seen, self.imitator = clip, seen, imitator
         self.C, self.map_source, self.options, self.fk = C, map_source, options, fk
+        self.start = start
+        self.limit_targets = {} if limit_targets is None else limit_targets
+        self.warnings = warnings
 
 
 class Retargeter:
@@ -160,8 +150,12 @@ class Retargeter:
             raise CorrespondenceError(f"{_map_file(spec)}: demonstrator {demo_name!r}: a motion "
                                       f"clip is perceived as {' or '.join(_DEMONSTRATORS)} only")
         self.demonstrator = get_body(demo_name)
+        table = robot_table(spec)
         self.correspondence, self.map_source = load_map(spec, self.demonstrator, imitator.model)
-        self.imitator = imitator
+        check_map_drives(self.correspondence, self.map_source)
+        self.warnings: tuple[str, ...] = _name_warnings(self.correspondence, imitator)
+        self.imitator, self.start = run_start(imitator, self.correspondence, self.demonstrator,
+                                              table, opt.balance.contact_tol)
         self.options = opt
         self.fk = opt.fk or "rigid"
         self.settle = None if settle is None else float(settle)
@@ -190,13 +184,18 @@ class Retargeter:
             k, j = bad[0]
             raise MotionFileError(f"{clip.source}: frame {k}: the target of {C.columns[j]} is "
                                   "not finite")
-        return _Prepared(clip, seen, self.imitator, C, self.map_source, opt, fk)
+        im = self.imitator
+        counts = target_limit_counts(C, targets, im.lower, im.upper)
+        warned = check_targets(counts, len(targets), self.map_source, im.name,
+                               opt.allow_limit_targets)
+        return _Prepared(clip, seen, im, C, self.map_source, opt, fk, self.start, counts,
+                         (*self.warnings, *self.start.warnings, *warned))
 
     def controller(self, dt: float) -> Any:
         """The run's controller for step ``dt`` [s], built once (``reset`` starts each run)."""
         if dt not in self._controllers:
             job = _Prepared(None, None, self.imitator, self.correspondence,  # type: ignore[arg-type]
-                            self.map_source, self.options, self.fk)
+                            self.map_source, self.options, self.fk, self.start)
             self._controllers[dt] = _controller(job, dt)
         return self._controllers[dt]
 
@@ -232,8 +231,10 @@ def _world(job: _Prepared, dt: float) -> Any:
     # The demonstrator's ghost is only worth its cost (posing 28 joints every step, ~3x the
     # rest of the framework's work per step) when someone watches: with a video.
     ghost = opt.world.video is not None
+    rig: dict[str, Any] = {}
     return make_world(opt.world, im.model, dt, urdf=im.urdf, free_base=im.floating_base,
-                      demonstrator=job.seen.demonstration.body if ghost else None, rest_state=im.standing)
+                      demonstrator=job.seen.demonstration.body if ghost else None,
+                      rest_state=im.standing, **rig)
 
 
 def _controller(job: _Prepared, dt: float) -> Any:
@@ -302,8 +303,7 @@ def run_prepared(job: _Prepared, subgoals: SubgoalSource | None = None, *,
 def _base_poses(job: _Prepared, res: RunResult, K: int) -> np.ndarray:
     """(K, 7) root pose per row, quaternion w first: the poses the world observed, else
     (nothing observed) the robot standing where it started."""
-    im = job.imitator
-    xyzw = res.base if res.base is not None else np.tile(_standing_base(im, im.standing), (K, 1))
+    xyzw = res.base if res.base is not None else np.tile(job.start.base, (K, 1))
     return np.column_stack([xyzw[:, :3], xyzw[:, 6:7], xyzw[:, 3:6]])
 
 

@@ -9,10 +9,28 @@ from typing import Any
 
 import numpy as np
 
+from bodymap.retarget.checks import LIMIT_TARGET_SHARE
 from bodymap.retarget.files import MOTION_LAYOUT, Retargeting
 
 #: A free-standing robot whose root tilts more than this [rad] has fallen (60 degrees).
 FALL_TILT = math.radians(60.0)
+
+#: ... or whose root is lower above the ground than this share of its standing height: a
+#: quadruped lying on its belly or side has its root at 0.2-0.3 of it, while the a1 following
+#: ``humanoid3d_getup_facedown`` crouches, feet held and trunk level, down to 0.49.
+FALL_HEIGHT = 0.4
+
+
+def fall(times: np.ndarray, tilt: np.ndarray, z: np.ndarray, standing_z: float
+         ) -> float | None:
+    """The time [s] a free-standing robot fell, or None: the first row whose root tilts more
+    than :data:`FALL_TILT` or is below :data:`FALL_HEIGHT` of ``standing_z`` (the root's
+    height [m] above the ground, z = 0, in the standing pose the run started in). The same
+    rule in every world (both stand the robot at ``standing_z``)."""
+    down = (tilt > FALL_TILT) | (z < FALL_HEIGHT * standing_z)
+    if not down.any():
+        return None
+    return float(times[int(np.argmax(down))])
 
 
 def _tilt(quat_xyzw: np.ndarray) -> np.ndarray:
@@ -61,7 +79,13 @@ def _summary(job: Any, r: Retargeting, loop_time: float, T: int) -> dict[str, An
                   "joint_names": list(im.joint_names),
                   "standing": dict(zip(im.joint_names, map(float, im.standing)))},
         "map": {"name": C.name, "file": job.map_source, "affine": C.has_offset,
-                "mapped_dofs": [c for c, e in zip(C.columns, eps) if e]},
+                "mapped_dofs": [c for c, e in zip(C.columns, eps) if e],
+                "targets_outside_limits": {
+                    "frames": T, "refused_above_share": LIMIT_TARGET_SHARE,
+                    "allowed": job.options.allow_limit_targets,
+                    "per_dof": dict(job.limit_targets)}},
+        "start": job.start.summary(),
+        "warnings": list(job.warnings),
         "tracking": {
             "metric": "induced relative-state metric (eq. 5, L1 over the mapped DOFs) [rad]",
             "during_clip": _stats(a["metric_relative_state"][demo_rows]),
@@ -94,16 +118,16 @@ def _summary(job: Any, r: Retargeting, loop_time: float, T: int) -> dict[str, An
         bal["max_tilt_deg"] = math.degrees(float(tilt.max()))
         bal["min_base_height_m"] = float(z.min())
         bal["start_base_height_m"] = float(z[0])
-        # with physics a root that sinks below half its height has collapsed; in the
-        # kinematic world nothing can pull it down: the QP lowered it (a crouch) with the
-        # feet held and the CoM over them, which no fall is
-        physics = job.options.world.kind == "pybullet"
-        bal["fell"] = bool(tilt.max() > FALL_TILT or (physics and z.min() < 0.5 * z[0]))
-        bal["fall_rule"] = (f"tilt > {math.degrees(FALL_TILT):.0f} deg"
-                            + (" or the root below half its starting height" if physics
-                               else " (kinematic world: a low root is a crouch)"))
+        standing_z = job.start.base_height if job.start.feet else float(z[0])
+        bal["standing_base_height_m"] = standing_z
+        t_fall = fall(r.times, tilt, z, standing_z)
+        bal["fell"] = t_fall is not None
+        bal["fall_time_s"] = t_fall
+        bal["fall_rule"] = (f"tilt > {math.degrees(FALL_TILT):.0f} deg or the root below "
+                            f"{FALL_HEIGHT:g} of its standing height above the ground "
+                            f"({FALL_HEIGHT * standing_z:.3f} m)")
     return out
 
 
 
-__all__ = ["FALL_TILT"]
+__all__ = ["FALL_HEIGHT", "FALL_TILT", "fall"]

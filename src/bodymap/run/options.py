@@ -137,6 +137,9 @@ class RunOptions:
             start. ``--seed``
         start_noise: Std-dev [rad] of that perturbation (clipped to the ranges).
             ``--start-noise``
+        allow_limit_targets: Retargeting: run a map that targets some joint outside its
+            limits on more than 5 % of a clip's frames (refused otherwise; the counts are in
+            ``summary.json`` either way). ``--allow-limit-targets``
     """
 
     world: WorldOptions = field(default_factory=WorldOptions)
@@ -147,6 +150,7 @@ class RunOptions:
     fk: str | None = None
     seed: int = 0
     start_noise: float = 0.0
+    allow_limit_targets: bool = False
 
     def __post_init__(self) -> None:
         if isinstance(self.world, str):

@@ -28,7 +28,8 @@ humanoid's feet just clear it (waist at 1.003 m), the dog's legs hang free. The 
 set up once, for the rest pose, and stays put; a pose reaching lower than the rest pose can
 touch the plane (the built-in dual-arm rig's arms rest horizontal): pass ``mount_height``
 for such a rig. A *free* rig
-(``fixed_base=False``) is spawned upright with its lowest point on the plane and lowered
+(``fixed_base=False``) is spawned upright with its lowest point on the plane (or at the root
+height given, ``base_height``: :func:`bodymap.standing.standing_base`) and lowered
 onto it gently (:meth:`PyBulletRig._set_down`); it then stands on its own feet.
 
 DOF order. The rig's DOFs are the file's movable joints; each DOF name must be the joint's
@@ -159,6 +160,10 @@ class PyBulletRig:
             at every reset (:meth:`_set_down`); 0 drops it.
         rest_state: The pose (m,) the mount height and the free spawn are computed for; default
             0 clipped into the limits (the rest pose of every built-in body).
+        base_height: A free rig's root link height [m] at the spawn, upright in the rest
+            pose: the runner gives :func:`bodymap.standing.standing_base`'s, the height the
+            kinematic world stands the robot at too. Default: the lowest point of the links'
+            bounding boxes on the plane (too high for mesh feet: a box is no contact point).
         base_xy: Position (2,) [m] of the rig's root on the plane.
         ghost: Add the ghost: True, False, or None = whenever a demonstrator is given.
         ghost_offset: The ghost's root is this far to the rig's left (+y) [m]; default
@@ -198,7 +203,7 @@ class PyBulletRig:
                  physics_hz: float = PHYSICS_HZ, clearance: float = DEFAULT_CLEARANCE,
                  mount_height: float | None = None, settle_time: float = 0.5,
                  rest_state: Sequence[float] | None = None,
-                 base_xy: Sequence[float] = (0.0, 0.0), ghost: bool | None = None,
+                 base_height: float | None = None, base_xy: Sequence[float] = (0.0, 0.0), ghost: bool | None = None,
                  ghost_offset: float | None = None,
                  position_gain: float | None = DEFAULT_POSITION_GAIN,
                  velocity_gain: float | None = None, lateral_friction: float | None = None,
@@ -215,6 +220,10 @@ class PyBulletRig:
             raise ConfigError(f"video_every={video_every!r}; expected an integer >= 1")
         if len(base_xy) != 2:
             raise ConfigError(f"base_xy={base_xy!r}; expected (x, y) [m]")
+        if base_height is not None and (fixed_base or not np.isfinite(base_height)):
+            raise ConfigError(f"base_height={base_height!r}: a finite root height [m] of a free "
+                              "rig (fixed_base=False); a mounted rig takes mount_height")
+        self._stand_z = None if base_height is None else float(base_height)
         self.urdf_path = Path(urdf_path)
         self.fixed_base = bool(fixed_base)
         self.control_dt = float(control_dt)
@@ -307,8 +316,10 @@ class PyBulletRig:
         w.reset(file_state)  # joints and motor targets; the base keeps its pose for now
         if self.fixed_base and self._mount_z is not None:  # the mount stays where it was set up
             return
-        lowest = _aabb(self._cid, self._rid)[0][2]
-        z = float(w.base_pose()[0][2]) - lowest
+        if self._stand_z is not None:
+            z = self._stand_z
+        else:
+            z = float(w.base_pose()[0][2]) - _aabb(self._cid, self._rid)[0][2]
         if self.fixed_base:
             if self.mount_height is None:
                 z += self.clearance
