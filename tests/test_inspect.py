@@ -265,3 +265,14 @@ def test_one_joint_arm(tmp_path: Path) -> None:
     assert r.mass == pytest.approx(1.5)
     np.testing.assert_allclose(r.com, [0.0, 0.0, 0.5 * 0.2 / 1.5], atol=1e-12)
     assert math.isfinite(r.com[2])
+
+
+def test_a_rig_on_its_mount_and_free() -> None:
+    mounted = inspect_robot("humanoid")
+    assert mounted.kind == "rig" and not mounted.floating_base and mounted.pybullet is None
+    assert len(mounted.joints) == 28 and mounted.mass == pytest.approx(70.0)
+    free = inspect_robot("humanoid", free_base=True, seconds=0.5)
+    assert free.feet_how == "declared (by the built-in body 'humanoid')"
+    assert [f.links for f in free.feet] == [("LFt", "LHl"), ("RFt", "RHl")]
+    assert all(f.contact == "flat" and f.touching for f in free.feet)
+    assert free.stands

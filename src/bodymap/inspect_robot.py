@@ -315,9 +315,15 @@ def inspect_robot(spec: str | os.PathLike[str], free_base: bool | None = None,
     path = Path(im.urdf) if im.urdf is not None else urdf_for(im.model)
     urdf = read_urdf(path)
     warnings = urdf_warnings(urdf)
-    declared = NAMED_ROBOTS[text].feet if im.kind == "named" and text in NAMED_ROBOTS else None
+    if im.kind == "named":
+        declared = NAMED_ROBOTS[text].feet
+        declared_by = "bodymap.robots' named robot table"
+    else:  # a paper body declares its feet (the QP stands it on them)
+        declared = tuple(getattr(im.model, "feet", ()) or ()) or None
+        declared_by = f"by the built-in body {text!r}"
     robot = (im.model if isinstance(im.model, Robot)
-             else Robot.from_urdf(path, floating_base=im.floating_base))
+             else Robot.from_urdf(path, floating_base=im.floating_base,
+                                  feet=declared if im.floating_base else None))
     pose = np.asarray(im.standing if isinstance(im.model, Robot) else robot.rest_state(),
                       dtype=float)
     standing_how = {"named": "the named robot's standing pose (bodymap.robots)",
@@ -333,7 +339,7 @@ def inspect_robot(spec: str | os.PathLike[str], free_base: bool | None = None,
     margin = None
     feet_how = "none: a fixed base"
     if im.floating_base:
-        feet_how = ("declared (bodymap.robots' named robot table)" if declared
+        feet_how = (f"declared ({declared_by})" if declared
                     else "guessed: the leaf links lowest at the zero pose")
         feet, base, margin = _feet_at(robot, path, pose, tol)
         robot.update(pose, base)
@@ -461,7 +467,7 @@ def _pybullet_check(im: Imitator, path: Path, pose: np.ndarray, feet: tuple[Foot
     except BodymapError as exc:
         return PyBulletCheck(seconds, error=str(exc)), []
     try:
-        said = list(rig.world._rig.load_messages)
+        said = list(rig.world.load_messages)
         start = float(rig.base_pose()[0][2])
         tilt = 0.0
         for _ in range(round(seconds / _CONTROL_DT)):
@@ -489,7 +495,7 @@ def _pybullet_check(im: Imitator, path: Path, pose: np.ndarray, feet: tuple[Foot
 def _foot_body_links(world: Any, foot: FootInfo) -> list[str]:
     """The foot's links, and the links fixed to them (their collision shapes touch for the
     foot), as PyBullet knows them."""
-    import pybullet as pb
+    from bodymap.sim.pybullet_world import p as pb
 
     cid, rid = world.client_id, world.robot_id
     infos = [pb.getJointInfo(rid, k, physicsClientId=cid)
@@ -512,7 +518,8 @@ def _foot_body_links(world: Any, foot: FootInfo) -> list[str]:
             elif child in links and par is not None and par not in links:
                 links.add(par)
                 changed = True
-    return sorted(ln for ln in links if ln in world._rig.link_index)
+    known = {name[k] for k in name} | {world.base_link}
+    return sorted(ln for ln in links if ln in known)
 
 
 # ---------------------------------------------------------------------------- the table

@@ -490,6 +490,17 @@ class PyBulletWorld:
         """PyBullet link index of one of the rig's links (-1 for the base)."""
         return self._rig.link(name)
 
+    @property
+    def base_link(self) -> str:
+        """The name of the rig's root link."""
+        return self._rig.base_link
+
+    @property
+    def load_messages(self) -> tuple[str, ...]:
+        """What PyBullet said while loading the rig's file (held back from the terminal):
+        missing axes, bad inertias it replaced, ..."""
+        return self._rig.load_messages
+
     # ------------------------------------------------------------------ stepping
     def apply(self, targets: np.ndarray) -> None:
         """Send position targets (m,) [rad] or [m] and advance one control step.
