@@ -310,7 +310,7 @@ def test_truncated_hierarchy(tmp_path):
 
 
 def test_bad_motion_header(tmp_path):
-    with pytest.raises(MotionFileError, match=r"line 32: Frame Time: -0.1 s; must be > 0"):
+    with pytest.raises(MotionFileError, match=r"line 32: Frame Time: -0.1 s is out of range; expected 0.0001..1 s"):
         load_bvh(write_bvh(tmp_path, [row()], frame_time=-0.1))
     path = _broken(tmp_path, "Frames: 2", "Frames: two")
     with pytest.raises(MotionFileError, match=r"line 31: Frames: 'two' is not an integer"):

@@ -25,9 +25,17 @@ from pathlib import Path
 import numpy as np
 
 from bodymap.errors import ConfigError, MotionFileError
+from bodymap.limits import (
+    FRAME_TIME_RANGE,
+    MAX_BVH_LENGTH,
+    MAX_BVH_ROTATION,
+    MAX_DURATION,
+    MAX_FRAMES,
+)
 from bodymap.motion.skeleton import (
     MotionClip,
     Skeleton,
+    _signed_axis,
     axes_matrix,
     quat_from_axis_angle,
     quat_multiply,
@@ -44,6 +52,8 @@ _CHANNELS = {
     "zrotation": ("rotation", 2),
 }
 _TOKEN = re.compile(r"[{}]|[^\s{}]+")
+#: Words of the hierarchy that end a CHANNELS list early (a count larger than the names).
+_KEYWORDS = {"JOINT", "END", "OFFSET", "CHANNELS", "ROOT", "MOTION", "{", "}"}
 
 
 @dataclass(frozen=True)
@@ -172,6 +182,9 @@ class _Tokens:
             ) from None
         if not math.isfinite(value):
             raise self.error(line, f"{what}: {tok!r} is not finite")
+        if not integer and abs(value) > MAX_BVH_LENGTH:
+            raise self.error(line, f"{what}: {tok} is out of range; expected "
+                                   f"-{MAX_BVH_LENGTH:g}..{MAX_BVH_LENGTH:g} (file units)")
         return value
 
 
@@ -198,6 +211,13 @@ def _parse_hierarchy(tokens: _Tokens) -> list[BvhJoint]:
             names = []
             for _ in range(count):
                 ch, cline = tokens.next()
+                if ch.lower() not in _CHANNELS and (ch.upper() in _KEYWORDS or cline != tline):
+                    listed = f" ({' '.join(names)})" if names else ""
+                    raise tokens.error(
+                        tline,
+                        f"CHANNELS count of {name!r} is {count} but {len(names)} channel "
+                        f"names follow{listed}",
+                    )
                 if ch.lower() not in _CHANNELS:
                     raise tokens.error(
                         cline,
@@ -259,7 +279,11 @@ def load_bvh(path: str | os.PathLike[str]) -> BvhData:
         MotionFileError: with the file and line for a malformed hierarchy (missing brace,
             OFFSET or name, unknown channel, truncated file), a bad ``Frames:`` or
             ``Frame Time:``, a motion row with the wrong number of values or a non-number,
-            NaN or infinity (line, frame, column), or fewer/more rows than ``Frames:`` says.
+            NaN or infinity (line, frame, column), or fewer/more rows than ``Frames:`` says;
+            values outside the ranges of :mod:`bodymap.limits`: more than ``MAX_FRAMES``
+            frames, a ``Frame Time`` outside ``FRAME_TIME_RANGE``, a clip spanning more
+            than ``MAX_DURATION``, an offset or position beyond ``MAX_BVH_LENGTH``, a
+            rotation beyond ``MAX_BVH_ROTATION`` (line, frame, column, value, range).
     """
     path = Path(path)
     try:
@@ -295,13 +319,23 @@ def load_bvh(path: str | os.PathLike[str]) -> BvhData:
         raise tokens.error(motion_line + 2, f"Frames: {value!r} is not an integer") from None
     if n_frames < 1:
         raise tokens.error(motion_line + 2, f"Frames: {n_frames}; a clip needs at least 1 frame")
+    if n_frames > MAX_FRAMES:
+        raise tokens.error(motion_line + 2, f"Frames: {n_frames}; at most {MAX_FRAMES} are read")
     value = header(motion_line + 2, "Frame Time:")
     try:
         frame_time = float(value)
     except ValueError:
         raise tokens.error(motion_line + 3, f"Frame Time: {value!r} is not a number") from None
-    if not (math.isfinite(frame_time) and frame_time > 0.0):
-        raise tokens.error(motion_line + 3, f"Frame Time: {value} s; must be > 0")
+    lo, hi = FRAME_TIME_RANGE
+    if not lo <= frame_time <= hi:
+        raise tokens.error(motion_line + 3, f"Frame Time: {value} s is out of range; expected "
+                                            f"{lo:g}..{hi:g} s")
+    if (n_frames - 1) * frame_time > MAX_DURATION:
+        raise tokens.error(motion_line + 2, f"Frames: {n_frames} at {frame_time:g} s span "
+                                            f"{(n_frames - 1) * frame_time:.6g} s; a clip may "
+                                            f"span at most {MAX_DURATION:g} s")
+    bound = np.array([MAX_BVH_LENGTH if _CHANNELS[c.lower()][0] == "position"
+                      else MAX_BVH_ROTATION for j in joints for c in j.channels])
 
     motion = np.empty((n_frames, n_columns))
     frame = 0
@@ -326,11 +360,15 @@ def load_bvh(path: str | os.PathLike[str]) -> BvhData:
                 except ValueError:
                     place = f"frame {frame}, value {k + 1} ({_column_name(joints, k)})"
                     raise tokens.error(index + 1, f"{place}: {f!r} is not a number") from None
-        bad = np.flatnonzero(~np.isfinite(motion[frame]))
+        bad = np.flatnonzero(~(np.abs(motion[frame]) <= bound))
         if bad.size:
             k = int(bad[0])
             place = f"frame {frame}, value {k + 1} ({_column_name(joints, k)})"
-            raise tokens.error(index + 1, f"{place}: {fields[k]!r} is not finite")
+            if not math.isfinite(motion[frame, k]):
+                raise tokens.error(index + 1, f"{place}: {fields[k]!r} is not finite")
+            unit = "file units" if bound[k] == MAX_BVH_LENGTH else "deg"
+            raise tokens.error(index + 1, f"{place}: {fields[k]} is out of range; expected "
+                                          f"-{bound[k]:g}..{bound[k]:g} {unit}")
         frame += 1
     if frame < n_frames:
         raise tokens.error(
@@ -368,6 +406,7 @@ def read_bvh(
     """
     if not (math.isfinite(scale) and scale > 0.0):
         raise ConfigError(f"scale must be > 0 (metres per file unit), got {scale}")
+    _signed_axis(up, "up")  # names the up axis if it is not one
     if forward is None:
         letter = up.strip().lstrip("+-").lower()
         defaults = {"y": "z", "z": "x"}

@@ -21,6 +21,7 @@ from __future__ import annotations
 import json
 import os
 import statistics
+from collections.abc import Callable
 from dataclasses import dataclass, field
 from functools import lru_cache
 from pathlib import Path
@@ -28,6 +29,13 @@ from pathlib import Path
 import numpy as np
 
 from bodymap.errors import ConfigError, MotionFileError, RobotLoadError
+from bodymap.limits import (
+    FRAME_TIME_RANGE,
+    MAX_DURATION,
+    MAX_FRAMES,
+    MAX_JOINT_ANGLE,
+    MAX_POSITION,
+)
 from bodymap.motion.skeleton import MotionClip, Skeleton, axes_matrix
 from bodymap.urdf_reader import UrdfShape, read_urdf
 
@@ -192,7 +200,12 @@ def load_deepmimic(
         MotionFileError: unreadable or malformed JSON (with line and column), missing
             ``Frames``, a frame of the wrong length (frame number, line, count), a non-number,
             NaN or infinity (frame, index, field), a negative duration, a quaternion of zero or
-            out-of-range norm (frame, field, norm), an unknown ``Loop`` value.
+            out-of-range norm (frame, field, norm), an unknown ``Loop`` value; more than
+            :data:`~bodymap.limits.MAX_FRAMES` frames, a duration neither 0 nor within
+            :data:`~bodymap.limits.FRAME_TIME_RANGE`, a clip spanning more than
+            :data:`~bodymap.limits.MAX_DURATION`, a root coordinate beyond
+            :data:`~bodymap.limits.MAX_POSITION` or a joint angle beyond
+            :data:`~bodymap.limits.MAX_JOINT_ANGLE` (frame, index, field, value, range).
     """
     path = path if isinstance(path, Path) else Path(path)
     arr, unit, norm, loop = _load(path, quat_norm_range)
@@ -224,13 +237,19 @@ def _load(
             f"{path}: line {exc.lineno}, column {exc.colno}: not valid JSON "
             f"(truncated or malformed clip): {exc.msg}"
         ) from None
+    except (ValueError, RecursionError) as exc:  # an integer of > 4300 digits, deep nesting
+        raise MotionFileError(f"{path}: not a DeepMimic clip: {exc}") from None
     if not isinstance(data, dict) or "Frames" not in data:
         raise MotionFileError(f'{path}: expected a JSON object with a "Frames" list')
     frames = data["Frames"]
     if not isinstance(frames, list) or not frames:
         raise MotionFileError(f'{path}: field "Frames" must be a non-empty list of frames')
+    if len(frames) > MAX_FRAMES:
+        raise MotionFileError(
+            f'{path}: field "Frames" has {len(frames)} frames; at most {MAX_FRAMES} are read'
+        )
     loop_value = data.get("Loop", "none")
-    if loop_value not in ("wrap", "none"):
+    if not isinstance(loop_value, str) or loop_value not in ("wrap", "none"):
         raise MotionFileError(f'{path}: field "Loop" is {loop_value!r}; valid: "wrap", "none"')
 
     def where(i: int) -> str:
@@ -253,6 +272,11 @@ def _load(
                     raise MotionFileError(
                         f"{where(i)}, index {k} ({_field_of(k)}): {v!r} is not a number"
                     )
+                if type(v) is int and abs(v) > 1e300:  # float() would overflow
+                    raise MotionFileError(
+                        f"{where(i)}, index {k} ({_field_of(k)}): an integer of "
+                        f"{len(str(abs(v)))} digits is out of range"
+                    )
         arr = np.array(frames, dtype=float)  # (T, 44)
     if not np.isfinite(arr).all():
         i, k = (int(x) for x in np.argwhere(~np.isfinite(arr))[0])
@@ -262,6 +286,7 @@ def _load(
     if (arr[:, 0] < 0.0).any():
         i = int(np.flatnonzero(arr[:, 0] < 0.0)[0])
         raise MotionFileError(f"{where(i)}, index 0 (duration): {arr[i, 0]} s is negative")
+    _check_ranges(arr, where)
 
     lo, hi = quat_norm_range
     q = arr[:, _QUAT_COLUMNS]  # (T, 9, 4), fields in file order
@@ -277,6 +302,37 @@ def _load(
             f"accepted norms: {lo}..{hi}"
         )
     return arr, q / norm[..., None], norm, loop_value == "wrap"
+
+
+def _check_ranges(arr: np.ndarray, where: Callable[[int], str]) -> None:
+    """Refuse durations, a total time, root positions and angles outside the ranges of
+    :mod:`bodymap.limits` (before anything is computed from them)."""
+    lo, hi = FRAME_TIME_RANGE
+    d = arr[:, 0]
+    bad = np.flatnonzero((d != 0.0) & ~((d >= lo) & (d <= hi)))
+    if bad.size:
+        i = int(bad[0])
+        raise MotionFileError(
+            f"{where(i)}, index 0 (duration): {d[i]:.6g} s is out of range; expected 0 or "
+            f"{lo:g}..{hi:g} s"
+        )
+    total = np.cumsum(d[:-1])  # the start time of frames 1..T-1
+    if total.size and total[-1] > MAX_DURATION:
+        i = int(np.flatnonzero(total > MAX_DURATION)[0]) + 1
+        raise MotionFileError(
+            f"{where(i)}: starts at {total[i - 1]:.6g} s; a clip may span at most "
+            f"{MAX_DURATION:g} s"
+        )
+    for cols, bound, unit in (([1, 2, 3], MAX_POSITION, "m"),
+                              ([i for _, i in _ANGLE_FIELDS], MAX_JOINT_ANGLE, "rad")):
+        part = np.abs(arr[:, cols])
+        if (part > bound).any():
+            i, c = (int(x) for x in np.argwhere(part > bound)[0])
+            k = cols[c]
+            raise MotionFileError(
+                f"{where(i)}, index {k} ({_field_of(k)}): {arr[i, k]:.6g} {unit} is out of "
+                f"range; expected -{bound:.6g}..{bound:.6g} {unit}"
+            )
 
 
 # --------------------------------------------------------------------------- skeleton

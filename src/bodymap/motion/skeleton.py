@@ -16,7 +16,8 @@ from typing import NamedTuple
 
 import numpy as np
 
-from bodymap.errors import BodyError, ConfigError, ShapeError, UnknownNameError
+from bodymap.errors import BodyError, ConfigError, MotionFileError, ShapeError, UnknownNameError
+from bodymap.limits import MAX_SAMPLES
 
 __all__ = [
     "MotionClip",
@@ -394,13 +395,21 @@ class MotionClip:
     def resample(self, dt: float) -> MotionClip:
         """The clip sampled every ``dt`` [s] from its first frame to its last.
 
+        Raises :class:`~bodymap.errors.MotionFileError` (naming the source) if that is
+        more than :data:`~bodymap.limits.MAX_SAMPLES` samples.
+
         Positions are interpolated linearly between neighbouring frames, so bone lengths are
         kept only approximately (a chord is shorter than the arc) when ``dt`` is not a multiple
         of the frame time.
         """
         if not (np.isfinite(dt) and dt > 0.0):
             raise ConfigError(f"dt must be > 0 s, got {dt}")
-        n = int(np.floor(self.duration / dt + 1e-9)) + 1
+        samples = np.floor(self.duration / dt + 1e-9) + 1.0
+        if not samples <= MAX_SAMPLES:  # before anything is allocated
+            raise MotionFileError(
+                f"{self.source or 'clip'}: {self.duration:.6g} s sampled every {dt:g} s gives "
+                f"{samples:.6g} samples; at most {MAX_SAMPLES} (bodymap.limits.MAX_SAMPLES)")
+        n = int(samples)
         t_new = self.times[0] + dt * np.arange(n)
         if self.frames == 1:
             pos = np.repeat(self.positions, n, axis=0)

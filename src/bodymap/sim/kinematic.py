@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from bodymap.limits import check_control_dt
 from bodymap.sim.observation import Observation
 
 
@@ -17,7 +18,9 @@ class KinematicWorld:
 
     Args:
         lower, upper: Joint ranges (m,) [rad].
-        dt: Control time step [s] (used only to report velocities).
+        dt: Control time step [s] (used only to report velocities), within
+            :data:`~bodymap.limits.CONTROL_DT_RANGE` (a :class:`~bodymap.errors.ConfigError`
+            otherwise).
         base: (7,) the free base's pose at a reset: position [m], quaternion xyzw; None for
             a mounted imitator.
     """
@@ -29,7 +32,7 @@ class KinematicWorld:
                  base: np.ndarray | None = None) -> None:
         self.lower = np.asarray(lower, dtype=float)
         self.upper = np.asarray(upper, dtype=float)
-        self.dt = float(dt)
+        self.dt = check_control_dt(dt, "dt")
         self.state = np.zeros(len(self.lower))
         self.start_base = None if base is None else np.array(base, dtype=float)
         self.base: np.ndarray | None = self.start_base

@@ -90,6 +90,7 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 
 from bodymap.errors import ConfigError
+from bodymap.limits import check_control_dt
 from bodymap.robot import match_dofs
 from bodymap.sim.observation import Observation
 from bodymap.sim.pybullet_world import GRAVITY, PyBulletWorld, check_dof_vector, p
@@ -146,8 +147,9 @@ class PyBulletRig:
         dof_names: The imitator's DOF names, in the order of the run's state vectors (m,).
         fixed_base: True: on a mount (root link fixed, feet ``clearance`` above the plane);
             False: free, standing on the plane.
-        control_dt: Control step [s]; ``physics_hz * control_dt`` must be an integer
-            (the number of physics substeps per control step).
+        control_dt: Control step [s], within :data:`~bodymap.limits.CONTROL_DT_RANGE`;
+            ``physics_hz * control_dt`` must be an integer (the number of physics substeps
+            per control step).
         demonstrator_urdf, demonstrator_dofs: The demonstrator's URDF and DOF names; with
             them a ghost replays the demonstrator beside the rig (see ``ghost``).
         video: Path of a video of the run, ``.gif`` or ``.mp4`` (needs ``imageio``); None: no video.
@@ -209,8 +211,7 @@ class PyBulletRig:
                  velocity_gain: float | None = None, lateral_friction: float | None = None,
                  video_every: int = 2, video_size: tuple[int, int] = (320, 240),
                  flags: int = p.URDF_USE_INERTIA_FROM_FILE) -> None:
-        if not (control_dt > 0 and np.isfinite(control_dt)):
-            raise ConfigError(f"control_dt={control_dt!r}; expected a positive step [s]")
+        control_dt = check_control_dt(control_dt, "control_dt")
         if not (clearance >= 0):
             raise ConfigError(f"clearance={clearance!r}; expected >= 0 [m]")
         if mount_height is not None and not fixed_base:
