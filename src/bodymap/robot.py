@@ -48,6 +48,7 @@ from bodymap.urdf_reader import (
     DEFAULT_EFFORT_LIMIT,
     DEFAULT_VELOCITY_LIMIT,
     UrdfJoint,
+    UrdfPhysicsError,
     UrdfTree,
     limit_or_default,
     read_urdf,
@@ -170,11 +171,26 @@ def _build_model(path: Path, floating_base: bool) -> pin.Model:
 
 # ---------------------------------------------------------------------------- Robot
 
+def _matrix(J: np.ndarray, rows: int) -> np.ndarray:
+    """Pinocchio's Jacobian ``J`` as a (rows, nv) matrix: with one velocity coordinate
+    its binding returns a 1-D (rows,) vector."""
+    return J if J.ndim == 2 else J.reshape(rows, -1)
+
+
 def _model_and_tree(p: Path, floating_base: bool) -> tuple[pin.Model, UrdfTree]:
-    """Pinocchio's model (built first, so that its reasons are reported) and the kinematic
-    tree of a URDF file; read once per file version (:func:`bodymap.fileio.parsed`), so
-    callers take a copy of the model (frames get added)."""
-    return _build_model(p, floating_base), read_urdf(p).tree
+    """Pinocchio's model and the kinematic tree of a URDF file; read once per file version
+    (:func:`bodymap.fileio.parsed`), so callers take a copy of the model (frames get
+    added). A file the reader refuses for its physics is not handed to Pinocchio (which
+    would log urdfdom's complaints about it); otherwise Pinocchio is asked first, so that
+    its reasons are reported."""
+    try:
+        tree = read_urdf(p).tree
+    except UrdfPhysicsError:
+        raise
+    except RobotLoadError:
+        _build_model(p, floating_base)  # raises with the parser's reasons if it fails too
+        raise
+    return _build_model(p, floating_base), tree
 
 
 class Robot:
@@ -354,7 +370,7 @@ class Robot:
         m = self.n_dofs
         model, data = self.model, self.data
         q = pin.neutral(model)
-        pin.computeJointJacobians(model, data, q)
+        J = _matrix(pin.computeJointJacobians(model, data, q), 6)
         axes = np.zeros((m, 3))
         revolute = np.zeros(m, dtype=bool)
         J = np.asarray(data.J).reshape(6, model.nv)  # (one DOF: Pinocchio hands back (6,))
@@ -559,7 +575,7 @@ class Robot:
         """d com / d v of the whole robot, shape (3, nv) [m per unit of v], columns in
         bodymap's velocity order."""
         self._ensure_com()
-        J = self.data.Jcom
+        J = _matrix(self.data.Jcom, 3)
         J = J.copy() if self._col is None else J[:, self._col]
         if self._fixed_mass != 0.0:
             J *= self._moving_share
@@ -569,7 +585,7 @@ class Robot:
         """Frame Jacobian, shape (6, nv), LOCAL_WORLD_ALIGNED: rows linear [m] then angular;
         columns in bodymap's velocity order."""
         fid = name if isinstance(name, int) else self.frame_id(name)
-        J = pin.getFrameJacobian(self.model, self.data, fid, pin.LOCAL_WORLD_ALIGNED)
+        J = _matrix(pin.getFrameJacobian(self.model, self.data, fid, pin.LOCAL_WORLD_ALIGNED), 6)
         return J if self._col is None else J[:, self._col]
 
     @property

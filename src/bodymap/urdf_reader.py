@@ -38,6 +38,7 @@ __all__ = [
     "DEFAULT_VELOCITY_LIMIT",
     "UrdfJoint",
     "UrdfLink",
+    "UrdfPhysicsError",
     "UrdfRobot",
     "UrdfShape",
     "UrdfTree",
@@ -53,6 +54,11 @@ DEFAULT_EFFORT_LIMIT = 100.0
 
 _IDENTITY = np.eye(4)
 _IDENTITY.flags.writeable = False
+
+
+class UrdfPhysicsError(RobotLoadError):
+    """A well-formed URDF whose physics no model can use: a negative mass, an inertia that
+    is not positive semi-definite, unordered limits, a zero axis (names the link or joint)."""
 
 
 def _frozen(a: np.ndarray) -> np.ndarray:
@@ -185,8 +191,10 @@ def read_urdf(path: str | os.PathLike[str]) -> UrdfRobot:
 
     Raises:
         RobotLoadError: not readable, not XML, not a ``<robot>``, a link or joint lacking a
-            name, parent or child, a value yourdfpy cannot read, or not one rooted tree; the
-            message names the file.
+            name, parent or child, a value yourdfpy cannot read, not one rooted tree, or
+            physics no model can use (a negative mass, an inertia that is not positive
+            semi-definite, unordered limits, a zero axis: see :func:`_check_physics`); the
+            message names the file and the link or joint.
     """
     p = Path(path)
     try:
@@ -311,8 +319,60 @@ def _read(path: Path) -> UrdfRobot:
         joints = tuple(_joint(path, j) for j in robot.joints)
     except (ValueError, TypeError, KeyError, IndexError, AttributeError) as exc:
         raise RobotLoadError(f"URDF {path}: yourdfpy cannot read it: {exc}") from exc
+    _check_physics(path, tuple(links.values()), joints)
     return UrdfRobot(path, robot.name, tuple(links.values()), joints,
                      _tree(path, robot.name, tuple(links), joints))
+
+
+#: Joint types with an axis (a zero axis has no direction to move along).
+_AXIS_TYPES = ("revolute", "continuous", "prismatic", "planar")
+#: An inertia's eigenvalue may fall this far below 0, relative to its trace (rounding).
+_PSD_TOL = 1e-9
+
+
+def _check_physics(path: Path, links: tuple[UrdfLink, ...], joints: tuple[UrdfJoint, ...]) -> None:
+    """Refuse physics no simulator or model can use, naming the link or joint.
+
+    A link's mass must be finite and >= 0 (0: a massless frame), its inertia finite,
+    symmetric, with a diagonal >= 0 and positive semi-definite; its inertial and every
+    joint's origin finite. (The triangle inequality of the principal moments is not
+    required: real files violate it, e.g. pybullet_data's xarm6 and mini_cheetah.) A joint's
+    position limits must be ordered, ``lower <= upper`` (PyBullet reads ``lower > upper``
+    as no limit; here that is type ``continuous``), and its axis finite and non-zero.
+
+    Raises:
+        UrdfPhysicsError: the file, the link or joint, the value and what is expected.
+    """
+    for ln in links:
+        where = f"URDF {path}: link {ln.name!r}"
+        if not (math.isfinite(ln.mass) and ln.mass >= 0.0):
+            raise UrdfPhysicsError(f"{where} has mass {ln.mass:g} kg; expected a finite mass >= 0")
+        inertia = ln.inertia
+        if not (np.isfinite(inertia).all() and np.isfinite(ln.inertial_origin).all()):
+            raise UrdfPhysicsError(f"{where}: its inertia or inertial origin is not finite")
+        if not np.array_equal(inertia, inertia.T):
+            raise UrdfPhysicsError(f"{where}: its inertia is not symmetric")
+        diagonal = np.diag(inertia)
+        eigen = np.linalg.eigvalsh(inertia)
+        if (diagonal < 0.0).any() or eigen[0] < -_PSD_TOL * max(float(diagonal.sum()), 0.0):
+            raise UrdfPhysicsError(
+                f"{where} has inertia ixx, iyy, izz = {', '.join(f'{v:g}' for v in diagonal)} "
+                f"with principal moments {', '.join(f'{v:.3g}' for v in eigen)} kg m^2; "
+                "expected a positive semi-definite matrix (moments >= 0)")
+    for j in joints:
+        where = f"URDF {path}: joint {j.name!r}"
+        if not np.isfinite(j.origin).all():
+            raise UrdfPhysicsError(f"{where}: its origin is not finite")
+        if j.type in _AXIS_TYPES and not (np.isfinite(j.axis).all()
+                                          and float(np.abs(j.axis).max()) > 0.0):
+            raise UrdfPhysicsError(f"{where} ({j.type}) has axis "
+                                 f"{' '.join(f'{v:g}' for v in j.axis)}; expected a finite, "
+                                 "non-zero direction")
+        if j.type in ("revolute", "prismatic") and not j.lower <= j.upper:
+            raise UrdfPhysicsError(
+                f"{where} has limits lower {j.lower:g} > upper {j.upper:g}; expected lower <= "
+                "upper (PyBullet reads lower > upper as no limit: give type continuous for an "
+                "unlimited revolute joint)")
 
 
 def _tree(path: Path, name: str, links: tuple[str, ...], joints: tuple[UrdfJoint, ...]) -> UrdfTree:
@@ -321,12 +381,12 @@ def _tree(path: Path, name: str, links: tuple[str, ...], joints: tuple[UrdfJoint
     for j in joints:
         for link in (j.parent, j.child):
             if link not in children:
-                raise RobotLoadError(f"URDF {path}: joint {j.name!r} refers to unknown link {link!r}")
+                raise UrdfPhysicsError(f"URDF {path}: joint {j.name!r} refers to unknown link {link!r}")
         children[j.parent].append(j)
         is_child.add(j.child)
     roots = [ln for ln in links if ln not in is_child]
     if len(roots) != 1:
-        raise RobotLoadError(f"URDF {path}: expected one root link, found {roots or 'none'}")
+        raise UrdfPhysicsError(f"URDF {path}: expected one root link, found {roots or 'none'}")
     order_links, order_joints = [roots[0]], []
     stack = list(reversed(children[roots[0]]))
     while stack:  # depth-first, children in file order: PyBullet's link order
@@ -335,5 +395,5 @@ def _tree(path: Path, name: str, links: tuple[str, ...], joints: tuple[UrdfJoint
         order_links.append(j.child)
         stack.extend(reversed(children[j.child]))
     if len(order_joints) != len(joints):
-        raise RobotLoadError(f"URDF {path}: the joints do not form one tree (a cycle?)")
+        raise UrdfPhysicsError(f"URDF {path}: the joints do not form one tree (a cycle?)")
     return UrdfTree(name, roots[0], tuple(order_links), tuple(order_joints))
