@@ -22,6 +22,10 @@ An optional ``[offset]`` table ``{imitator DOF = value [rad]}`` makes the map af
 robot's standing pose (a matrix alone cannot add a constant). Actions are differences, so
 ``A_target = A^a @ C`` is unchanged, and so is ``eps`` (a column of zero weights is still
 ignored by the metrics, whatever its offset).
+
+Reading a file refuses keys it does not know (:data:`FILE_KEYS`: a misspelt ``[weight.X]``
+would otherwise be no weights at all), weights beyond ±:data:`~bodymap.limits.MAX_WEIGHT`
+and offsets beyond ±:data:`~bodymap.limits.MAX_OFFSET`, naming the file and the entry.
 """
 
 from __future__ import annotations
@@ -39,6 +43,7 @@ import numpy as np
 from bodymap.body import mirror_name
 from bodymap.errors import CorrespondenceError, ShapeError, UnknownNameError
 from bodymap.fileio import write_text
+from bodymap.limits import MAX_OFFSET, MAX_WEIGHT
 
 if sys.version_info >= (3, 11):
     import tomllib
@@ -362,8 +367,14 @@ class Correspondence:
                                           f"{type(v).__name__}")
             return v
 
+        _check_keys(d, source)
         rows = need("rows", list)
         cols = need("columns", list)
+        for key, names in (("rows", rows), ("columns", cols)):
+            odd = [n for n in names if not isinstance(n, str)]
+            if odd:
+                raise CorrespondenceError(f"{source}: {key!r} must list DOF names (strings), "
+                                          f"found {odd[0]!r}")
         weights = d.get("weights", {})
         if not isinstance(weights, Mapping):
             raise CorrespondenceError(f"{source}: 'weights' must be a table of tables")
@@ -375,6 +386,10 @@ class Correspondence:
             for c, w in row.items():
                 if isinstance(w, bool) or not isinstance(w, (int, float)):
                     raise CorrespondenceError(f"{source}: weight [{r}, {c}] = {w!r} is not a number")
+                if not abs(w) <= MAX_WEIGHT:  # before float(): a TOML integer may be huge
+                    raise CorrespondenceError(
+                        f"{source}: weight [{r}, {c}] = {_shown(w)}; weights must be finite "
+                        f"and within -{MAX_WEIGHT:g}..{MAX_WEIGHT:g}")
                 triples.append((r, c, float(w)))
         c = cls.from_weights(rows, cols, triples, name=str(d.get("name", "")))
         offset = d.get("offset", {})
@@ -384,6 +399,10 @@ class Correspondence:
         for col, v in offset.items():
             if isinstance(v, bool) or not isinstance(v, (int, float)):
                 raise CorrespondenceError(f"{source}: offset of {col} = {v!r} is not a number")
+            if not abs(v) <= MAX_OFFSET:
+                raise CorrespondenceError(
+                    f"{source}: offset of {col} = {_shown(v)}; offsets must be finite and within "
+                    f"-{MAX_OFFSET:.6g}..{MAX_OFFSET:.6g} [rad] (or [m])")
             b[c.column_index(col)] = float(v)
         return Correspondence(c.matrix, c.rows, c.columns, d.get("demonstrator"),
                               d.get("imitator"), c.name, b)
@@ -409,4 +428,39 @@ class Correspondence:
             raise CorrespondenceError(msg if msg.startswith(str(p)) else f"{p}: {msg}") from None
 
 
-__all__ = ["Correspondence", "HasDofs"]
+#: The keys a correspondence file may have. ``robot`` is the table of a retargeting map
+#: whose contents (the robot's feet and standing pose) are read by :mod:`bodymap.robots`.
+FILE_KEYS = ("format", "name", "demonstrator", "imitator", "rows", "columns", "weights",
+             "offset", "robot")
+_TABLES = ("weights", "offset", "robot")
+
+
+def _shown(v: float) -> str:
+    """``v`` for a message: a huge integer by its size, not its 400 digits."""
+    text = repr(v)
+    return text if len(text) <= 24 else f"an integer of {len(text.lstrip('-'))} digits"
+
+
+def _check_keys(d: Mapping[str, Any], source: str) -> None:
+    """Refuse keys a correspondence file does not have (a misspelt table would otherwise be
+    read as no weights at all) and names that are not strings."""
+    import difflib
+
+    for key in d:
+        if key in FILE_KEYS:
+            continue
+        close = difflib.get_close_matches(str(key), FILE_KEYS, n=1)
+        what = f"table [{key}]" if isinstance(d[key], Mapping) else f"key {key!r}"
+        hint = ""
+        if close:
+            hint = f" (did you mean [{close[0]}]?)" if close[0] in _TABLES else \
+                f" (did you mean {close[0]!r}?)"
+        raise CorrespondenceError(f"{source}: unknown {what}{hint}; a correspondence file has "
+                                  f"{', '.join(FILE_KEYS)}")
+    for key in ("format", "name", "demonstrator", "imitator"):
+        if key in d and not isinstance(d[key], str):
+            raise CorrespondenceError(f"{source}: {key!r} must be a string, got "
+                                      f"{type(d[key]).__name__}")
+
+
+__all__ = ["FILE_KEYS", "MAX_OFFSET", "MAX_WEIGHT", "Correspondence", "HasDofs"]

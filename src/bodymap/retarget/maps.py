@@ -159,10 +159,16 @@ def _read_map_file(p: Path, demonstrator: Any, imitator: Any) -> Correspondence:
                 raise CorrespondenceError(f"{p}: missing key {key!r}")
             d[key] = list(dict.fromkeys(used))  # the names used; conform() places them
     try:
-        return Correspondence.from_dict(d, str(p))
+        C = Correspondence.from_dict(d, str(p))
     except BodymapError as e:
         msg = str(e)
         raise CorrespondenceError(msg if msg.startswith(str(p)) else f"{p}: {msg}") from None
+    if not C.matrix.any():  # an empty or all-zero map would track nothing, and say so as 0
+        raise CorrespondenceError(
+            f"{p}: {'the file is empty' if not _toml(p) else 'no weight is non-zero'}; a map "
+            "needs a [weights.ROW] table with at least one non-zero weight "
+            "(ROW a demonstrator DOF, its keys imitator DOFs)")
+    return C
 
 
 
