@@ -31,10 +31,10 @@ from bodymap.subgoals import SubgoalMemory
     (lambda: ControllerOptions("qp", weights=(0, 0, 0)), "--weights (0.0, 0.0, 0.0):"),
     (lambda: ControllerOptions("mpc"), "--controller 'mpc': expected 'paper' or 'qp'"),
     (lambda: WorldOptions("mujoco"), "--world 'mujoco': expected 'kinematic' or 'pybullet'"),
-    (lambda: RunOptions(max_steps=0), "--max-steps 0: expected an integer >= 1"),
+    (lambda: RunOptions(max_steps=0), "--max-steps 0: expected an integer in 1..1000000"),
     (lambda: RunOptions(tol=math.inf), "--tol inf: expected a positive tolerance"),
     (lambda: RunOptions(fk="none"), "--fk 'none': expected 'paper' or 'rigid'"),
-    (lambda: RunOptions(start_noise=-0.1), "--start-noise -0.1: expected >= 0"),
+    (lambda: RunOptions(start_noise=-0.1), "--start-noise -0.1: expected a std-dev in 0..3.142"),
     (lambda: SubgoalOptions("memory", every=0), "--every 0: expected an integer >= 1"),
     (lambda: SubgoalOptions(granularity="all"), "--granularity 'all': expected"),
 ])

@@ -3,9 +3,10 @@
 from __future__ import annotations
 
 import argparse
+import math
 import sys
 from collections.abc import Sequence
-from typing import Any, NamedTuple
+from typing import Any, NamedTuple, NoReturn
 
 from bodymap.errors import BodymapError, ConfigError
 
@@ -53,6 +54,14 @@ def options_from_args(args: argparse.Namespace) -> _Chosen:
         return {k: v for k, v in kw.items() if v is not None}
 
     balance = given(margin=getattr(args, "margin", None), enabled=getattr(args, "balance", None))
+    if getattr(args, "controller", "paper") != "qp":
+        flags = {"margin": "--margin", "enabled": "--balance" if balance.get("enabled")
+                 else "--no-balance"}
+        odd = [f"{flags[k]}{'' if k == 'enabled' else ' ' + repr(v)}" for k, v in balance.items()]
+        if odd:
+            raise ConfigError(f"{' and '.join(odd)} applies to --controller qp only (the "
+                              f"{getattr(args, 'controller', 'paper')} controller keeps no "
+                              "balance)")
     try:
         balance_opt = BalanceOptions(**balance)
     except ConfigError as e:
@@ -169,13 +178,54 @@ def _positive_int(text: str) -> int:
     return v
 
 
+def _finite(text: str) -> float:
+    """A finite number (``nan`` and ``inf`` are refused; each option checks its range)."""
+    try:
+        v = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"{text!r} is not a number") from None
+    if not math.isfinite(v):
+        raise argparse.ArgumentTypeError(f"{text!r}: expected a finite number")
+    return v
+
+
+def _finite_or_inf(text: str) -> float:
+    """A number or ``inf`` (no cap); ``nan`` is refused."""
+    if text.strip().lower().lstrip("+") in ("inf", "infinity"):
+        return math.inf
+    return _finite(text)
+
+
+def _margin(text: str) -> float:
+    from bodymap.limits import MAX_MARGIN
+
+    v = _finite(text)
+    if not 0 <= v <= MAX_MARGIN:
+        raise argparse.ArgumentTypeError(f"{text!r}: expected a length in 0..{MAX_MARGIN:g} [m]")
+    return v
+
+
+def _axis(text: str) -> str:
+    """A signed axis name: x, y, z, -x, -y, -z (a + sign is allowed)."""
+    letter = text.strip().lower()
+    if letter[:1] in "+-":
+        letter = letter[1:]
+    if letter not in ("x", "y", "z"):
+        raise argparse.ArgumentTypeError(f"{text!r}: expected one of x, y, z, -x, -y, -z")
+    return text.strip()
+
+
 def _weights(text: str) -> tuple[float, float, float]:
+    from bodymap.limits import MAX_METRIC_WEIGHT
+
     try:
         w = tuple(float(v) for v in text.split(","))
     except ValueError:
         raise argparse.ArgumentTypeError(f"{text!r}: expected REL,ABS,ACT numbers") from None
-    if len(w) != 3 or any(not (v >= 0) for v in w) or not any(v > 0 for v in w):
-        raise argparse.ArgumentTypeError(f"{text!r}: expected three weights >= 0, not all 0")
+    if (len(w) != 3 or any(not (0 <= v <= MAX_METRIC_WEIGHT) for v in w)
+            or not any(v > 0 for v in w)):
+        raise argparse.ArgumentTypeError(f"{text!r}: expected three weights in "
+                                         f"0..{MAX_METRIC_WEIGHT:g}, not all 0")
     return w  # type: ignore[return-value]
 
 
@@ -186,23 +236,23 @@ def _add_run_options(p: argparse.ArgumentParser) -> None:
     from bodymap.balance.options import BalanceOptions
 
     g = p.add_argument_group("imitation")
-    g.add_argument("--gain", type=float, default=ctl.gain,
+    g.add_argument("--gain", type=_finite, default=ctl.gain,
                    help=f"fraction of the error removed per step (default {ctl.gain:g}, the "
                         "paper's)")
-    g.add_argument("--rate-limit", type=float, default=None,
+    g.add_argument("--rate-limit", type=_finite_or_inf, default=None,
                    help="cap on each DOF's change per step [rad/step] (default: the scenario's; "
                         "retarget: the URDF's velocity limits, and 2.5 rad/s for a free robot "
                         "with the QP and balance)")
     g.add_argument("--max-steps", type=_positive_int, default=run.max_steps,
                    help=f"step cap (default {run.max_steps})")
-    g.add_argument("--tol", type=float, default=run.tol,
+    g.add_argument("--tol", type=_finite, default=run.tol,
                    help=f"final tolerance on the relative-state metric [rad] (default {run.tol:g})")
     g.add_argument("--fk", choices=("paper", "rigid"), default=None,
                    help="forward kinematics of pictures and paths (default: paper in the "
                         "kinematic world, rigid in PyBullet)")
     g.add_argument("--seed", type=int, default=run.seed,
                    help=f"seed of --start-noise (default {run.seed})")
-    g.add_argument("--start-noise", type=float, default=run.start_noise,
+    g.add_argument("--start-noise", type=_finite, default=run.start_noise,
                    help="random perturbation of the imitator's start [rad] (default 0)")
     w = p.add_argument_group("world")
     w.add_argument("--world", choices=("kinematic", "pybullet"), default="kinematic",
@@ -219,7 +269,7 @@ def _add_run_options(p: argparse.ArgumentParser) -> None:
                         "metrics (default 1,0,0)")
     c.add_argument("--norm", choices=("l2", "l1"), default=None,
                    help="qp: squared L2 (smooth, default) or L1 (the paper's metric, exactly)")
-    c.add_argument("--margin", type=float, default=None, metavar="M",
+    c.add_argument("--margin", type=_margin, default=None, metavar="M",
                    help="qp: the support polygon is shrunk by this much [m] (default "
                         f"{BalanceOptions.margin})")
     c.add_argument("--solver", default=None, metavar="NAME",
@@ -241,10 +291,10 @@ def _add_memory_options(p: argparse.ArgumentParser, source: bool = True) -> None
     g.add_argument("--every", type=_positive_int, default=sub.every,
                    help=f"with --granularity every: one subgoal per this many steps "
                         f"(default {sub.every})")
-    g.add_argument("--threshold", type=float, default=sub.threshold,
+    g.add_argument("--threshold", type=_finite, default=sub.threshold,
                    help="with --granularity keypoints: a key point once the target has moved "
                         f"this far on the induced L1 metric [rad] (default {sub.threshold:g})")
-    g.add_argument("--reach-tol", type=float, default=sub.reach_tol,
+    g.add_argument("--reach-tol", type=_finite, default=sub.reach_tol,
                    help="a subgoal is reached within this induced L1 distance [rad] "
                         f"(default {sub.reach_tol:g})")
     g.add_argument("--memory-size", type=_positive_int, default=sub.memory_size,
@@ -254,8 +304,15 @@ def _add_memory_options(p: argparse.ArgumentParser, source: bool = True) -> None
                    help="deferred imitation: start once the demonstration is over")
 
 
+class _Parser(argparse.ArgumentParser):
+    """argparse's parser, its errors on one line (the usage is one ``--help`` away)."""
+
+    def error(self, message: str) -> NoReturn:
+        self.exit(2, f"{self.prog}: error: {message} (see {self.prog} --help)\n")
+
+
 def build_parser() -> argparse.ArgumentParser:
-    p = argparse.ArgumentParser(
+    p = _Parser(
         prog="bodymap",
         description="Robot imitation across dissimilar bodies: correspondence matrices, induced "
                     "metrics, the paper's examples, PyBullet rigs, QP control, subgoal memory, "
@@ -296,11 +353,11 @@ def build_parser() -> argparse.ArgumentParser:
                     help="correspondence file (TOML) or the name of a ready-made one (default: "
                          "the robot's own ready-made map)")
     rt.add_argument("--out", required=True, help="output folder")
-    rt.add_argument("--bvh-up", default="y", metavar="AXIS",
+    rt.add_argument("--bvh-up", type=_axis, default="y", metavar="AXIS",
                     help="BVH: the file's up axis (default y)")
-    rt.add_argument("--bvh-forward", default=None, metavar="AXIS",
+    rt.add_argument("--bvh-forward", type=_axis, default=None, metavar="AXIS",
                     help="BVH: the way the file's character faces (default z for y up)")
-    rt.add_argument("--settle", type=float, default=None, metavar="S",
+    rt.add_argument("--settle", type=_finite, default=None, metavar="S",
                     help="go on at most this long after the clip's last frame to reach its "
                          "final pose [s] (default 1; with --subgoals memory: until done)")
     rt.add_argument("--no-figures", action="store_true", help="skip the PNG figures")

@@ -27,6 +27,7 @@ from typing import Any
 
 from bodymap.balance.options import BalanceOptions
 from bodymap.errors import ConfigError
+from bodymap.limits import MAX_START_NOISE, MAX_STEPS
 
 __all__ = ["ControllerOptions", "OutputOptions", "RunOptions", "SubgoalOptions",
            "WorldOptions"]
@@ -50,7 +51,8 @@ class WorldOptions:
         free_base: The imitator stands free on its feet (PyBullet) and has a floating base
             (the QP); None: the robot's own choice (a named robot, e.g. the a1, stands free;
             a paper body is mounted). ``--free-base``
-        video: With PyBullet, a ``.gif`` or ``.mp4`` path for an offscreen video. ``--video``
+        video: With PyBullet, a ``.gif`` or ``.mp4`` path for an offscreen video (an error
+            in the kinematic world). ``--video``
     """
 
     kind: str = "kinematic"
@@ -64,6 +66,9 @@ class WorldOptions:
             object.__setattr__(self, "free_base", bool(self.free_base))
         if self.video is not None:
             object.__setattr__(self, "video", str(self.video))
+            if self.kind != "pybullet":
+                raise ConfigError(f"--video {self.video!r} applies to --world pybullet only "
+                                  f"(the {self.kind} world has no pictures to record)")
 
 
 @dataclass(frozen=True)
@@ -81,6 +86,9 @@ class ControllerOptions:
             None: the QP's default. ``--weights``
         norm: QP: ``"l2"`` or ``"l1"``; None: the QP's default. ``--norm``
         solver: QP: the solver's name; None: the QP's default. ``--solver``
+
+    ``weights``, ``norm`` and ``solver`` given with the paper's rule are an error naming the
+    flag (they would be ignored).
     """
 
     kind: str = "paper"
@@ -104,6 +112,9 @@ class ControllerOptions:
 
         for flag, key in (("--weights", "weights"), ("--norm", "norm"), ("--solver", "solver")):
             value = getattr(self, key)
+            if value is not None and self.kind != "qp":
+                raise ConfigError(f"{flag} {value!r} applies to --controller qp only (the "
+                                  f"{self.kind} controller has no {key})")
             if value is not None:
                 try:
                     QPOptions(**{key: value})
@@ -128,15 +139,15 @@ class RunOptions:
         controller: :class:`ControllerOptions`.
         balance: :class:`~bodymap.balance.options.BalanceOptions` (``--balance``,
             ``--margin``).
-        max_steps: Step cap. ``--max-steps``
+        max_steps: Step cap, at most :data:`~bodymap.limits.MAX_STEPS`. ``--max-steps``
         tol: Final tolerance on the induced relative-state L1 metric [rad]. ``--tol``
         fk: ``"paper"`` or ``"rigid"`` forward kinematics for the pictures and paths; None:
             the paper's in the kinematic world, the rigid chain in PyBullet (retargeting:
             the rigid chain). ``--fk``
         seed: With ``start_noise`` > 0, seeds a random perturbation of the imitator's
-            start. ``--seed``
-        start_noise: Std-dev [rad] of that perturbation (clipped to the ranges).
-            ``--start-noise``
+            start; an integer >= 0. ``--seed``
+        start_noise: Std-dev [rad] of that perturbation (clipped to the ranges), at most
+            :data:`~bodymap.limits.MAX_START_NOISE`. ``--start-noise``
         allow_limit_targets: Retargeting: run a map that targets some joint outside its
             limits on more than 5 % of a clip's frames (refused otherwise; the counts are in
             ``summary.json`` either way). ``--allow-limit-targets``
@@ -161,14 +172,17 @@ class RunOptions:
                           ("balance", BalanceOptions)):
             if not isinstance(getattr(self, name), cls):
                 raise ConfigError(f"{name}={getattr(self, name)!r}; expected a {cls.__name__}")
-        if int(self.max_steps) < 1:
-            raise _bad("--max-steps", self.max_steps, "an integer >= 1")
+        if not 1 <= int(self.max_steps) <= MAX_STEPS:
+            raise _bad("--max-steps", self.max_steps, f"an integer in 1..{MAX_STEPS}")
         if not (self.tol > 0 and math.isfinite(self.tol)):
             raise _bad("--tol", self.tol, "a positive tolerance [rad]")
         if self.fk not in (None, "paper", "rigid"):
             raise _bad("--fk", self.fk, "'paper' or 'rigid'")
-        if not (self.start_noise >= 0):
-            raise _bad("--start-noise", self.start_noise, ">= 0 [rad]")
+        if not (0 <= self.start_noise <= MAX_START_NOISE):
+            raise _bad("--start-noise", self.start_noise,
+                       f"a std-dev in 0..{MAX_START_NOISE:.4g} [rad]")
+        if isinstance(self.seed, bool) or not isinstance(self.seed, int) or self.seed < 0:
+            raise _bad("--seed", self.seed, "an integer >= 0 (the random generator's seed)")
         object.__setattr__(self, "max_steps", int(self.max_steps))
 
     def summary(self) -> dict[str, Any]:
