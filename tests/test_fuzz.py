@@ -22,6 +22,7 @@ from hypothesis import strategies as st
 
 from bodymap.cli import main
 from bodymap.errors import BodymapError
+from bodymap.limits import FRAME_TIME_RANGE, MAX_DURATION
 
 WALK = Path(pybullet_data.getDataPath()) / "data" / "motions" / "humanoid3d_walk.txt"
 FUZZ = settings(max_examples=60, deadline=None, database=None,
@@ -101,8 +102,10 @@ def test_fuzzed_deepmimic_clips(text):
             out = Path(tmp) / "out"
             _refused_by_cli(["retarget", str(path), "--robot", "humanoid", "--out", str(out)],
                             out)
-        else:
+        else:  # within the stated ranges: resampling it stays bounded
             assert np.isfinite(clip.positions).all() and np.isfinite(clip.times).all()
+            assert clip.duration <= MAX_DURATION
+            assert FRAME_TIME_RANGE[0] <= clip.frame_time <= FRAME_TIME_RANGE[1]
 
 
 # --------------------------------------------------------------------------- BVH files
@@ -169,7 +172,8 @@ def test_fuzzed_bvh_files(text, up):
                              "--bvh-up", up] + (["--bvh-forward", "y"] if up == "x" else []),
                             out)
         else:
-            assert np.isfinite(clip.positions).all()
+            assert np.isfinite(clip.positions).all() and clip.duration <= MAX_DURATION
+            assert np.abs(clip.positions).max() <= 1e5 * len(clip.joint_names)  # offsets
 
 
 # --------------------------------------------------------------------------- maps
