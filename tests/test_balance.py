@@ -136,9 +136,9 @@ def test_feet_are_rigid_bodies_and_chosen_in_the_standing_pose():
     ctl.reset(h.dof_names, np.zeros(h.n_dofs), dt=0.05, start=h.rest_state())
     ctl.command(h.rest_state(), h.rest_state(), np.zeros(h.n_dofs))
     assert ctl.feet == (("LFt", "LHl"), ("RFt", "RHl"))  # toe and heel: one foot
-    assert all(f.rows == 6 for f in ctl._feet)  # flat feet: position and orientation held
+    assert all(f.rows == 6 for f in ctl.balance_step.feet)  # flat feet: position and orientation held
     assert ctl.info["com_margin"] > 0.02
-    assert ctl._polygon.area() == pytest.approx(0.26 * (0.18 + 0.09), rel=1e-6)
+    assert ctl.balance_step.polygon.area() == pytest.approx(0.26 * (0.18 + 0.09), rel=1e-6)
 
 
 # ---------------------------------------------------------------------------- PyBullet runs

@@ -255,7 +255,7 @@ def test_an_unreachable_polygon_uses_slack_and_recovers():
     s = body.rest_state()
     ctl.command(s, s, np.zeros(body.n_dofs))
     # put the CoM far outside: a margin wider than the polygon allows cannot be met in a step
-    ctl._gait.margin = 0.045  # (the margin the gait asks of the CoM)
+    ctl.gait.margin = 0.045  # (the margin the gait asks of the CoM)
     statuses, slack = [], []
     for _ in range(30):
         s = ctl.command(s, s, np.zeros(body.n_dofs))

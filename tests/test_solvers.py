@@ -9,7 +9,14 @@ import numpy as np
 import pytest
 
 from bodymap.control import LinearInequality, LinearTask, QPProblem, VariableBounds
-from bodymap.control.solvers import DAQPLayoutSolver, LayoutSolution, make_solver
+from bodymap.control.solvers import (
+    DAQPLayoutSolver,
+    DAQPSolver,
+    KKTLayoutSolver,
+    LayoutSolution,
+    make_layout_solver,
+    make_solver,
+)
 from bodymap.errors import ConfigError
 
 pytest.importorskip("daqp")
@@ -121,23 +128,17 @@ def test_bad_options_are_refused_at_construction(kwargs: dict, match: str) -> No
         DAQPLayoutSolver(**kwargs)
 
 
-def test_a_callers_record_is_built_from_the_same_fields() -> None:
-    from typing import NamedTuple
-
-    class Record(NamedTuple):
-        x: np.ndarray
-        status: str
-        slack: float
-        active: int
-        solve_time: float
-        iterations: int | None = None
-        z: np.ndarray | None = None
-
+def test_both_layout_solvers_return_one_record() -> None:
+    # the fast path and the generic layer's daqp (the controller's "daqp-kkt") on one
+    # problem: the same record, the same answer
     problem, task, _ = clipping_problem()
     task.set(t=[0.3, 0.0, -0.3, 0.05])
     problem.update()
-    mine = DAQPLayoutSolver(result=Record).solve(problem)
-    ref = DAQPLayoutSolver().solve(problem)
-    assert isinstance(mine, Record)
-    assert mine.status == ref.status == "solved" and mine.active == ref.active == 2
-    assert np.array_equal(mine.x, ref.x) and np.array_equal(mine.z, ref.z)
+    fast = make_layout_solver("daqp").solve(problem)
+    layer = make_layout_solver("daqp-kkt")
+    assert isinstance(layer, KKTLayoutSolver) and isinstance(layer.solver, DAQPSolver)
+    kkt = layer.solve(problem)
+    assert isinstance(fast, LayoutSolution) and isinstance(kkt, LayoutSolution)
+    assert fast.status == kkt.status == "solved" and fast.active == kkt.active == 2
+    np.testing.assert_allclose(kkt.x, fast.x, rtol=0, atol=1e-12)
+    assert kkt.slack == fast.slack == 0.0

@@ -166,8 +166,8 @@ def breakdown(case: dict[str, Any], balance: bool, goals: np.ndarray) -> dict[st
     parts: dict[str, list[float]] = {"kinematics": [], "balance bookkeeping": [],
                                      "targets + refill": [], "daqp update + solve": [],
                                      "whole step": []}
-    kin, bal, wt, refill = (ctl._kinematics, ctl._balance_step, Layout.write_targets,
-                            Layout.refill)
+    feet = ctl.balance_step
+    kin, wt, refill = ctl._kin.compute, Layout.write_targets, Layout.refill
     acc = {"t": 0.0}
 
     def timed(fn: Any, key: str) -> Any:
@@ -186,8 +186,9 @@ def breakdown(case: dict[str, Any], balance: bool, goals: np.ndarray) -> dict[st
             return out
         return wrapper
 
-    ctl._kinematics = timed(kin, "kinematics")
-    ctl._balance_step = timed(bal, "balance bookkeeping")
+    ctl._kin.compute = timed(kin, "kinematics")
+    if feet is not None:
+        feet.step = timed(feet.step, "balance bookkeeping")
     Layout.write_targets = timed_acc(wt)
     Layout.refill = timed_acc(refill)
     try:
@@ -263,9 +264,9 @@ def _feet_polygon(case: dict[str, Any]) -> tuple[list[str], list[np.ndarray]]:
     ctl.command(case["start"], case["start"], np.zeros(len(case["start"])))
     # PlaCo gets the same contacts: a point foot's contact point (its link frame, or the
     # parent link of the contact frame), a flat foot's link frame
-    model = ctl._model
+    model = ctl._kin.model
     feet = []
-    for f in ctl._feet:
+    for f in ctl.balance_step.feet:
         frame = model.frames[f.hold_frame]
         if f.rows == 3:
             link = model.frames[frame.parentFrame]
@@ -273,7 +274,7 @@ def _feet_polygon(case: dict[str, Any]) -> tuple[list[str], list[np.ndarray]]:
             feet.append((link.name, "position", np.array(offset)))
         else:
             feet.append((f.links[0], "frame", None))
-    return feet, [v.copy() for v in ctl._polygon.vertices], ctl
+    return feet, [v.copy() for v in ctl.balance_step.polygon.vertices], ctl
 
 
 def run_pink(case: dict[str, Any], goals: np.ndarray) -> np.ndarray | None:

@@ -5,16 +5,18 @@ cost terms, a joint box, the stance feet, the CoM polygon and the ground clearan
 combination of foot phases) with constant Hessian; each step writes only its targets, its
 linear term, its bounds and its rows into the problem's arrays, in place. A
 :class:`LayoutCache` keeps the layouts of a run by key (built on first use; they change only
-when a foot's phase does).
+when a foot's phase does), each built by a :class:`LayoutBuilder` from what the run's
+layouts share (options, the DOFs imitated, the joint box, the feet).
 """
 
 from __future__ import annotations
 
-from collections.abc import Callable, Hashable, Iterator
-from typing import Any
+from collections.abc import Callable, Hashable, Iterator, Sequence
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
+from bodymap.balance.options import BalanceOptions
 from bodymap.control import _kernels
 from bodymap.control.constraints import (
     CoMPolygon,
@@ -23,10 +25,27 @@ from bodymap.control.constraints import (
     StanceFeet,
     StepKinematics,
 )
+from bodymap.control.options import QPOptions
 from bodymap.control.qp import QPProblem
-from bodymap.control.tasks import ConstantTask, TaskContext
+from bodymap.control.tasks import (
+    AbsoluteStateTask,
+    ActionTask,
+    ConstantTask,
+    LevelTask,
+    PostureTask,
+    RelativeStateTask,
+    TaskContext,
+)
 
-__all__ = ["Layout", "LayoutCache"]
+if TYPE_CHECKING:
+    from bodymap.control.balance_step import BalanceStep
+
+__all__ = ["Layout", "LayoutBuilder", "LayoutCache", "LayoutKey"]
+
+#: ``(held feet, quiet feet, relaxed)``: ``relaxed`` 0 all hard, 1 soft polygon (the CoM is
+#: coming back into it: the progress asked may be more than the joints can give in one
+#: step), 2 soft polygon and soft feet (a step infeasible otherwise).
+LayoutKey = tuple[tuple[int, ...], tuple[int, ...], int]
 
 
 class Layout:
@@ -119,15 +138,114 @@ class Layout:
         p.updated = True
 
 
+class LayoutBuilder:
+    """What the layouts of a run share, and :meth:`build` of one key.
+
+    Args:
+        options, balance_options: The controller's options.
+        balance: Balance is on (feet, polygon and clearance constraints, the level term).
+        posture: The posture term's weight (:meth:`QPOptions.posture_weight`).
+        nv: Number of step variables.
+        absolute_matrix, absolute_offset: ``T`` (m, m) and ``c`` (m,) of the absolute state.
+        v_of_dof: (m,) each DOF's entry of ``x``.
+        box: The joint box.
+        eps_idx, rest_idx: The DOFs imitated and those nobody imitates.
+        feet: The feet's part of the step (read when a layout is built: its contact points
+            are chosen at the first step), None for a rig without feet.
+    """
+
+    def __init__(self, options: QPOptions, balance_options: BalanceOptions, balance: bool,
+                 posture: float, nv: int, absolute_matrix: np.ndarray,
+                 absolute_offset: np.ndarray, v_of_dof: np.ndarray, box: JointBox,
+                 eps_idx: np.ndarray, rest_idx: np.ndarray,
+                 feet: BalanceStep | None) -> None:
+        self.options, self.balance_options, self.balance = options, balance_options, balance
+        self.posture, self.nv = posture, nv
+        self.absolute_matrix, self.absolute_offset = absolute_matrix, absolute_offset
+        self.v_of_dof, self.box = v_of_dof, box
+        self.eps_idx, self.rest_idx = eps_idx, rest_idx
+        self.feet = feet
+
+    def tasks(self, quiet: np.ndarray, held: tuple[int, ...] = ()) -> list[ConstantTask]:
+        """The cost terms of one layout; ``quiet`` (m,) bool marks the imitated DOFs of held
+        feet the subgoal wants to lift (their weight is scaled by ``held_weight``); the
+        DOFs nobody imitates on the legs of feet in the air (not in ``held``) hold their
+        posture with ``swing_posture``, the others with ``posture``."""
+        n, k = self.nv, self.eps_idx
+        cols = self.v_of_dof[k]  # the mapped DOFs' entries of x
+        opt, bal = self.options, self.balance_options
+        scale = np.where(quiet[k], bal.held_weight, 1.0)
+        tasks: list[ConstantTask] = []
+        w_rel, w_abs, w_act = opt.weights
+        if w_rel > 0 and len(k):
+            tasks.append(RelativeStateTask(n, k, cols, w_rel * scale, norm=opt.norm))
+        if w_abs > 0 and len(k):
+            tasks.append(AbsoluteStateTask(n, k, self.absolute_matrix, self.absolute_offset,
+                                           self.v_of_dof, w_abs * scale, norm=opt.norm))
+        if w_act > 0 and len(k):
+            tasks.append(ActionTask(n, k, cols, w_act * scale, norm=opt.norm))
+        if self.balance and bal.level > 0:
+            tasks.append(LevelTask(n, bal.level))
+        rest = self.rest_idx
+        if self.posture > 0 and len(rest):
+            w = np.full(len(rest), self.posture)
+            if self.balance and self.feet is not None:
+                owner = self.feet.legs.rest_foot
+                w[(owner >= 0) & ~_member(owner, held)] = bal.swing_posture
+            tasks.append(PostureTask(n, rest, self.v_of_dof[rest], w))
+        return tasks
+
+    def build(self, key: LayoutKey, ctx: StepKinematics) -> Layout:
+        """The layout of ``key`` (:data:`LayoutKey`; built once per key by the cache)."""
+        held, quiet_feet, relaxed = key
+        opt, feet_part = self.options, self.feet
+        feet_list = [] if feet_part is None else feet_part.feet
+        constraints: list[Any] = [self.box]
+        feet = polygon = clearance = None
+        if self.balance and held:
+            feet = StanceFeet(held, tuple(feet_list[f].rows for f in held), soft=relaxed == 2,
+                              penalty=opt.penalty, name="stance_feet")
+            constraints.append(feet)
+        if self.balance:
+            # hard here (its rows already let an outside CoM come back at com_step); soft,
+            # with the feet, in the relaxed layout of a step that is infeasible
+            n_points = 0 if feet_part is None else len(feet_part.contacts.frames)
+            rows = max(n_points, 4 if self.balance_options.line_margin > 0 else 0)
+            polygon = CoMPolygon(rows, soft=relaxed > 0, penalty=opt.penalty,
+                                 name="com_polygon")
+            constraints.append(polygon)
+        air = (tuple(i for i, f in enumerate(feet_part.contacts.owner) if f not in held)
+               if feet_list else ())
+        if self.balance and air:
+            clearance = GroundClearance(air, name="ground_clearance")
+            constraints.append(clearance)
+        quiet = np.zeros(len(self.v_of_dof), dtype=bool)
+        for i in quiet_feet:
+            quiet[feet_part.legs.foot_eps[i]] = True
+        tasks = self.tasks(quiet, held)
+        # slacks get a unit quadratic weight: with only the linear penalty the problem is
+        # nearly an LP and daqp's active set can cycle on it
+        problem = QPProblem(self.nv, tasks, constraints, damping=opt.damping,
+                            slack_damping=1.0, default_penalty=opt.penalty)
+        problem.update(ctx)  # the constant parts (Hessian, L1 rows, slack costs), once
+        return Layout(problem, tasks, self.box, feet, polygon, clearance)
+
+
+def _member(a: np.ndarray, values: Sequence[int]) -> np.ndarray:
+    """``np.isin(a, values)`` for a few small integers (np.isin costs ~15 us a call here)."""
+    v = set(values)
+    return np.fromiter((int(x) in v for x in a), dtype=bool, count=len(a))
+
+
 class LayoutCache:
     """The layouts of a run by key, each built once by ``build(key, ctx)`` on first use.
 
     Args:
         build: Builds the layout of a key (``ctx``: the step's kinematics, for the problem's
-            constant parts).
+            constant parts), e.g. :meth:`LayoutBuilder.build`; None until :meth:`rebuild`.
     """
 
-    def __init__(self, build: Callable[[Any, StepKinematics], Layout]) -> None:
+    def __init__(self, build: Callable[[Any, StepKinematics], Layout] | None = None) -> None:
         self._build = build
         self._layouts: dict[Hashable, Layout] = {}
 
@@ -137,6 +255,11 @@ class LayoutCache:
         if lay is None:
             lay = self._layouts[key] = self._build(key, ctx)
         return lay
+
+    def rebuild(self, build: Callable[[Any, StepKinematics], Layout]) -> None:
+        """Build the layouts from now on with ``build`` (forgets every layout)."""
+        self._build = build
+        self._layouts.clear()
 
     def clear(self) -> None:
         """Forget every layout (what they were built from changed)."""

@@ -19,6 +19,7 @@ series is the situation after step ``k``; row 0 is the start (the reset's observ
 from __future__ import annotations
 
 import json
+from collections.abc import Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -98,7 +99,7 @@ class Recorder:
         self.base = np.full((K, 7), np.nan)
         self._any_base = False
         # per step that reported anything: (controller info copy, observation) in step order
-        self._steps: list[tuple[dict[str, Any] | None, Observation]] = []
+        self._steps: list[tuple[Mapping[str, Any] | None, Observation]] = []
 
     def start(self, obs: Observation, subgoal: np.ndarray) -> None:
         """Row 0: the reset's observation, the first subgoal; the command is the start state."""
@@ -117,8 +118,9 @@ class Recorder:
             self._any_base = True
 
     def step(self, k: int, subgoal: np.ndarray, command: np.ndarray, obs: Observation,
-             info: dict[str, Any] | None) -> None:
-        """Row ``k``: what step ``k`` pursued, sent, observed and reported."""
+             info: Mapping[str, Any] | None) -> None:
+        """Row ``k``: what step ``k`` pursued, sent, observed and reported (``info``: a dict
+        is copied, its controller may change it; a frozen record is kept as it is)."""
         self.state[k] = obs.state
         self.subgoal[k] = subgoal
         self.command[k] = command
@@ -126,7 +128,8 @@ class Recorder:
             self.base[k] = obs.base
             self._any_base = True
         if info or obs.extras or obs.base is not None:
-            self._steps.append((dict(info) if info else None, obs))
+            self._steps.append(((dict(info) if isinstance(info, dict) else info) if info
+                                else None, obs))
 
     def arrays(self, n: int) -> tuple[dict[str, np.ndarray], np.ndarray | None]:
         """The recorded series of the first ``n`` rows (the per-name ones included), and
@@ -158,7 +161,7 @@ def _same_keys(dicts: list[dict[str, Any] | None]) -> bool:
     return all(d is not None and d.keys() == keys for d in dicts)
 
 
-def _series(steps: list[tuple[dict[str, Any] | None, Observation]]) -> dict[str, list[Any]]:
+def _series(steps: list[tuple[Mapping[str, Any] | None, Observation]]) -> dict[str, list[Any]]:
     """Per name, the values of the steps that reported it, in step order (the controller's
     before the world's within a step)."""
     worlds = [_observed(obs) for _, obs in steps]

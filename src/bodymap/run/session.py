@@ -27,7 +27,7 @@ from __future__ import annotations
 
 import math
 import time
-from collections.abc import Callable
+from collections.abc import Callable, Mapping
 from dataclasses import dataclass
 from typing import Any, Protocol
 
@@ -43,10 +43,11 @@ from bodymap.subgoals import ReactiveSubgoals, SubgoalSource
 
 
 class Controller(Protocol):
-    """Turns (state, subgoal) into a command; ``info`` names what its last step reports."""
+    """Turns (state, subgoal) into a command; ``info`` names what its last step reports (a
+    mapping: a dict, or a frozen record such as the QP controller's ``StepRecord``)."""
 
     name: str
-    info: dict[str, Any]
+    info: Mapping[str, Any]
 
     def reset(self, dof_names: tuple[str, ...], eps: np.ndarray, **context: Any) -> None: ...
 

@@ -4,7 +4,8 @@
 name                       what it does
 =========================  ==================================================================
 ``"daqp"``                 daqp's own Python API, one ``daqp.Model`` kept across steps (its
-                           active set warm-starts the next solve); dense.
+                           active set warm-starts the next solve); dense. (``"daqp-kkt"``:
+                           the same, the name the QP controller gives it.)
 ``"osqp"``                 one OSQP instance kept alive: ``setup`` once, then ``update`` of
                            the changed vectors/matrix values and a warm start; sparse CSC
                            with the problem's fixed pattern.
@@ -20,6 +21,11 @@ conditions of the assembled problem (:meth:`QPProblem.kkt_residuals`): within ``
 it stays ``"solved"``, within ``reject_tol`` it is downgraded to ``"solved_inaccurate"``,
 beyond that it is ``"rejected"`` and replaced by the fallback (qpsolvers' proxqp with its
 default tolerance 1e-3 returns such answers; see DESIGN §5).
+
+The QP controller solves its fixed layouts through :func:`make_layout_solver`: ``"daqp"`` is
+the fast path (:class:`DAQPLayoutSolver`: one warm model per layout, a primal check of the
+answer), every other name a solver of this layer wrapped in :class:`KKTLayoutSolver` (the
+problem's own update, the KKT check); both return a :class:`LayoutSolution`.
 """
 
 from __future__ import annotations
@@ -35,6 +41,8 @@ from bodymap.control.solvers.base import (
     SOLVED_INACCURATE,
     TIME_LIMIT,
     UNBOUNDED,
+    KKTLayoutSolver,
+    LayoutSolution,
     QPSolution,
     QPSolver,
     _importable,
@@ -44,7 +52,6 @@ from bodymap.control.solvers.base import (
 from bodymap.control.solvers.daqp_ import (
     DAQPLayoutSolver,
     DAQPSolver,
-    LayoutSolution,
     daqp_model,
     daqp_senses,
 )
@@ -64,6 +71,7 @@ __all__ = [
     "UNBOUNDED",
     "DAQPLayoutSolver",
     "DAQPSolver",
+    "KKTLayoutSolver",
     "LayoutSolution",
     "OSQPSolver",
     "QPSolution",
@@ -72,6 +80,7 @@ __all__ = [
     "available_solvers",
     "daqp_model",
     "daqp_senses",
+    "make_layout_solver",
     "make_solver",
 ]
 
@@ -82,7 +91,8 @@ _PRIVATE = (_QuietStdout, _Raw)
 
 
 def make_solver(name: str = DEFAULT_SOLVER, **settings: Any) -> QPSolver:
-    """A solver by name: ``"daqp"``, ``"osqp"`` or ``"qpsolvers:<backend>"``.
+    """A solver by name: ``"daqp"`` (or ``"daqp-kkt"``), ``"osqp"`` or
+    ``"qpsolvers:<backend>"``.
 
     Args:
         name: solver name (see :func:`available_solvers`).
@@ -92,7 +102,7 @@ def make_solver(name: str = DEFAULT_SOLVER, **settings: Any) -> QPSolver:
         SolverError: the name is unknown or its package is not installed; the message lists
             the available names.
     """
-    if name == "daqp" and _importable("daqp"):
+    if name in ("daqp", "daqp-kkt") and _importable("daqp"):
         return DAQPSolver(**settings)
     if name == "osqp" and _importable("osqp"):
         return OSQPSolver(**settings)
@@ -102,3 +112,18 @@ def make_solver(name: str = DEFAULT_SOLVER, **settings: Any) -> QPSolver:
         f"unknown or not installed QP solver {name!r}; available solvers: "
         + ", ".join(available_solvers())
     )
+
+
+def make_layout_solver(name: str = DEFAULT_SOLVER, settings: dict[str, Any] | None = None,
+                       check: str = "primal") -> DAQPLayoutSolver | KKTLayoutSolver:
+    """The solver of the QP controller's layouts by name: ``"daqp"`` the fast path
+    (:class:`DAQPLayoutSolver`, answers checked as ``check`` says), any other name of
+    :func:`make_solver` through the generic layer (:class:`KKTLayoutSolver`).
+
+    Raises:
+        SolverError: the name is unknown or its package is not installed.
+        ConfigError: an unknown setting or check.
+    """
+    if name == "daqp":
+        return DAQPLayoutSolver(settings, check=check)
+    return KKTLayoutSolver(make_solver(name, **(settings or {})))

@@ -1,5 +1,7 @@
 """The solver interface: :class:`QPSolver` (solve, check the answer, never raise), its
-result :class:`QPSolution`, the status names, and the lazy import of optional backends."""
+result :class:`QPSolution`, the status names, the lazy import of optional backends, and the
+layout solvers' outcome :class:`LayoutSolution` (:class:`KKTLayoutSolver` wraps a generic
+solver for the QP controller's layouts)."""
 
 from __future__ import annotations
 
@@ -23,6 +25,8 @@ __all__ = [
     "SOLVED_INACCURATE",
     "TIME_LIMIT",
     "UNBOUNDED",
+    "KKTLayoutSolver",
+    "LayoutSolution",
     "QPSolution",
     "QPSolver",
     "available_solvers",
@@ -83,6 +87,32 @@ class QPSolution:
     def max_slack(self) -> float:
         """Largest slack used by any soft constraint (0 if none)."""
         return max((float(np.max(s)) for s in self.slack.values() if s.size), default=0.0)
+
+
+@dataclass(slots=True)
+class LayoutSolution:
+    """The outcome of one solve of a controller's layout (:meth:`LayoutSolver.solve`).
+
+    Attributes:
+        x: (n,) the step; zeros when the solve failed or the answer was rejected.
+        status: ``"solved"``, ``"solved_inaccurate"``, ``"infeasible"``, ``"unbounded"``,
+            ``"max_iter"``, ``"time_limit"``, ``"rejected"`` or ``"failed"`` (the QP
+            controller marks a solve of its relaxed layout ``"relaxed"``).
+        slack: largest slack used by a soft constraint (polygon [m], feet [m]; 0 without
+            slacks; nan after a fast-path failure).
+        active: number of active bounds and rows (the slacks' own bounds left out).
+        solve_time: wall time of the solver's update(s) and solve(s) [s].
+        iterations: solver iterations (None if unknown or after a failure).
+        z: (N,) the solver's full primal vector (x and slacks), None after a failure.
+    """
+
+    x: np.ndarray
+    status: str
+    slack: float
+    active: int
+    solve_time: float
+    iterations: int | None = None
+    z: np.ndarray | None = None
 
 
 @dataclass
@@ -210,6 +240,31 @@ class QPSolver(ABC):
 
     def __repr__(self) -> str:
         return f"{type(self).__name__}({self.settings})"
+
+
+class KKTLayoutSolver:
+    """A solver of the generic layer on a controller's layouts: the problem updated through
+    :meth:`QPProblem.update`, the answer KKT-checked, the outcome a :class:`LayoutSolution`.
+
+    Args:
+        solver: The generic solver (:func:`bodymap.control.solvers.make_solver`).
+    """
+
+    refills = False  # the caller updates the problem (QPProblem.update), not in place
+
+    def __init__(self, solver: QPSolver) -> None:
+        self.solver = solver
+        self.name = solver.name
+
+    def start_run(self, scale: float = 1.0) -> None:
+        """A run starts (the KKT check is relative to the problem: nothing to scale)."""
+
+    def solve(self, problem: QPProblem) -> LayoutSolution:
+        """Solve the problem as it was last updated (never raises for a numerical reason)."""
+        sol = self.solver.solve(problem)
+        # slack used: the soft rows' violation at x (the layer computes it)
+        return LayoutSolution(sol.x, sol.status, sol.max_slack, sol.n_active, sol.solve_time,
+                              sol.iterations, sol.z if sol.ok else None)
 
 
 def _import(module: str, package: str) -> Any:

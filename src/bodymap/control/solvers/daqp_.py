@@ -4,9 +4,10 @@ Two solvers share the set-up (:func:`daqp_model`, :func:`daqp_senses`):
 
 * :class:`DAQPSolver`, a :class:`~bodymap.control.solvers.QPSolver` of the generic layer
   (one model, the full KKT check of every answer);
-* :class:`DAQPLayoutSolver`, the controller's fast path: one warm model per fixed problem,
-  a cold retry, only the linear term, the bounds and the rows refreshed, and a primal
-  check of the answer in one compiled pass.
+* :class:`DAQPLayoutSolver`, the QP controller's fast path (solver ``"daqp"``): one warm
+  model per fixed problem, a cold retry, only the linear term, the bounds and the rows
+  refreshed, and a primal check of the answer in one compiled pass; its answers are
+  :class:`~bodymap.control.solvers.base.LayoutSolution` records.
 """
 
 from __future__ import annotations
@@ -14,8 +15,6 @@ from __future__ import annotations
 import math
 import time
 import weakref
-from collections.abc import Callable
-from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
@@ -29,6 +28,7 @@ from bodymap.control.solvers.base import (
     SOLVED,
     SOLVED_INACCURATE,
     UNBOUNDED,
+    LayoutSolution,
     QPSolver,
     _import,
     _Raw,
@@ -150,32 +150,6 @@ class DAQPSolver(QPSolver):
 CHECKS = ("primal", "none")
 
 
-@dataclass(slots=True)
-class LayoutSolution:
-    """The result of one :meth:`DAQPLayoutSolver.solve`.
-
-    Attributes:
-        x: (n,) the step; zeros when the solve failed or the answer was rejected.
-        status: ``"solved"``, ``"solved_inaccurate"``, ``"infeasible"``, ``"unbounded"``,
-            ``"max_iter"``, ``"rejected"`` or ``"failed"``.
-        slack: largest slack variable of the answer, ``max z[n:]`` (0 without slacks; nan
-            after a failure).
-        active: number of bounds and rows in daqp's optimal working set (the slacks' own
-            bounds left out; 0 after a failure).
-        solve_time: wall time of the update(s) and solve(s) [s].
-        iterations: daqp's iterations (None after a failure).
-        z: (N,) daqp's full primal vector (x and slacks), None after a failure.
-    """
-
-    x: np.ndarray
-    status: str
-    slack: float
-    active: int
-    solve_time: float
-    iterations: int | None = None
-    z: np.ndarray | None = None
-
-
 class _Warm:
     """One problem's daqp model and whether its next solve starts cold."""
 
@@ -209,10 +183,6 @@ class DAQPLayoutSolver:
         check: ``"primal"`` or ``"none"``.
         check_tol: relative violation above which an answer is ``"solved_inaccurate"``.
         reject_tol: relative violation above which it is rejected.
-        result: the record each solve returns, called with the fields of
-            :class:`LayoutSolution` in its order (x, status, slack, active, solve_time,
-            iterations, z); default :class:`LayoutSolution`. A caller that keeps its own
-            record of these fields passes its class and saves a copy per step.
 
     Raises:
         ConfigError: an unknown setting or check, or tolerances out of order.
@@ -220,10 +190,10 @@ class DAQPLayoutSolver:
     """
 
     name = "daqp"
+    refills = True  # the caller writes the problem's arrays in place (Layout.refill)
 
     def __init__(self, settings: dict[str, Any] | None = None, *, check: str = "primal",
-                 check_tol: float = 1e-6, reject_tol: float = 1e-3,
-                 result: Callable[..., Any] = LayoutSolution) -> None:
+                 check_tol: float = 1e-6, reject_tol: float = 1e-3) -> None:
         if check not in CHECKS:
             raise ConfigError(f"check={check!r}; expected one of {CHECKS}")
         for label, v in (("check_tol", check_tol), ("reject_tol", reject_tol)):
@@ -240,7 +210,6 @@ class DAQPLayoutSolver:
         self.check_tol = float(check_tol)
         self.reject_tol = float(reject_tol)
         self._primal = check == "primal"
-        self._result = result
         self.scale = 1.0
         self._warm: weakref.WeakKeyDictionary[QPProblem, _Warm] = weakref.WeakKeyDictionary()
         self._last: QPProblem | None = None  # the problem of the last solve, and its state
@@ -281,21 +250,16 @@ class DAQPLayoutSolver:
             st.sense = daqp_senses(problem)
         return flag >= 0
 
-    def solve(self, problem: QPProblem) -> Any:
-        """Solve the problem as its arrays hold it now (never raises for a numerical reason).
-
-        Returns:
-            a :class:`LayoutSolution` (or the constructor's ``result`` record).
-        """
+    def solve(self, problem: QPProblem) -> LayoutSolution:
+        """Solve the problem as its arrays hold it now (never raises for a numerical reason)."""
         p = problem
-        result = self._result
+        result = LayoutSolution
         st = self._last_state if p is self._last else self._state(p)
         t0 = time.perf_counter()
         warm = st.model is not None
         if not warm:
             if not self._setup(st, p):
-                return result(np.zeros(p.n), FAILED, math.nan, 0,
-                                      time.perf_counter() - t0)
+                return result(np.zeros(p.n), FAILED, math.nan, 0, time.perf_counter() - t0)
         elif st.cold:  # the first solve of a run: from an empty working set
             st.cold = False
             if p.m:
@@ -329,5 +293,4 @@ class DAQPLayoutSolver:
                 if not viol <= self.reject_tol * scale:
                     return result(np.zeros(p.n), REJECTED, math.nan, 0, solve_time)
                 status = SOLVED_INACCURATE
-        return result(z[:n], status, slack, active, solve_time,
-                              int(info["iterations"]), z)
+        return result(z[:n], status, slack, active, solve_time, int(info["iterations"]), z)

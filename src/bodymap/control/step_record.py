@@ -1,0 +1,83 @@
+"""What one QP step reports: :class:`StepRecord`, a frozen record read by name.
+
+The session hands each step's record to the recorder, which turns the steps' values into
+one array per name (``trace.npz``). A record reads like a mapping of its names (only those
+the step has: the feet's values for a rig with feet, the base pose in the kinematic world).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Iterator, Mapping
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+
+__all__ = ["STATUS_CODES", "StepRecord"]
+
+#: ``qp_status`` codes recorded per step (also in the controller's ``params()``).
+STATUS_CODES: dict[str, int] = {
+    "solved": 0,
+    "solved_inaccurate": 1,
+    "relaxed": 2,  # infeasible with hard stance feet; solved with soft feet
+    "infeasible": -1,
+    "max_iter": -2,
+    "unbounded": -3,
+    "time_limit": -4,
+    "rejected": -5,
+    "failed": -6,
+}
+
+# the names in the order they are recorded; those whose value is None are left out
+_NAMES = ("support_margin", "com_margin", "foot_phase", "foot_lift", "com_xy",
+          "base_position", "base_orientation", "qp_status", "qp_slack", "qp_limit_excess",
+          "qp_active", "qp_solve_time", "qp_step_time")
+
+
+@dataclass(frozen=True, slots=True, eq=False, kw_only=True)
+class StepRecord(Mapping):
+    """One QP step's outcome, by name.
+
+    Attributes:
+        com_xy: (2,) the CoM over the ground [m] (nan for a mounted rig).
+        com_margin: Signed distance of the CoM to the support of the feet on the ground [m]
+            (positive inside; nan without feet).
+        support_margin: Its signed distance to the polygon the QP keeps it in [m] (with
+            balance), else None.
+        foot_phase: (n_feet,) int8 each foot's phase (a rig with feet), else None.
+        foot_lift: (n_feet,) each foot's height above its ground [m] (a rig with feet).
+        base_position, base_orientation: (3,), (4,) xyzw the base pose the step reaches
+            (a free-standing rig in the kinematic world), else None.
+        qp_status: A code of :data:`STATUS_CODES`.
+        qp_slack: Largest slack used by a soft constraint [m].
+        qp_limit_excess: How far the next state leaves the joint limits (0 inside) [rad].
+        qp_active: Number of active bounds and rows.
+        qp_solve_time: Wall time of the solver [s].
+        qp_step_time: Wall time of the whole step [s].
+    """
+
+    com_xy: np.ndarray
+    com_margin: float
+    qp_status: int
+    qp_slack: float
+    qp_limit_excess: float
+    qp_active: int
+    qp_solve_time: float
+    qp_step_time: float
+    support_margin: float | None = None
+    foot_phase: np.ndarray | None = None
+    foot_lift: np.ndarray | None = None
+    base_position: np.ndarray | None = None
+    base_orientation: np.ndarray | None = None
+
+    def __getitem__(self, name: str) -> Any:
+        value = getattr(self, name, None) if name in _NAMES else None
+        if value is None:
+            raise KeyError(name)
+        return value
+
+    def __iter__(self) -> Iterator[str]:
+        return (name for name in _NAMES if getattr(self, name) is not None)
+
+    def __len__(self) -> int:
+        return sum(1 for _ in self)
