@@ -400,16 +400,13 @@ class QPController:
             self.base_pose = self.base_command = kin.integrate(x)
             base_p, base_o = self.base_pose[:3], self.base_pose[3:]
         self.last = result
-        self.info = StepRecord(
-            com_xy=com_xy, com_margin=math.nan if rec is None else rec.com_margin,
-            support_margin=None if rec is None else rec.support_margin,
-            foot_phase=None if rec is None else rec.foot_phase,
-            foot_lift=None if rec is None else rec.foot_lift,
-            base_position=base_p, base_orientation=base_o,
-            qp_status=STATUS_CODES[result.status], qp_slack=result.slack,
-            qp_limit_excess=max(0.0, excess),  # (JointBox.excess, in the same call)
-            qp_active=result.active, qp_solve_time=result.solve_time,
-            qp_step_time=time.perf_counter() - t_start)
+        self.info = StepRecord(  # (positional: kwargs would cost a microsecond)
+            None if rec is None else rec.support_margin,
+            math.nan if rec is None else rec.com_margin,
+            None if rec is None else rec.foot_phase, None if rec is None else rec.foot_lift,
+            com_xy, base_p, base_o, STATUS_CODES[result.status], result.slack,
+            max(0.0, excess),  # qp_limit_excess (JointBox.excess, in the same call)
+            result.active, result.solve_time, time.perf_counter() - t_start)
         return nxt
 
     def _solve(self, lay: Layout, ctx: StepKinematics, tasks: TaskContext) -> LayoutSolution:

@@ -28,24 +28,22 @@ STATUS_CODES: dict[str, int] = {
     "failed": -6,
 }
 
-# the names in the order they are recorded; those whose value is None are left out
-_NAMES = ("support_margin", "com_margin", "foot_phase", "foot_lift", "com_xy",
-          "base_position", "base_orientation", "qp_status", "qp_slack", "qp_limit_excess",
-          "qp_active", "qp_solve_time", "qp_step_time")
 
-
-@dataclass(frozen=True, slots=True, eq=False, kw_only=True)
+@dataclass(slots=True, eq=False)
 class StepRecord(Mapping):
-    """One QP step's outcome, by name.
+    """One QP step's outcome, by name (made new each step and not changed after: a plain
+    slotted record, as cheap to build as a dict; a frozen dataclass costs ~3 us more).
+
+    Read as a mapping, it has the names whose value is not None, in this order.
 
     Attributes:
-        com_xy: (2,) the CoM over the ground [m] (nan for a mounted rig).
-        com_margin: Signed distance of the CoM to the support of the feet on the ground [m]
+        support_margin: Signed distance of the CoM to the polygon the QP keeps it in [m]
+            (with balance), else None.
+        com_margin: Its signed distance to the support of the feet on the ground [m]
             (positive inside; nan without feet).
-        support_margin: Its signed distance to the polygon the QP keeps it in [m] (with
-            balance), else None.
         foot_phase: (n_feet,) int8 each foot's phase (a rig with feet), else None.
         foot_lift: (n_feet,) each foot's height above its ground [m] (a rig with feet).
+        com_xy: (2,) the CoM over the ground [m] (nan for a mounted rig).
         base_position, base_orientation: (3,), (4,) xyzw the base pose the step reaches
             (a free-standing rig in the kinematic world), else None.
         qp_status: A code of :data:`STATUS_CODES`.
@@ -56,23 +54,26 @@ class StepRecord(Mapping):
         qp_step_time: Wall time of the whole step [s].
     """
 
-    com_xy: np.ndarray
+    support_margin: float | None
     com_margin: float
+    foot_phase: np.ndarray | None
+    foot_lift: np.ndarray | None
+    com_xy: np.ndarray
+    base_position: np.ndarray | None
+    base_orientation: np.ndarray | None
     qp_status: int
     qp_slack: float
     qp_limit_excess: float
     qp_active: int
     qp_solve_time: float
     qp_step_time: float
-    support_margin: float | None = None
-    foot_phase: np.ndarray | None = None
-    foot_lift: np.ndarray | None = None
-    base_position: np.ndarray | None = None
-    base_orientation: np.ndarray | None = None
 
     def __getitem__(self, name: str) -> Any:
-        value = getattr(self, name, None) if name in _NAMES else None
-        if value is None:
+        try:
+            value = getattr(self, name)
+        except (AttributeError, TypeError):
+            raise KeyError(name) from None
+        if value is None or name not in _NAMES:
             raise KeyError(name)
         return value
 
@@ -81,3 +82,9 @@ class StepRecord(Mapping):
 
     def __len__(self) -> int:
         return sum(1 for _ in self)
+
+    def __bool__(self) -> bool:
+        return True  # the qp_ names are always there
+
+
+_NAMES = tuple(f for f in StepRecord.__dataclass_fields__)
