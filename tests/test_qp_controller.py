@@ -235,6 +235,35 @@ def test_trace_records_every_step(tmp_path):
     assert legend[0] == "solved"
 
 
+def test_the_step_record_names_what_the_rig_has():
+    # mounted: the QP's names and a nan CoM; free-standing with balance in the kinematic
+    # world: the feet's and the base's too, the base being where the step put it
+    body, ctl = _controller("v")
+    _reset(ctl, body)
+    assert dict(ctl.info) == {}
+    s = body.rest_state()
+    ctl.command(s, s + 0.1, np.zeros(body.n_dofs))
+    assert list(ctl.info) == ["com_margin", "com_xy", "qp_status", "qp_slack",
+                              "qp_limit_excess", "qp_active", "qp_solve_time", "qp_step_time"]
+    assert math.isnan(ctl.info["com_margin"]) and np.isnan(ctl.info["com_xy"]).all()
+    assert ctl.info["qp_status"] == STATUS_CODES[ctl.last.status] == 0
+    assert "foot_phase" not in ctl.info
+    with pytest.raises(KeyError):
+        ctl.info["foot_phase"]
+    body, ctl, eps = _free_quadruped()
+    s = body.rest_state()
+    ctl.command(s, s + 0.2 * eps, np.zeros(body.n_dofs))
+    info = ctl.info
+    assert list(info)[:5] == ["support_margin", "com_margin", "foot_phase", "foot_lift",
+                              "com_xy"]
+    np.testing.assert_array_equal(info["base_position"], ctl.base_command[:3])
+    np.testing.assert_array_equal(info["base_orientation"], ctl.base_command[3:])
+    assert len(info["foot_phase"]) == len(info["foot_lift"]) == len(ctl.feet) == 4
+    assert info["support_margin"] == pytest.approx(
+        ctl.balance_step.polygon.signed_distance(info["com_xy"]), abs=1e-12)
+    assert info["qp_step_time"] >= info["qp_solve_time"] > 0
+
+
 def test_a_start_outside_the_limits_does_not_crash():
     body, ctl = _controller("v", gain=0.5, rate_limit=0.05)
     _reset(ctl, body)

@@ -4,8 +4,10 @@ the centre of mass over the support polygon.
 Every constraint is a :class:`bodymap.control.qp.QPConstraint` (one interface, Pink's
 ``compute_qp_inequalities`` shape): it has a fixed number of rows, returns QP-ready pieces
 from ``compute_qp_*`` for inspection, and writes the same numbers in place with ``fill``
-for the hot path. Both read this step's kinematics from a :class:`StepKinematics` (computed
-once per step by the controller; the constraints never call Pinocchio themselves).
+for the hot path. Both read this step's kinematics from a :class:`StepKinematics` (filled
+once per step by :class:`bodymap.control.step_kinematics.RigKinematics` and, for the feet,
+:class:`bodymap.control.balance_step.BalanceStep`; the constraints never call Pinocchio
+themselves).
 
 The decision vector ``x`` is the motion of one step in Pinocchio's velocity order: for a
 free-standing rig first the base's 6 free-flyer coordinates (linear then angular, in the
@@ -53,7 +55,7 @@ __all__ = ["CoMPolygon", "GroundClearance", "JointBox", "StanceFeet", "StepKinem
 
 @dataclass
 class StepKinematics:
-    """What the constraints read in one step (filled by the controller, views where possible).
+    """What the constraints read in one step (filled by the step's parts, views where possible).
 
     Attributes:
         n: number of step variables (Pinocchio's nv).
@@ -66,8 +68,9 @@ class StepKinematics:
         foot_targets: (n_feet, 6) per foot the motion its held rows ask for (a drift
             correction towards where the foot is held; zeros, or an empty (0, 6), keep it
             exactly where it is).
-        contact_jacobians: (k, 6, n) per contact point (its index in the controller's
-            list) the LOCAL_WORLD_ALIGNED Jacobian; filled for the points of feet in the air
+        contact_jacobians: (k, 6, n) per contact point (its index in the feet's contact
+            frames, :attr:`bodymap.balance.contacts.FootContacts.frames`) the
+            LOCAL_WORLD_ALIGNED Jacobian; filled for the points of feet in the air
             only.
         contact_z: (k,) height of every contact point [m].
         ground: height of the ground at the contact points [m].
