@@ -11,13 +11,15 @@ option and the range expected; the controller then never checks again.
 from __future__ import annotations
 
 import math
-from collections.abc import Mapping
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
 from types import MappingProxyType
 from typing import Any
 
+import numpy as np
+
 from bodymap.control.solvers import DEFAULT_SOLVER
-from bodymap.errors import ConfigError
+from bodymap.errors import ConfigError, UnknownNameError
 
 __all__ = ["NORMS", "QPOptions"]
 
@@ -129,3 +131,23 @@ class QPOptions:
         if self.posture is not None:
             return self.posture
         return 1e-4 if balance else 1.0
+
+    def caps(self, dof_names: Sequence[str], velocity_limit: np.ndarray,
+             dt: float) -> np.ndarray:
+        """Each DOF's cap per step, ``min(rate_limit, v_max dt)`` (m,) [rad/step], for the
+        DOFs ``dof_names`` (m,) with velocity limits ``velocity_limit`` (m,) [rad/s] and
+        the step ``dt`` [s].
+
+        Raises:
+            UnknownNameError: the rate limit names a DOF that is not among ``dof_names``.
+        """
+        rate_limit = self.rate_limit
+        if isinstance(rate_limit, Mapping):
+            unknown = set(rate_limit) - set(dof_names)
+            if unknown:
+                raise UnknownNameError("imitator DOF (rate limit)", min(unknown),
+                                       tuple(dof_names))
+            rate = np.array([rate_limit.get(n, self.default_rate) for n in dof_names])
+        else:
+            rate = np.full(len(dof_names), float(rate_limit))
+        return np.minimum(rate, velocity_limit * dt)

@@ -26,17 +26,16 @@ drift), the CoM's horizontal projection stays in the support polygon of the stan
 shrunk by ``margin`` (an outside CoM is brought back along a speed- and acceleration-limited
 profile), and feet in the air stay above the ground.
 
-Feet (:mod:`bodymap.balance`). A foot is a rigid body carrying contact links; its contact
-points are the lowest corners of its collision shapes in the pose the robot stands in at the
-first step (:class:`~bodymap.balance.contacts.FootContacts`; one point: it may pivot, 3 rows;
-several: flat, 6 rows). Each foot has a phase: *stance* (held, in the polygon), *unloading*
-(still held, out of the polygon) and *swing* (free), advanced every step by the foot-phase
-planner (:class:`~bodymap.balance.gait.GaitPlanner`), whose frozen
-:class:`~bodymap.balance.gait.GaitDecision` the step's QP is built on; the legs of quiet
-feet do not imitate (``held_weight``). The held feet are kept at their anchors and an
-outside CoM brought back along a limited profile (:mod:`bodymap.balance.stance`). The
-unimitated joints of the legs in the air hold their posture (``swing_posture``); those of
-the legs on the ground are nearly free (``posture``), so that they shift the weight.
+Feet (:mod:`bodymap.balance`; wired into the step by
+:class:`~bodymap.control.balance_step.BalanceStep`). A foot's contact points are the lowest
+corners of its collision shapes in the pose the robot stands in at the first step (one
+point: it may pivot, 3 rows; several: flat, 6 rows). Each foot is in *stance*, *unloading*
+or *swing*, advanced every step by the foot-phase planner, whose frozen decision the step's
+QP is built on; the held feet are kept at their anchors and an outside CoM brought back
+along a limited profile. The unimitated joints of the legs in the air hold their posture
+(``swing_posture``), those of the legs on the ground are nearly free (``posture``), so that
+they shift the weight; the imitated ones of a foot about to lift do not imitate
+(``held_weight``).
 
 Infeasibility never ends a run: the box is never empty (a joint outside its limits is moved
 back at full speed), the polygon rows are soft while the CoM is being brought back, and if
@@ -270,15 +269,7 @@ class QPController:
         self._eps_idx = np.flatnonzero(eps != 0)
         self._rest_idx = np.flatnonzero(eps == 0)
         self._lower_eps, self._upper_eps = self.lower[self._eps_idx], self.upper[self._eps_idx]
-        if isinstance(opt.rate_limit, Mapping):
-            unknown = set(opt.rate_limit) - set(self.dof_names)
-            if unknown:
-                raise UnknownNameError("imitator DOF (rate limit)", min(unknown),
-                                       self.dof_names)
-            rate = np.array([opt.rate_limit.get(n, opt.default_rate) for n in self.dof_names])
-        else:
-            rate = np.full(self.n_dofs, float(opt.rate_limit))
-        self.cap = np.minimum(rate, self.velocity_limit * dt)  # [rad/step], our DOF order
+        self.cap = opt.caps(self.dof_names, self.velocity_limit, dt)  # [rad/step]
         start = context.get("start")
         self._hold_state = None if start is None else np.array(start, dtype=float)
         # the fast path's models are kept across runs; a generic solver is new each run
