@@ -231,7 +231,9 @@ def _world(job: _Prepared, dt: float) -> Any:
     # The demonstrator's ghost is only worth its cost (posing 28 joints every step, ~3x the
     # rest of the framework's work per step) when someone watches: with a video.
     ghost = opt.world.video is not None
-    rig: dict[str, Any] = {}
+    # a free robot spawns at the height the kinematic world stands it at (standing_base)
+    rig = ({"base_height": job.start.base_height}
+           if im.floating_base and job.start.feet and opt.world.kind == "pybullet" else {})
     return make_world(opt.world, im.model, dt, urdf=im.urdf, free_base=im.floating_base,
                       demonstrator=job.seen.demonstration.body if ghost else None,
                       rest_state=im.standing, **rig)
