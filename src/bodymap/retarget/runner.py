@@ -154,6 +154,10 @@ class Retargeter:
         self.correspondence, self.map_source = load_map(spec, self.demonstrator, imitator.model)
         check_map_drives(self.correspondence, self.map_source)
         self.warnings: tuple[str, ...] = _name_warnings(self.correspondence, imitator)
+        if self.warnings:  # matched by its DOF names: the map's imitator name is not checked
+            C = self.correspondence
+            self.correspondence = Correspondence(C.matrix, C.rows, C.columns, C.demonstrator,
+                                                 None, C.name, C.offset)
         self.imitator, self.start = run_start(imitator, self.correspondence, self.demonstrator,
                                               table, opt.balance.contact_tol)
         self.options = opt
