@@ -272,6 +272,7 @@ def urdf_texts(draw) -> str:
     return text
 
 
+@pytest.mark.filterwarnings("ignore::RuntimeWarning:trimesh")  # yourdfpy on a nan origin
 @FUZZ
 @given(text=urdf_texts(), free=st.booleans())
 def test_fuzzed_urdf_fragments(text, free):
@@ -289,3 +290,27 @@ def test_fuzzed_urdf_fragments(text, free):
             assert (robot.lower <= robot.upper).all()
             robot.update(robot.rest_state())
             assert np.isfinite(robot.com()).all() or robot.total_mass == 0
+
+
+# --------------------------------------------------------------------------- flags
+#: Float flags and values outside every one's range (or not numbers at all).
+_FLAGS = ["--gain", "--tol", "--start-noise", "--threshold", "--reach-tol", "--rate-limit",
+          "--max-steps", "--seed", "--every", "--memory-size"]
+_BAD = st.sampled_from(["nan", "-inf", "-1", "-1e308", "1e400", "", "x", "1,2", "0x10",
+                        "-" + "9" * 400])
+
+
+@FUZZ
+@given(flags=st.lists(st.tuples(st.sampled_from(_FLAGS), _BAD), min_size=1, max_size=3),
+       idle=st.lists(st.sampled_from([["--solver", "osqp"], ["--norm", "l1"],
+                                      ["--margin", "0.01"], ["--video", "v.gif"]]), max_size=1))
+def test_fuzzed_flags(flags, idle):
+    """Values no flag accepts (and QP or PyBullet options without them) are refused."""
+    with tempfile.TemporaryDirectory() as tmp:
+        out = Path(tmp) / "out"
+        args = ["run", "fig4-identity", "--out", str(out)]
+        for flag, value in flags:
+            args += [f"{flag}={value}"]
+        for extra in idle:
+            args += extra
+        _refused_by_cli(args, out)

@@ -278,6 +278,8 @@ def _map(body: str) -> str:
      ("unknown table [weight]", "did you mean [weights]?")),
     (_map('columns = ["FR_hip_joint", "FR_hip_joint"]\n[weights."LS.theta"]\nFR_hip_joint = 1\n'),
      ("duplicate column", "FR_hip_joint")),
+    (_map('[weights."LS.theta"]\nFR_hip_joint = 1\n"FR_hip_joint" = 2\n'),
+     ("line 4", "a key given twice in one table: a duplicate column of that row?")),
     (_map('[weights."LS.theta"]\nFR_hip_joint = 1e308\n'),
      ("weight [LS.theta, FR_hip_joint] = 1e+308", "-100..100")),
     (_map('[weights."LS.theta"]\nFR_hip_joint = 1.0\n[offset]\nFR_hip_joint = 1e308\n'),

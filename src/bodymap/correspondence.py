@@ -418,7 +418,7 @@ class Correspondence:
         try:
             d = tomllib.loads(text)
         except tomllib.TOMLDecodeError as e:
-            raise CorrespondenceError(f"{p}: not valid TOML: {e}") from None
+            raise toml_error(p, e) from None
         try:
             return cls.from_dict(d, str(p))
         except (UnknownNameError, ShapeError) as e:
@@ -433,6 +433,16 @@ class Correspondence:
 FILE_KEYS = ("format", "name", "demonstrator", "imitator", "rows", "columns", "weights",
              "offset", "robot")
 _TABLES = ("weights", "offset", "robot")
+
+
+def toml_error(path: str | os.PathLike[str], e: Exception) -> CorrespondenceError:
+    """A file's TOML error, saying what a repeated key is in a map."""
+    hint = ""
+    if "Cannot overwrite a value" in str(e):
+        hint = " (a key given twice in one table: a duplicate column of that row?)"
+    elif "twice" in str(e):
+        hint = " (a table given twice: a duplicate row?)"
+    return CorrespondenceError(f"{path}: not valid TOML: {e}{hint}")
 
 
 def _shown(v: float) -> str:
@@ -463,4 +473,4 @@ def _check_keys(d: Mapping[str, Any], source: str) -> None:
                                       f"{type(d[key]).__name__}")
 
 
-__all__ = ["FILE_KEYS", "MAX_OFFSET", "MAX_WEIGHT", "Correspondence", "HasDofs"]
+__all__ = ["FILE_KEYS", "MAX_OFFSET", "MAX_WEIGHT", "Correspondence", "HasDofs", "toml_error"]

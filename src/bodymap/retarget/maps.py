@@ -11,7 +11,7 @@ from typing import Any
 
 import numpy as np
 
-from bodymap.correspondence import Correspondence
+from bodymap.correspondence import Correspondence, toml_error
 from bodymap.errors import (
     BodymapError,
     CorrespondenceError,
@@ -130,7 +130,7 @@ def _toml(p: Path) -> dict[str, Any]:
     except OSError as e:
         raise CorrespondenceError(f"{p}: cannot read correspondence file: {e.strerror}") from None
     except (tomllib.TOMLDecodeError, UnicodeDecodeError) as e:
-        raise CorrespondenceError(f"{p}: not valid TOML: {e}") from None
+        raise toml_error(p, e) from None
 
 
 def _parse_toml(p: Path) -> dict[str, Any]:
