@@ -349,7 +349,7 @@ def inspect_robot(spec: str | os.PathLike[str], free_base: bool | None = None,
     check = None
     if im.floating_base and pybullet:
         check, said = _pybullet_check(im, path, np.asarray(im.standing, dtype=float), feet,
-                                      seconds)
+                                      seconds, None if base is None else float(base[2]))
         feet = tuple(FootInfo(f.links, f.shapes, f.contact, f.points, f.height, f.touching,
                               t) for f, t in zip(feet, check.feet_touching or [None] * len(feet)))
         warnings += [f"PyBullet: {m}" for m in dict.fromkeys(said)]  # once each, in order
@@ -410,40 +410,39 @@ def _shape_text(shape: Any) -> str:
 
 def _feet_at(robot: Any, path: Path, pose: np.ndarray, tol: float
              ) -> tuple[tuple[FootInfo, ...], np.ndarray, float | None]:
-    """The feet with the robot set down upright at ``pose`` (its lowest foot contact on
-    z = 0): the feet, the base pose (7,), the CoM's margin in the touching feet's polygon."""
+    """The feet with the robot set down upright at ``pose`` by the rule of every run
+    (:func:`bodymap.standing.standing_base`: its lowest foot contact on z = 0): the feet,
+    the base pose (7,), the CoM's margin in the touching feet's polygon."""
     import pinocchio as pin
 
     from bodymap.balance.contacts import FootContacts
     from bodymap.balance.geometry import SupportPolygon
     from bodymap.robot import Robot
+    from bodymap.standing import foot_bottoms, standing_base
 
-    base = np.array([0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 1.0])
     if not robot.feet:
-        return (), base, None
+        return (), np.array([0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 1.0]), None
+    base = standing_base(robot, pose)
+    bottoms = dict(zip(robot.feet, foot_bottoms(robot, pose, base=base)))
     twin = Robot.from_urdf(path, floating_base=True, dof_names=robot.dof_names,
                            feet=robot.feet)  # FootContacts adds frames to its model
     contacts = FootContacts(twin, path, robot.feet)
     model = twin.model
     data = model.createData()
     pin.framesForwardKinematics(model, data, twin.to_q(pose, base))
-    bottom = min(data.oMf[f].translation[2] - r for foot in contacts.feet
-                 for f, r in foot.candidates)
-    base[2] = -bottom
-    pin.framesForwardKinematics(model, data, twin.to_q(pose, base))
     contacts.select(data, data, tol)
     pts = contacts.points()
-    low = pts[:, 2] - contacts.reach
-    heights = np.minimum.reduceat(low, contacts.starts)
+    low = np.minimum.reduceat(pts[:, 2] - contacts.reach, contacts.starts)
     urdf = read_urdf(path)
     feet = []
     for i, foot in enumerate(contacts.feet):
         rows = np.flatnonzero(contacts.owner == i)
+        height = min(float(low[i]), *(float(bottoms[ln]) for ln in foot.links))
         shapes = [_shape_text(s) for ln in foot.links for s in urdf.link(ln).collisions]
         if not shapes:
             shapes = ["no collision shape (its link origin)"]
         feet.append(FootInfo(foot.links, tuple(shapes), "point" if foot.rows == 3 else "flat",
-                             pts[rows], float(heights[i]), bool(heights[i] <= tol)))
+                             pts[rows], height, bool(height <= tol)))
     robot.update(pose, base)
     com = robot.com()
     touching = [i for i, f in enumerate(feet) if f.touching]
@@ -455,15 +454,16 @@ def _feet_at(robot: Any, path: Path, pose: np.ndarray, tol: float
 
 
 def _pybullet_check(im: Imitator, path: Path, pose: np.ndarray, feet: tuple[FootInfo, ...],
-                    seconds: float) -> tuple[PyBulletCheck, list[str]]:
-    """Hold ``pose`` in the run's own PyBullet rig for ``seconds``; what it did, and what
-    PyBullet said while loading the file."""
+                    seconds: float, base_height: float | None
+                    ) -> tuple[PyBulletCheck, list[str]]:
+    """Hold ``pose`` in the run's own PyBullet rig (spawned with its root at ``base_height``
+    [m]) for ``seconds``; what it did, and what PyBullet said while loading the file."""
     from bodymap.run.factory import make_world
     from bodymap.run.options import WorldOptions
 
     try:
         rig = make_world(WorldOptions("pybullet"), im.model, _CONTROL_DT, urdf=path,
-                         free_base=True, rest_state=pose)
+                         free_base=True, rest_state=pose, base_height=base_height)
     except BodymapError as exc:
         return PyBulletCheck(seconds, error=str(exc)), []
     try:
