@@ -12,7 +12,7 @@
   zero pose), each with the collision shapes its contact points come from
   (:func:`bodymap.balance.contacts.foot_contact_candidates`);
 * the standing pose used and its check: the robot set down upright with its lowest foot
-  contact on z = 0, each foot's height above the ground (touching within ``contact_tol``,
+  contact on z = 0 (:func:`bodymap.standing.standing_base`, the rule of every run), each foot's height above the ground (touching within ``contact_tol``,
   :class:`~bodymap.balance.options.BalanceOptions`), the CoM's margin in the support polygon
   of the touching feet (:class:`~bodymap.balance.geometry.SupportPolygon`, positive inside),
   and whether it stands in PyBullet (DIRECT): the run's own rig
