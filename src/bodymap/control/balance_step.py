@@ -81,6 +81,8 @@ class BalanceStep:
         self._foot_ground = np.zeros(0)
         self._hold: np.ndarray = np.zeros(0)
         self._rest_idx = np.zeros(0, dtype=np.intp)
+        self._contact_tol = options.contact_tol  # read every step
+        self._may_lift = False  # the subgoal may lift some foot (set at the first step)
 
     # ------------------------------------------------------------------ first step
     def select(self, state: np.ndarray, base: np.ndarray | None, eps_idx: np.ndarray,
@@ -124,6 +126,7 @@ class BalanceStep:
                                  eps_idx, lower_eps, upper_eps, kin.q_of_dof, pts,
                                  math.isfinite(bal.move_threshold), kin.fill_state())
         decision = self.gait.start(z, ground, predict)
+        self._may_lift = bal.lift_feet and self.gait.lifts
         self._held = HeldFeet(contacts, kin.data, bal.foot_gain, base_from_world)
         for i in range(len(self.feet)):
             self._held.anchor(i)
@@ -158,8 +161,8 @@ class BalanceStep:
         n_feet = len(self.feet)
         lift, touching = np.empty(n_feet), np.empty(n_feet, dtype=bool)  # recorded: new
         ctx.contact_z = pts[:, 2]
-        _feet_kernels.foot_lift(pts, contacts.starts, self._foot_ground,
-                                self.options.contact_tol, lift, touching)
+        _feet_kernels.foot_lift(pts, contacts.starts, self._foot_ground, self._contact_tol,
+                                lift, touching)
         poly = self.polygon
         if not self.balance:
             if self._base_from_world:
@@ -177,8 +180,7 @@ class BalanceStep:
                                            poly.offsets)
         d, dmin, support = _support(poly, com_xy)
         gait = self.gait
-        if self.options.lift_feet and gait.lifts and gait.advance(state, subgoal, support,
-                                                                  com_xy, pts, lift):
+        if self._may_lift and gait.advance(state, subgoal, support, com_xy, pts, lift):
             for i in gait.landed:  # held where they are put down
                 self._held.anchor(i, land=True)
             # the DOFs nobody imitates hold the posture they have now: pulled back to the
