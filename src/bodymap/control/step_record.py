@@ -86,5 +86,9 @@ class StepRecord(Mapping):
     def __bool__(self) -> bool:
         return True  # the qp_ names are always there
 
+    def as_dict(self) -> dict[str, Any]:
+        """The record as a dict of its names (faster than ``dict(record)``)."""
+        return {name: v for name in _NAMES if (v := getattr(self, name)) is not None}
+
 
 _NAMES = tuple(f for f in StepRecord.__dataclass_fields__)

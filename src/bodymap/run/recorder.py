@@ -26,6 +26,7 @@ from typing import Any
 
 import numpy as np
 
+from bodymap.control.step_record import StepRecord
 from bodymap.correspondence import Correspondence
 from bodymap.errors import ConfigError
 from bodymap.fileio import make_folder, write_json, write_with
@@ -167,6 +168,8 @@ def _series(steps: list[tuple[Mapping[str, Any] | None, Observation]]) -> dict[s
     worlds = [_observed(obs) for _, obs in steps]
     infos = []
     for (info, _), seen in zip(steps, worlds):
+        if isinstance(info, StepRecord):
+            info = info.as_dict()
         if info and seen and "base_position" in seen and "base_position" in info:
             info = {k: v for k, v in info.items() if k not in _BASE_KEYS}
         infos.append(info or None)
