@@ -54,7 +54,9 @@ def test_pybullet_run_prints_no_banner_and_a_shipped_clip_by_name(tmp_path: Path
     # the README's form: the clip by its file name, from a folder that does not hold it
     res = _bodymap(["retarget", "humanoid3d_walk.txt", "--robot", "a1", "--world", "pybullet",
                     "--max-steps", "3", "--no-figures", "--out", "run"], tmp_path)
-    assert res.returncode == 0, res.stderr
+    # cut short by --max-steps: exit 1, the reason the only line on stderr
+    assert res.returncode == 1, res.stderr
+    assert res.stderr.count("\n") == 1 and "--max-steps 3" in res.stderr, res.stderr
     _assert_quiet(res)
     assert res.stdout.startswith("humanoid3d_walk.txt -> a1 (pybullet")
     assert res.stdout.count("\n") == 1  # one line: the result

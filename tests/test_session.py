@@ -206,7 +206,8 @@ def _cli(*args):
 
 @pytest.mark.parametrize("args, message", [
     (("run", "fig99", "--out", "x"), "unknown scenario 'fig99'; valid scenarios: fig4-identity"),
-    (("run", "fig4-identity", "--out", "/proc/forbidden/run"), "cannot create output folder"),
+    (("run", "fig4-identity", "--out", "/proc/forbidden/run"),
+     "--out '/proc/forbidden/run': cannot create the output folder in '/proc'"),
     (("run", "fig4-identity", "--out", "x", "--gain", "1.5"), "--gain 1.5"),
     (("run", "fig4-identity", "--out", "x", "--rate-limit", "-1"), "--rate-limit -1.0"),
     (("run", "fig4-identity", "--out", "x", "--max-steps", "zero"), "is not an integer"),

@@ -1,5 +1,10 @@
 import sys
 
-from bodymap.cli import main
+try:
+    from bodymap.cli import main
 
-sys.exit(main())
+    code = main()
+except KeyboardInterrupt:  # before the command line's own handler is in place
+    print("bodymap: interrupted", file=sys.stderr)
+    code = 130
+sys.exit(code)

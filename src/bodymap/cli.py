@@ -89,6 +89,15 @@ def options_from_args(args: argparse.Namespace) -> _Chosen:
     return _Chosen(run, subgoals, output)
 
 
+def _check_outputs(chosen: _Chosen) -> None:
+    """Before a run: its folder (``--out``) and video (``--video``) can be written."""
+    from bodymap.fileio import check_file_target, check_output_folder
+
+    check_output_folder(chosen.output.out)
+    if chosen.run.world.video:
+        check_file_target(chosen.run.world.video, "--video")
+
+
 def _subgoals(chosen: _Chosen) -> Any:
     from bodymap.run.factory import make_subgoals
 
@@ -99,6 +108,7 @@ def _cmd_run(args: argparse.Namespace) -> int:
     from bodymap.report import run_scenario
 
     chosen = options_from_args(args)
+    _check_outputs(chosen)
     res = run_scenario(args.scenario, chosen.run, subgoals=_subgoals(chosen), progress=_progress)
     out = res.write(chosen.output.out)
     s = res.summary
@@ -115,6 +125,7 @@ def _cmd_compare(args: argparse.Namespace) -> int:
     from bodymap.compare import compare_scenario
 
     chosen = options_from_args(args)
+    _check_outputs(chosen)
     cmp = compare_scenario(args.scenario, chosen.run, _subgoals(chosen), progress=_progress)
     out = cmp.write(chosen.output.out)
     print(cmp.headline() + f" -> {out}")
@@ -143,9 +154,11 @@ def _cmd_retarget(args: argparse.Namespace) -> int:
 
 def _cmd_export_urdf(args: argparse.Namespace) -> int:
     from bodymap.bodies import get_body
+    from bodymap.fileio import check_file_target
     from bodymap.urdf import export_urdf
 
     body = get_body(args.body)
+    check_file_target(args.output, "-o")
     try:
         export_urdf(body, args.output)
     except OSError as e:

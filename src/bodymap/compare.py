@@ -41,7 +41,7 @@ from typing import Any
 import numpy as np
 
 from bodymap.errors import ConfigError
-from bodymap.fileio import make_folder, write_json, write_with
+from bodymap.fileio import run_folder, write_json, write_with
 from bodymap.run.recorder import RunResult
 from bodymap.subgoals import ReactiveSubgoals, SubgoalMemory
 
@@ -282,17 +282,15 @@ class Comparison:
                 f"{x['wall_time_s']:+.2f} s wall)")
 
     def write(self, out: str | Path, figures: bool = True) -> Path:
-        """Write ``out/summary.json``, ``out/compare.png`` and ``out/reactive/``, ``out/memory/``."""
-        out = make_folder(out)
-        self.reactive.write(out / "reactive", figures=figures)
-        self.memory.write(out / "memory", figures=figures)
-        if figures:
-            write_compare_png(self, out / "compare.png")
-        try:
-            write_json(out / "summary.json", self.summary)
-        except PermissionError as e:
-            raise ConfigError(f"cannot write to output folder {str(out)!r}: {e.strerror}") from None
-        return out
+        """Write ``out/summary.json``, ``out/compare.png`` and ``out/reactive/``, ``out/memory/``,
+        the folder as a whole (:func:`bodymap.fileio.run_folder`)."""
+        with run_folder(out) as tmp:
+            self.reactive.write_into(tmp / "reactive", figures=figures)
+            self.memory.write_into(tmp / "memory", figures=figures)
+            if figures:
+                write_compare_png(self, tmp / "compare.png")
+            write_json(tmp / "summary.json", self.summary)
+        return Path(out)
 
 
 def _run_entry(res: RunResult, fidelity: dict[str, Any], first: np.ndarray,

@@ -9,8 +9,7 @@ from pathlib import Path
 from typing import Any
 
 from bodymap.bodies import get_body
-from bodymap.errors import ConfigError
-from bodymap.fileio import write_json, write_text
+from bodymap.fileio import check_output_folder, run_folder, write_json, write_text
 from bodymap.mappings import get_mapping
 from bodymap.plots import path_length, segment_points
 from bodymap.run.factory import make_controller, make_world, start_state
@@ -119,15 +118,18 @@ NONZERO_WHY = (
 
 def demo_report(out: str | Path, names: list[str] | None = None, options: RunOptions | None = None,
                 log: Callable[[str], None] = lambda s: print(s, file=sys.stderr)) -> dict[str, Any]:
-    """Run scenarios into ``out/NAME/`` and write ``out/index.md`` and ``out/report.json``."""
-    out = Path(out)
-    try:
-        out.mkdir(parents=True, exist_ok=True)
-        probe = out / ".write-test"
-        probe.write_text("")
-        probe.unlink()
-    except OSError as e:
-        raise ConfigError(f"cannot write to output folder {str(out)!r}: {e.strerror}") from None
+    """Run scenarios into ``out/NAME/`` and write ``out/index.md`` and ``out/report.json``; the
+    report folder is written as a whole (:func:`bodymap.fileio.run_folder`)."""
+    out = check_output_folder(out)
+    t_all = time.perf_counter()
+    with run_folder(out) as tmp:
+        results = _demo_into(tmp, names, options, log)
+    log(f"report: {out / 'index.md'} ({time.perf_counter() - t_all:.1f} s)")
+    return results
+
+
+def _demo_into(out: Path, names: list[str] | None, options: RunOptions | None,
+               log: Callable[[str], None]) -> dict[str, Any]:
     names = names or list(SCENARIOS)
     results: dict[str, Any] = {}
     lines = ["# bodymap: the paper's examples reproduced", "",
@@ -136,11 +138,10 @@ def demo_report(out: str | Path, names: list[str] | None = None, options: RunOpt
              "imitation, kinematic world. Regenerate with `bodymap demo`."), "",
              "| scenario | figures | claim | measured | holds |", "|---|---|---|---|---|"]
     sections = []
-    t_all = time.perf_counter()
     for k, name in enumerate(names, 1):
         t0 = time.perf_counter()
         res = run_scenario(name, options)
-        res.write(out / name)
+        res.write_into(out / name)
         s = res.summary
         results[name] = s
         rows = _claims(name, s)
@@ -159,7 +160,6 @@ def demo_report(out: str | Path, names: list[str] | None = None, options: RunOpt
     lines += ["", "### Why the absolute-state metric ends non-zero", "", NONZERO_WHY, "", *sections]
     write_text(out / "index.md", "\n".join(lines) + "\n")
     write_json(out / "report.json", results)
-    log(f"report: {out / 'index.md'} ({time.perf_counter() - t_all:.1f} s)")
     return results
 
 

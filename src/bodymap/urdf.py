@@ -75,7 +75,7 @@ import numpy as np
 
 from bodymap.body import Body, Segment, rot_y
 from bodymap.errors import BodyError
-from bodymap.fileio import write_text
+from bodymap.fileio import check_file_target, write_text
 
 GRAVITY = 9.81
 """Gravity [m/s^2] used for the effort and velocity limits."""
@@ -436,7 +436,8 @@ def export_urdf(body: Body, path: str | os.PathLike[str] | None = None) -> str:
 
     Args:
         body: The body to export.
-        path: If given, the text is also written there atomically.
+        path: If given, the text is also written there atomically (only as a regular file:
+            a device, FIFO, symbolic link or folder there is an error).
 
     Returns:
         The URDF XML text.
@@ -444,6 +445,7 @@ def export_urdf(body: Body, path: str | os.PathLike[str] | None = None) -> str:
     Raises:
         BodyError: a segment with length but no positive radius, or segment names whose
             URDF link/joint names would clash.
+        ConfigError: ``path`` is not a regular file, or its folder cannot be written.
     """
     plan = _plan(body)
     lim = _limits(body, plan)
@@ -466,6 +468,7 @@ def export_urdf(body: Body, path: str | os.PathLike[str] | None = None) -> str:
     lines.append("</robot>")
     text = "\n".join(lines) + "\n"
     if path is not None:
+        check_file_target(path)  # a regular file or nothing: never a device, FIFO or link
         write_text(path, text)
     return text
 

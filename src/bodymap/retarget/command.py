@@ -16,29 +16,43 @@ def retarget_command(motion: str, robot: str, mapping: str | None, options: RunO
                      settle: float | None = None, bvh_up: str = "y",
                      bvh_forward: str | None = None,
                      progress: Callable[[int, int], None] | None = None) -> int:
-    """``bodymap retarget``: run, write, print one line; exit 0, or 1 if the robot fell or
-    left its joint limits."""
+    """``bodymap retarget``: run, write, print one line; exit 0, or 1 if the robot fell, left
+    its joint limits or did not finish the clip (``--max-steps``), the reason on stderr."""
+    from bodymap.fileio import check_file_target, check_output_folder
+
+    check_output_folder(output.out)
+    if options.world.video:
+        check_file_target(options.world.video, "--video")
     r = retarget(motion, robot, mapping, options, subgoals, out=output.out,
                  figures=output.figures, settle=settle, bvh_up=bvh_up, bvh_forward=bvh_forward,
                  progress=progress)
     s = r.summary["retarget"]
     tr = s["tracking"]
     bal = s.get("balance", {})
+    rms = tr["rms_error_rad"]
     parts = [(f"{Path(motion).name} -> {s['robot']['name']} ({r.summary['world']}, "
              f"{r.summary['controller']['controller']}): {len(r.times)} frames"),
-             f"tracking rms {tr['rms_error_rad']:.3g} rad",
+             f"tracking rms {rms:.3g} rad" if rms is not None else
+             f"tracking rms none ({tr.get('error_note', 'not measured')})",
              f"joint limits {'held' if s['joint_limits']['held'] else 'VIOLATED'}"]
     if "max_tilt_deg" in bal:
         parts.append(f"max tilt {bal['max_tilt_deg']:.1f} deg{' (FELL)' if bal['fell'] else ''}")
     if bal.get("com_margin_m", {}).get("min") is not None:
         parts.append(f"min CoM margin {bal['com_margin_m']['min'] * 1000:.1f} mm")
     print(", ".join(parts) + f" -> {output.out}")
-    bad = not s["joint_limits"]["held"] or bal.get("fell", False)
-    if bad:
-        print("bodymap: the retargeted motion " + ("fell" if bal.get("fell") else
-              "left the joint limits") + "; see summary.json", file=sys.stderr)
-    return 1 if bad else 0
-
+    why = []
+    if bal.get("fell"):
+        why.append("the retargeted motion fell")
+    elif not s["joint_limits"]["held"]:
+        why.append("the retargeted motion left the joint limits")
+    if not s["finished_clip"]:
+        of = s["demonstration_steps"] - 1
+        cap = (f" at --max-steps {options.max_steps}" if options.max_steps < of else "")
+        why.append(f"the run stopped{cap} before the clip's end ({r.summary['steps']} of "
+                   f"{of} steps)")
+    if why:
+        print("bodymap: " + "; ".join(why) + "; see summary.json", file=sys.stderr)
+    return 1 if why else 0
 
 
 __all__ = ["retarget_command"]

@@ -1,22 +1,18 @@
 """The robot's joint trajectory of a retargeting and its run folder: ``joints.csv``,
-``motion.json`` (DeepMimic-style), written atomically beside the session's files."""
+``motion.json`` (DeepMimic-style) beside the session's files, the folder written as a whole
+(:func:`bodymap.fileio.run_folder`)."""
 
 from __future__ import annotations
 
 import json
 import os
-import shutil
-import tempfile
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
-from bodymap.errors import (
-    ConfigError,
-)
-from bodymap.fileio import write_json, write_text
+from bodymap.fileio import check_output_folder, run_folder, write_text
 from bodymap.robots import Imitator
 from bodymap.run.recorder import RunResult
 
@@ -88,65 +84,23 @@ class Retargeting:
             "FrameTime": float(self.run.summary["dt"]),
             "Loop": "wrap" if self.loop else "none",
         }
-        lines = json.dumps(head, indent=1)[:-2] + ',\n "Frames": [\n'
-        rows = [json.dumps([float(f"{v:.9g}") for v in row]) for row in frames]
+        lines = json.dumps(head, indent=1, allow_nan=False)[:-2] + ',\n "Frames": [\n'
+        rows = [json.dumps([float(f"{v:.9g}") for v in row], allow_nan=False) for row in frames]
         return lines + ",\n".join(rows) + "\n ]\n}\n"
 
     def write(self, out: str | os.PathLike[str], figures: bool = True) -> Path:
-        """Write the run folder (module doc): built in a hidden sibling folder, then renamed
-        into place, so that an error leaves nothing that looks like a finished run."""
-        out = Path(out)
-        _check_output(out)
-        tmp = Path(tempfile.mkdtemp(prefix=f".{out.name}.partial-", dir=out.parent))
-        umask = os.umask(0)
-        os.umask(umask)
-        os.chmod(tmp, 0o777 & ~umask)  # mkdtemp's 0700 would be kept by the rename
-        try:
-            self.run.write(tmp, figures=False)
-            if figures:
-                self._figures(tmp)
+        """Write the run folder (module doc) as a whole: staged beside ``out``, moved into
+        place at the end, a previous run's files replaced as a set."""
+        with run_folder(out) as tmp:
+            self.run.write_into(tmp, figures=figures)
             write_text(tmp / "joints.csv", self.csv_text())
             write_text(tmp / "motion.json", self.motion_text())
-            write_json(tmp / "summary.json", self.run.summary)
-            _publish(tmp, out)
-        finally:
-            shutil.rmtree(tmp, ignore_errors=True)
-        return out
-
-    def _figures(self, folder: Path) -> None:
-        from bodymap import plots
-
-        plots.write_metrics_png(self.run, folder / "metrics.png")
-        plots.write_traces_png(self.run, folder / "traces.png")
+        return Path(out)
 
 
 def _check_output(out: Path) -> None:
-    if out.exists() and not out.is_dir():
-        raise ConfigError(f"output {str(out)!r} exists and is not a folder")
-    parent = out.parent
-    try:
-        parent.mkdir(parents=True, exist_ok=True)
-    except OSError as e:
-        raise ConfigError(f"cannot create output folder {str(out)!r}: {e.strerror}") from None
-    if not os.access(parent, os.W_OK) or (out.exists() and not os.access(out, os.W_OK)):
-        raise ConfigError(f"cannot write to output folder {str(out)!r}: permission denied")
-
-
-def _publish(tmp: Path, out: Path) -> None:
-    """Move the finished folder ``tmp`` to ``out`` (a rename if ``out`` is absent or empty;
-    else file by file with the old ``summary.json`` removed first and the new one last)."""
-    if out.is_dir() and not any(out.iterdir()):
-        out.rmdir()
-    if not out.exists():
-        os.rename(tmp, out)
-        return
-    old = out / "summary.json"
-    if old.exists():
-        old.unlink()
-    names = sorted(p.name for p in tmp.iterdir() if p.name != "summary.json")
-    for name in [*names, "summary.json"]:
-        os.replace(tmp / name, out / name)
-
+    """Raise a one-line error, before the run, if ``out`` cannot become its run folder."""
+    check_output_folder(out)
 
 
 __all__ = ["MOTION_LAYOUT", "Retargeting"]

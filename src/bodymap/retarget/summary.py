@@ -48,6 +48,18 @@ def _stats(x: np.ndarray) -> dict[str, float | None]:
     return {"min": float(x.min()), "max": float(x.max()), "mean": float(x.mean())}
 
 
+def _errors(err: np.ndarray, mapped: int) -> dict[str, Any]:
+    """RMS and largest joint error over the clip's steps (``err``: (steps, mapped DOFs)
+    [rad]); null with the reason where there is no step to measure (a one-frame clip)."""
+    if not mapped:
+        return {"rms_error_rad": 0.0, "max_error_rad": 0.0}
+    if not err.size:
+        return {"rms_error_rad": None, "max_error_rad": None,
+                "error_note": "no step during the clip (a one-frame clip): nothing tracked"}
+    return {"rms_error_rad": float(np.sqrt(np.mean(err ** 2))),
+            "max_error_rad": float(np.abs(err).max())}
+
+
 def _summary(job: Any, r: Retargeting, loop_time: float, T: int) -> dict[str, Any]:
     im, res = job.imitator, r.run
     a = res.arrays
@@ -90,8 +102,7 @@ def _summary(job: Any, r: Retargeting, loop_time: float, T: int) -> dict[str, An
             "metric": "induced relative-state metric (eq. 5, L1 over the mapped DOFs) [rad]",
             "during_clip": _stats(a["metric_relative_state"][demo_rows]),
             "final": float(a["metric_relative_state"][-1]),
-            "rms_error_rad": float(np.sqrt(np.mean(err[demo_rows] ** 2))) if err.size else 0.0,
-            "max_error_rad": float(np.abs(err[demo_rows]).max()) if err[demo_rows].size else 0.0,
+            **_errors(err[demo_rows], err.size),
         },
         "joint_limits": {"tol_rad": tol, "violations": int(np.count_nonzero(viol)),
                          "max_excess_rad": float(max(0.0, over.max())) if over.size else 0.0,

@@ -248,4 +248,6 @@ class OutputOptions:
     figures: bool = True
 
     def __post_init__(self) -> None:
+        if str(self.out) == "":  # Path("") would be the current folder
+            raise _bad("--out", "", "a folder's path, not an empty string")
         object.__setattr__(self, "out", Path(self.out))

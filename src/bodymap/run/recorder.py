@@ -28,8 +28,7 @@ import numpy as np
 
 from bodymap.control.step_record import StepRecord
 from bodymap.correspondence import Correspondence
-from bodymap.errors import ConfigError
-from bodymap.fileio import make_folder, write_json, write_with
+from bodymap.fileio import make_folder, run_folder, write_json, write_with
 from bodymap.sim.observation import Observation
 
 #: Names of the controller's step values that the observation's base pose supersedes.
@@ -67,8 +66,17 @@ class RunResult:
     timing: dict[str, float] = field(default_factory=dict)
 
     def write(self, out: str | Path, figures: bool = True) -> Path:
-        """Write the run folder (every file atomically); return its path."""
-        out = make_folder(out)
+        """Write the run folder ``out`` as a whole (:func:`bodymap.fileio.run_folder`: staged
+        beside it, moved into place at the end, a previous run's files replaced as a set);
+        return its path."""
+        with run_folder(out) as tmp:
+            self.write_into(tmp, figures=figures)
+        return Path(out)
+
+    def write_into(self, folder: str | Path, figures: bool = True) -> Path:
+        """Write the run's files into ``folder`` (created if absent), as they are: a part of
+        a run folder being staged (:meth:`write` stages it)."""
+        out = make_folder(folder)
         arrays = dict(self.arrays)
         arrays["demonstrator_dofs"] = np.array(self.correspondence.rows)
         arrays["imitator_dofs"] = np.array(self.correspondence.columns)
@@ -76,17 +84,14 @@ class RunResult:
         def save_npz(fh: Any) -> None:
             np.savez_compressed(fh, **arrays)
 
-        try:
-            write_with(out / "trace.npz", save_npz)
-            self.correspondence.save(out / "correspondence.toml")
-            if figures:
-                from bodymap import plots
+        write_with(out / "trace.npz", save_npz)
+        self.correspondence.save(out / "correspondence.toml")
+        if figures:
+            from bodymap import plots
 
-                plots.write_metrics_png(self, out / "metrics.png")
-                plots.write_traces_png(self, out / "traces.png")
-            write_json(out / "summary.json", self.summary)
-        except PermissionError as e:
-            raise ConfigError(f"cannot write to output folder {str(out)!r}: {e.strerror}") from None
+            plots.write_metrics_png(self, out / "metrics.png")
+            plots.write_traces_png(self, out / "traces.png")
+        write_json(out / "summary.json", self.summary)
         return out
 
 
