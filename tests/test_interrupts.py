@@ -4,6 +4,7 @@ with none, there is none) and no staging folder is left behind."""
 
 from __future__ import annotations
 
+import os
 import shutil
 import signal
 import time
@@ -71,4 +72,40 @@ def test_interrupt_leaves_the_previous_folder(tmp_path, previous, command, momen
         assert hashes(out) == before
     else:
         assert not out.exists()
+    assert staging_left(tmp_path) == []
+
+
+# --------------------------------------------------------------------------- the edges, exactly
+def _interrupting(fn):
+    """``fn`` that sends this process SIGINT before doing its work (for ``mkdtemp``: only
+    when it makes the staging folder)."""
+    def wrapped(*args, **kw):
+        if ".partial-" in kw.get("prefix", ".partial-"):
+            os.kill(os.getpid(), signal.SIGINT)
+        return fn(*args, **kw)
+    return wrapped
+
+
+@pytest.mark.parametrize("where", ["mkdtemp", "_listing", "_exchange", "rmtree"])
+def test_interrupt_at_each_step_of_the_write(tmp_path, monkeypatch, where):
+    """SIGINT while the staging folder is made, when the manifest is listed (held: honoured
+    before anything moves), while the folders are swapped and while the old one is removed
+    (held: the new folder is complete, then the interrupt comes)."""
+    from bodymap import fileio
+
+    out = tmp_path / "out"
+    out.mkdir()
+    (out / "a.txt").write_text("old")
+    with fileio.run_folder(out) as tmp:  # a previous run: a.txt is the run's
+        (tmp / "a.txt").write_text("old")
+    before = hashes(out)
+    target = {"mkdtemp": fileio.tempfile, "rmtree": fileio.shutil}.get(where, fileio)
+    monkeypatch.setattr(target, where, _interrupting(getattr(target, where)))
+    with pytest.raises(KeyboardInterrupt), fileio.run_folder(out) as tmp:
+        (tmp / "b.txt").write_text("new")
+    monkeypatch.undo()
+    if where in ("_exchange", "rmtree"):  # past the commit point: the new run, whole
+        assert set(hashes(out)) == {"b.txt", "manifest.json"}
+    else:
+        assert hashes(out) == before
     assert staging_left(tmp_path) == []

@@ -241,19 +241,18 @@ def run_folder(out: str | os.PathLike[str], option: str = "--out") -> Iterator[P
     where = f"{option} {str(out)!r}"
     made: list[Path] = []  # parents this run created, removed again if it fails
     tmp: Path | None = None
-    try:
-        with _interrupts_held():
-            for anc in reversed([*out.parents]):
-                if not anc.exists():
-                    anc.mkdir()
-                    made.append(anc)
-            tmp = Path(tempfile.mkdtemp(prefix=f".{out.name}.partial-", dir=out.parent))
-            os.chmod(tmp, 0o777 & ~_UMASK)  # mkdtemp's 0700 would be kept by the rename
-    except OSError as e:
-        _remove_made(made)
-        raise ConfigError(f"{where}: cannot create the output folder: {e.strerror}") from None
     ok = False
-    try:
+    try:  # one scope from the first folder made: an interrupt held meanwhile comes inside it
+        try:
+            with _interrupts_held():
+                for anc in reversed([*out.parents]):
+                    if not anc.exists():
+                        anc.mkdir()
+                        made.append(anc)
+                tmp = Path(tempfile.mkdtemp(prefix=f".{out.name}.partial-", dir=out.parent))
+                os.chmod(tmp, 0o777 & ~_UMASK)  # mkdtemp's 0700 would be kept by the rename
+        except OSError as e:
+            raise ConfigError(f"{where}: cannot create the output folder: {e.strerror}") from None
         yield tmp
         with _interrupts_held():
             files = _listing(tmp)
@@ -264,7 +263,8 @@ def run_folder(out: str | os.PathLike[str], option: str = "--out") -> Iterator[P
     finally:
         if not ok:
             with _interrupts_held():
-                shutil.rmtree(tmp, ignore_errors=True)
+                if tmp is not None:
+                    shutil.rmtree(tmp, ignore_errors=True)
                 _remove_made(made)
 
 
