@@ -61,16 +61,10 @@ The parts. :class:`QPController` only orchestrates; one step is
 The options are :class:`~bodymap.control.options.QPOptions` (cost, bounds, solver) and
 :class:`~bodymap.balance.options.BalanceOptions` (feet and balance), checked once.
 
-Solvers. ``"daqp"`` (the default) is the solver layer's fast path
-(:class:`~bodymap.control.solvers.DAQPLayoutSolver`: one warm ``daqp.Model`` per layout, a
-cold retry, a primal check of the answer); every other name of
-:func:`bodymap.control.solvers.make_solver` (``"daqp-kkt"`` for the layer's daqp with its
-full KKT check, ``"osqp"`` kept alive, ``"qpsolvers:<backend>"``) goes through the generic
-layer: :meth:`QPProblem.update` and a KKT-checked solve. daqp is the default because it is
-the fastest on these problems and exact, while OSQP, first order, ends "solved_inaccurate"
-on the Talos balance problem and quadprog stops short of the optimum on the nearly
-dependent stance rows of straight legs (``tools/bench_control_step.py``,
-docs/benchmarks.md).
+Solvers (:func:`bodymap.control.solvers.make_layout_solver`). ``"daqp"``, the default, is
+the solver layer's fast path (one warm ``daqp.Model`` per layout, a primal check of the
+answer); every other name (``"daqp-kkt"``, ``"osqp"``, ``"qpsolvers:<backend>"``) goes
+through the generic layer: :meth:`QPProblem.update` and a KKT-checked solve.
 
 Absolute target. The paper's absolute metric compares the imitator's absolute state with
 ``C`` applied to the demonstrator's *absolute* state, ``(T_a S^a + c_a) C``, which differs

@@ -25,7 +25,11 @@ default tolerance 1e-3 returns such answers; see DESIGN §5).
 The QP controller solves its fixed layouts through :func:`make_layout_solver`: ``"daqp"`` is
 the fast path (:class:`DAQPLayoutSolver`: one warm model per layout, a primal check of the
 answer), every other name a solver of this layer wrapped in :class:`KKTLayoutSolver` (the
-problem's own update, the KKT check); both return a :class:`LayoutSolution`.
+problem's own update, the KKT check); both return a :class:`LayoutSolution`. daqp is the
+default because it is the fastest on these problems and exact, while OSQP, first order,
+ends "solved_inaccurate" on the Talos balance problem and quadprog stops short of the
+optimum on the nearly dependent stance rows of straight legs (``tools/bench_control_step.py``,
+docs/benchmarks.md).
 """
 
 from __future__ import annotations
