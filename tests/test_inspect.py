@@ -130,6 +130,7 @@ def test_a_urdf_path_and_an_arm() -> None:
     path = DATA / "aliengo" / "aliengo.urdf"
     r = inspect_robot(path, seconds=0.5)
     assert r.kind == "urdf" and r.floating_base and "guessed" in r.base_how
+    assert r.feet_how == "guessed: the leaf links lowest at the zero pose"
     assert r.file_name == "aliengo_description"
     _check_joints(r, path)
     assert r.standing_how.startswith("the rest pose")

@@ -318,9 +318,11 @@ def inspect_robot(spec: str | os.PathLike[str], free_base: bool | None = None,
     if im.kind == "named":
         declared = NAMED_ROBOTS[text].feet
         declared_by = "bodymap.robots' named robot table"
-    else:  # a paper body declares its feet (the QP stands it on them)
+    elif im.kind == "rig":  # a paper body declares its feet (the QP stands it on them)
         declared = tuple(getattr(im.model, "feet", ()) or ()) or None
         declared_by = f"by the built-in body {text!r}"
+    else:  # a URDF path: the feet Robot.from_urdf guesses
+        declared, declared_by = None, ""
     robot = (im.model if isinstance(im.model, Robot)
              else Robot.from_urdf(path, floating_base=im.floating_base,
                                   feet=declared if im.floating_base else None))
