@@ -288,3 +288,18 @@ def test_retarget_cut_short_by_max_steps_exits_nonzero(tmp_path):
     assert len(lines) == 1 and "--max-steps 10" in lines[0] and "clip" in lines[0], r.stderr
     s = strict_load(out / "summary.json")
     assert s["steps"] == 10 and s["retarget"]["finished_clip"] is False
+
+
+def test_out_dot_writes_into_the_current_folder_and_keeps_it(tmp_path):
+    here = tmp_path / "here"
+    here.mkdir()
+    inode = here.stat().st_ino
+    for mine in (False, False, True):  # into the empty folder, over the run, beside a file
+        if mine:
+            (here / "notes.txt").write_text("mine")
+        r = cli("run", "fig4-identity", "--out", ".", cwd=here)
+        assert r.returncode == 0, r.stderr
+        assert here.stat().st_ino == inode  # the folder we are in is never swapped away
+    assert (here / "notes.txt").read_text() == "mine"
+    assert manifest(here) == set(hashes(here)) - {"notes.txt", "manifest.json"}
+    assert staging_left(tmp_path) == [] and staging_left(here) == []

@@ -8,11 +8,11 @@ written. Its :data:`MANIFEST` (``manifest.json``, written last) lists the files 
 this is how a later run into the same folder knows which files are its predecessor's: it
 replaces them as a set (an old file the new run does not write is removed), and leaves every
 other file, the user's, alone. A folder holding only a previous run's files is swapped for the
-new one in one rename; a folder that also holds the user's files is updated file by file, the
-old manifest removed first and the new one written last. Interrupts (SIGINT) are held while
-the folder is being swapped or cleaned up: an interrupt or an error before then leaves the
-previous folder exactly as it was and removes the staging folder (and any parent folder the
-run created).
+new one in one rename (unless it holds the current folder); a folder that also holds the
+user's files is updated file by file, the old manifest removed first and the new one written
+last. Interrupts (SIGINT, SIGTERM, SIGHUP) are held while the folder is being swapped or
+cleaned up: an interrupt or an error before then leaves the previous folder exactly as it was
+and removes the staging folder (and any parent folder the run created).
 """
 
 from __future__ import annotations
@@ -235,10 +235,13 @@ def run_folder(out: str | os.PathLike[str], option: str = "--out") -> Iterator[P
     """
     from bodymap.errors import ConfigError
 
-    out = check_output_folder(out, option)
-    if out.is_symlink():  # write beside the folder the link points to, keep the link
-        out = out.resolve()
-    where = f"{option} {str(out)!r}"
+    given = check_output_folder(out, option)
+    where = f"{option} {str(given)!r}"
+    # staged beside the folder itself: "." or "run/.." name it by its absolute path, and a
+    # symbolic link by the folder it points to (the link is kept)
+    out = given.resolve() if given.is_symlink() else Path(os.path.abspath(given))
+    if not out.name:
+        raise ConfigError(f"{where}: the root folder cannot be a run folder")
     made: list[Path] = []  # parents this run created, removed again if it fails
     tmp: Path | None = None
     ok = False
@@ -314,8 +317,9 @@ def _publish(tmp: Path, out: Path, new: list[str], where: str) -> None:
     present_dirs = {p.relative_to(out).as_posix() for p in out.rglob("*")
                     if p.is_dir() and not p.is_symlink()}
     theirs = present - old - {MANIFEST}
-    if not theirs and present_dirs <= _dirs_of(old):
-        # only a previous run's files: swap the folders whole
+    cwd = Path(os.getcwd())
+    if not theirs and present_dirs <= _dirs_of(old) and out != cwd and out not in cwd.parents:
+        # only a previous run's files (and not the folder we are in): swap the folders whole
         os.chmod(tmp, stat.S_IMODE(out.stat().st_mode))
         _commit_point()
         if _exchange(tmp, out):
