@@ -61,7 +61,7 @@ def replace_section(text: str, name: str, body: str) -> str:
     """``text`` with the section ``name`` replaced by ``body`` (appended if absent)."""
     begin, end = f"<!-- bench:{name} -->", f"<!-- /bench:{name} -->"
     block = f"{begin}\n{body}{end}"
-    pattern = re.compile(re.escape(begin) + r".*?" + re.escape(end), re.S)
+    pattern = re.compile(re.escape(begin) + r".*?" + re.escape(end), re.DOTALL)
     if pattern.search(text):
         return pattern.sub(lambda _: block, text, count=1)
     return text.rstrip("\n") + f"\n\n{block}\n"
