@@ -7,15 +7,13 @@ A :class:`Robot` wraps a Pinocchio model of a URDF file and speaks bodymap's lan
   in the file. This is also the order of ``getJointInfo`` over the non-fixed joints, so a
   state vector means the same thing to the control model and to the simulated world.
   Pinocchio orders sibling sub-trees alphabetically by joint name instead (urdfdom keeps
-  joints in a sorted map), so for the a1 (file order FR, FL, RR, RL) the two differ; the
-  mapping is precomputed once and costs one fancy index per update.
+  joints in a sorted map): for the a1 (file order FR, FL, RR, RL) the two differ.
 * A **state** is an array of shape (m,), one value per DOF, [rad] or [m]. A floating-base
   robot also has a **base pose**, an array of shape (7,): position xyz [m] in the world,
   then the unit quaternion xyzw of the root link (PyBullet's and Pinocchio's convention).
 * **Velocity-space quantities** (Jacobian columns) follow the same order: for a fixed base
   the m DOFs; for a floating base first the 6 free-flyer velocities of Pinocchio (linear,
-  then angular, both expressed in the root link's frame), then the m DOFs. ``nv`` is their
-  number.
+  then angular, in the root link's frame), then the m DOFs; ``nv`` of them.
 * **Absolute state** (DESIGN.md §4): the sum of the joint angles along the path to the root
   over joints whose axes are parallel in the reference (zero) pose, ``absolute_state(s) =
   T @ s`` with the constant matrix :attr:`Robot.absolute_matrix`.
@@ -33,10 +31,7 @@ from __future__ import annotations
 import logging
 import math
 import os
-import sys
-import tempfile
-from collections.abc import Iterator, Sequence
-from contextlib import contextmanager
+from collections.abc import Sequence
 from pathlib import Path
 
 import numpy as np
@@ -44,6 +39,7 @@ import pinocchio as pin
 
 from bodymap.errors import ConfigError, RobotLoadError, ShapeError, UnknownNameError
 from bodymap.fileio import parsed
+from bodymap.native_output import quiet_native_output
 from bodymap.urdf_reader import (
     DEFAULT_EFFORT_LIMIT,
     DEFAULT_VELOCITY_LIMIT,
@@ -116,26 +112,6 @@ def pybullet_data_path(rel: str | os.PathLike[str]) -> Path:
     return path
 
 
-@contextmanager
-def _captured_c_stderr() -> Iterator[list[str]]:
-    """Collect what C/C++ code writes to file descriptor 2 (urdfdom prints its reasons there).
-
-    The text is appended to the yielded list when the block exits. Process-wide while active.
-    """
-    out: list[str] = []
-    sys.stderr.flush()
-    saved = os.dup(2)
-    with tempfile.TemporaryFile() as tmp:
-        os.dup2(tmp.fileno(), 2)
-        try:
-            yield out
-        finally:
-            os.dup2(saved, 2)
-            os.close(saved)
-            tmp.seek(0)
-            out.append(tmp.read().decode(errors="replace"))
-
-
 def _parser_reasons(text: str) -> list[str]:
     """The ``Error: ...`` lines of urdfdom's output, without the source locations."""
     return [line.strip()[len("Error:"):].strip() for line in text.splitlines()
@@ -144,7 +120,7 @@ def _parser_reasons(text: str) -> list[str]:
 
 def _build_model(path: Path, floating_base: bool) -> pin.Model:
     try:
-        with _captured_c_stderr() as said:
+        with quiet_native_output() as said:
             if floating_base:
                 model = pin.buildModelFromUrdf(str(path), pin.JointModelFreeFlyer())
             else:
@@ -167,6 +143,36 @@ def _build_model(path: Path, floating_base: bool) -> pin.Model:
     if noise:
         log.warning("Pinocchio on %s: %s", path, noise)
     return model
+
+
+def _welded_mass(model: pin.Model, floating_base: bool) -> tuple[float, float, np.ndarray]:
+    """Mass welded to the world by a fixed base, which Pinocchio's CoM leaves out: ``(its mass
+    [kg], the moving links' share of the total, its moment / total (3,) [m])``."""
+    fixed = model.inertias[0]
+    fixed_mass = 0.0 if floating_base else float(fixed.mass)
+    moving = float(sum(model.inertias[i].mass for i in range(1, model.njoints)))
+    total = moving + fixed_mass
+    if not total > 0:
+        return fixed_mass, 1.0, np.zeros(3)
+    return fixed_mass, moving / total, fixed_mass * np.asarray(fixed.lever) / total
+
+
+def _parent_indices(link_names: Sequence[str], tree: UrdfTree) -> np.ndarray:
+    """Index of each link's parent link in ``link_names`` (-1 for the root)."""
+    parent_of = {j.child: j.parent for j in tree.joints}
+    index = {ln: k for k, ln in enumerate(link_names)}
+    return np.array([index.get(parent_of.get(ln, ""), -1) for ln in link_names], dtype=int)
+
+
+def _lowest_leaves(link_names: Sequence[str], heights: np.ndarray,
+                   leaves: Sequence[str]) -> tuple[str, ...]:
+    """The leaf links lowest along up (``heights`` (k,) [m]), within 1 cm or 5 % of the
+    robot's height of the lowest one."""
+    leaf = np.array([ln in leaves for ln in link_names])
+    tol = max(0.01, 0.05 * float(heights.max() - heights.min()))
+    low = heights[leaf].min()
+    return tuple(ln for ln, h, is_leaf in zip(link_names, heights, leaf)
+                 if is_leaf and h <= low + tol)
 
 
 # ---------------------------------------------------------------------------- Robot
@@ -308,19 +314,10 @@ class Robot:
         self._up = self._up / np.linalg.norm(self._up)
 
         self._com_valid = False
-        # mass welded to the world (fixed base): Pinocchio's CoM leaves it out; added back here
-        fixed = model.inertias[0]
-        self._fixed_mass = 0.0 if floating_base else float(fixed.mass)
-        moving = float(sum(model.inertias[i].mass for i in range(1, model.njoints)))
-        total = moving + self._fixed_mass
-        self._moving_share = moving / total if total > 0 else 1.0
-        self._fixed_moment = (self._fixed_mass * np.asarray(fixed.lever) / total if total > 0
-                              else np.zeros(3))
-        parent_of = {j.child: j.parent for j in tree.joints}
-        index = {ln: k for k, ln in enumerate(self.link_names)}
+        self._fixed_mass, self._moving_share, self._fixed_moment = _welded_mass(model,
+                                                                                floating_base)
         # link_parents[k]: index of link k's parent link (-1 for the root), for drawing.
-        self.link_parents = np.array([index.get(parent_of.get(ln, ""), -1)
-                                      for ln in self.link_names], dtype=int)
+        self.link_parents = _parent_indices(self.link_names, tree)
         self._leaf_links = tuple(ln for ln in self.link_names
                                  if not any(j.parent == ln for j in tree.joints))
         self.absolute_matrix = self._compute_absolute_matrix()
@@ -373,7 +370,6 @@ class Robot:
         J = _matrix(pin.computeJointJacobians(model, data, q), 6)
         axes = np.zeros((m, 3))
         revolute = np.zeros(m, dtype=bool)
-        J = np.asarray(data.J).reshape(6, model.nv)  # (one DOF: Pinocchio hands back (6,))
         for k, (jid, iv) in enumerate(zip(self._pin_ids, self.idx_v)):
             ang = J[3:, iv]
             if np.linalg.norm(ang) > 0.5:
@@ -403,13 +399,8 @@ class Robot:
         if not self.floating_base:
             return ()
         self.update(self.neutral_state())
-        heights = self.link_positions() @ self._up
-        leaf = np.array([ln in self._leaf_links for ln in self.link_names])
-        extent = float(heights.max() - heights.min())
-        tol = max(0.01, 0.05 * extent)
-        low = heights[leaf].min()
-        return tuple(ln for ln, h, is_leaf in zip(self.link_names, heights, leaf)
-                     if is_leaf and h <= low + tol)
+        return _lowest_leaves(self.link_names, self.link_positions() @ self._up,
+                              self._leaf_links)
 
     # ------------------------------------------------------------------ names and vectors
     @property

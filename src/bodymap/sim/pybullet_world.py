@@ -28,14 +28,10 @@ and ``loadURDF`` run inside that block. A file PyBullet cannot load raises
 
 from __future__ import annotations
 
-import ctypes
 import logging
 import os
 import re
-import sys
-import tempfile
-from collections.abc import Iterator, Sequence
-from contextlib import contextmanager
+from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
 from time import perf_counter
@@ -44,65 +40,12 @@ import numpy as np
 import pybullet_data
 
 from bodymap.errors import ConfigError, RobotLoadError, ShapeError, UnknownNameError
+from bodymap.native_output import quiet_native_output
 from bodymap.robot import DEFAULT_EFFORT_LIMIT, DEFAULT_VELOCITY_LIMIT, Robot
 
 __all__ = ["Ghost", "PyBulletWorld", "WorldState", "quiet_native_output"]
 
 log = logging.getLogger(__name__)
-
-
-def _c_flush() -> None:
-    """Flush C's stdio buffers (``fflush(NULL)``): text printed by C code into a pipe sits
-    there until then, and would reach the restored descriptor later."""
-    try:
-        ctypes.CDLL(None).fflush(None)
-    except (OSError, AttributeError, TypeError):  # no C library to reach (not POSIX)
-        pass
-
-
-@contextmanager
-def quiet_native_output() -> Iterator[list[str]]:
-    """Hold back what C code writes to file descriptors 1 and 2 during the block.
-
-    PyBullet prints its banner (``pybullet build time: ...``) when imported and its model
-    warnings (``b3Printf: ...``, ``b3Warning[...]``) when loading a URDF, straight to the
-    process's stdout and stderr, past ``sys.stdout``. Inside this block both descriptors
-    point to a temporary file; at the end C's buffers are flushed, the descriptors restored
-    and the text held back appended to the yielded list (to log, or to quote in an error).
-    Python's own streams are flushed first, so that nothing printed before is lost. Used at
-    set-up only (import, connect, loadURDF), never per step; process-wide while active.
-    """
-    said: list[str] = []
-    for stream in (sys.stdout, sys.stderr):
-        try:
-            stream.flush()
-        except (AttributeError, OSError, ValueError):
-            pass
-    try:
-        saved = (os.dup(1), os.dup(2))
-    except OSError:  # no descriptors to redirect (closed): nothing would reach a terminal
-        yield said
-        return
-    try:
-        with tempfile.TemporaryFile() as tmp:
-            os.dup2(tmp.fileno(), 1)
-            os.dup2(tmp.fileno(), 2)
-            try:
-                yield said
-            finally:
-                _c_flush()
-                for stream in (sys.stdout, sys.stderr):
-                    try:
-                        stream.flush()
-                    except (AttributeError, OSError, ValueError):
-                        pass
-                os.dup2(saved[0], 1)
-                os.dup2(saved[1], 2)
-                tmp.seek(0)
-                said.append(tmp.read().decode(errors="replace"))
-    finally:
-        os.close(saved[0])
-        os.close(saved[1])
 
 
 _B3_HEADER = re.compile(r"(b3(?:Warning|Printf|Error))(?:\[[^\]]*\])?:|\n")
