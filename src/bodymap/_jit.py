@@ -53,7 +53,7 @@ else:
             if not _FirstCompile.said and getattr(fn, "__module__", None) in _MODULES:
                 _FirstCompile.said = True
                 sys.stderr.write("bodymap: compiling the QP step's kernels (once after an "
-                                 "install, 10-15 s; cached for later runs)\n")
+                                 "install, 20-30 s; cached for later runs)\n")
 
         def on_end(self, ev: Any) -> None:
             pass
