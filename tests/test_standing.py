@@ -3,6 +3,7 @@ the ground by one rule (bodymap.standing), the feet said, the targets checked, o
 
 from __future__ import annotations
 
+import json
 from pathlib import Path
 
 import numpy as np
@@ -140,8 +141,17 @@ def test_the_cli_flag_allows_limit_targets(tmp_path, capsys):
             "--no-figures"]
     assert main([*args, "--out", str(tmp_path / "a")]) != 0
     assert "--allow-limit-targets" in capsys.readouterr().err
+    capsys.readouterr()
     main([*args, "--out", str(tmp_path / "b"), "--allow-limit-targets"])
     assert (tmp_path / "b" / "summary.json").is_file()
+    # the counts are printed as well as written: the same numbers as in summary.json
+    summary = json.loads((tmp_path / "b" / "summary.json").read_text())
+    outside = summary["retarget"]["map"]["targets_outside_limits"]
+    line = next(ln for ln in capsys.readouterr().err.splitlines() if "outside" in ln)
+    for name, n in outside["per_dof"].items():
+        if n:
+            assert f"{name} {n}" in line
+    assert f"frames of {outside['frames']}" in line
 
 
 def test_an_all_zero_map_is_refused(tmp_path):

@@ -40,6 +40,13 @@ def retarget_command(motion: str, robot: str, mapping: str | None, options: RunO
     if bal.get("com_margin_m", {}).get("min") is not None:
         parts.append(f"min CoM margin {bal['com_margin_m']['min'] * 1000:.1f} mm")
     print(", ".join(parts) + f" -> {output.out}")
+    outside = {k: v for k, v in s["map"]["targets_outside_limits"]["per_dof"].items() if v}
+    if outside:
+        frames = s["map"]["targets_outside_limits"]["frames"]
+        print("bodymap: targets outside the joint limits (frames of " + str(frames) + "): "
+              + ", ".join(f"{k} {v}" for k, v in sorted(outside.items())), file=sys.stderr)
+    for warning in dict.fromkeys([*s.get("warnings", ()), *s["start"].get("warnings", ())]):
+        print(f"bodymap: warning: {warning}", file=sys.stderr)
     why = []
     if bal.get("fell"):
         why.append("the retargeted motion fell")
