@@ -15,6 +15,8 @@ import pytest
 
 from bodymap.cli import main
 from bodymap.inspect_robot import inspect_robot
+from bodymap.robot import Robot
+from bodymap.standing import FOUND_SOURCE, find_standing
 
 DATA = Path(pybullet_data.getDataPath())
 
@@ -133,10 +135,14 @@ def test_a_urdf_path_and_an_arm() -> None:
     assert r.feet_how == "guessed: the leaf links lowest at the zero pose"
     assert r.file_name == "aliengo_description"
     _check_joints(r, path)
-    assert r.standing_how.startswith("the rest pose")
-    for v, j in zip(r.standing.values(), r.joints):  # 0, clipped into the limits
-        assert v == min(max(0.0, j.lower if j.lower is not None else -np.inf),
-                        j.upper if j.upper is not None else np.inf)
+    # no pose declared: one found near the rest pose (0 clipped into the limits), said so
+    assert r.standing_how.startswith(FOUND_SOURCE)
+    robot = Robot.from_urdf(path, floating_base=True)
+    found, report = find_standing(robot)
+    assert report["converged"]
+    np.testing.assert_array_equal(list(r.standing.values()), found)
+    for v, j in zip(r.standing.values(), r.joints):  # within the file's limits
+        assert (j.lower is None or j.lower <= v) and (j.upper is None or v <= j.upper)
     assert len(r.feet) == 4 and r.stands
     arm = inspect_robot(DATA / "franka_panda" / "panda.urdf")
     assert not arm.floating_base and arm.feet == () and arm.pybullet is None

@@ -1,6 +1,7 @@
 """Every named free-standing robot, and every quadruped shipped with pybullet_data given by
-its path, stands in PyBullet for 5 s at the standing pose bodymap picks (``bodymap inspect``'s
-check: the run's own rig holding the pose), tilted less than 2 deg, on all its feet."""
+its path, stands in PyBullet for 5 s at the standing pose bodymap picks (a path declares
+none: the one :func:`bodymap.standing.find_standing` finds) (``bodymap inspect``'s check:
+the run's own rig holding the pose), tilted less than 2 deg, on all its feet."""
 
 from __future__ import annotations
 
@@ -12,6 +13,7 @@ import pytest
 
 from bodymap.inspect_robot import inspect_robot
 from bodymap.robots import NAMED_ROBOTS, load_imitator
+from bodymap.standing import FOUND_SOURCE, choose_standing
 
 DATA = Path(pybullet_data.getDataPath())
 FREE_NAMED = [n for n, r in NAMED_ROBOTS.items() if r.floating_base]
@@ -26,7 +28,12 @@ def _stands(spec: str | Path, n_feet: int) -> None:
     r = inspect_robot(spec, seconds=5.0)
     assert r.floating_base
     im = load_imitator(spec, free_base=True)
-    np.testing.assert_array_equal(list(r.standing.values()), im.standing)  # bodymap's pick
+    # bodymap's pick: a named robot's own pose; for a path the one a run without a declared
+    # pose starts in (found: feet level, CoM over them)
+    pick = choose_standing(im.model, im.standing, "", find=im.kind == "urdf").pose
+    np.testing.assert_array_equal(list(r.standing.values()), pick)
+    if im.kind == "urdf":
+        assert r.standing_how.startswith(FOUND_SOURCE)
     assert len(r.feet) == n_feet
     assert all(f.touching for f in r.feet), [f.height for f in r.feet]
     assert r.com_margin is not None and r.com_margin > 0.0

@@ -4,19 +4,21 @@ the ground by one rule (bodymap.standing), the feet said, the targets checked, o
 from __future__ import annotations
 
 import json
+import time
 from pathlib import Path
 
 import numpy as np
 import pybullet as p
 import pytest
 
+from bodymap.balance.geometry import SupportPolygon
 from bodymap.errors import CorrespondenceError
 from bodymap.retarget import Retargeter, retarget
 from bodymap.retarget.summary import fall
-from bodymap.robot import pybullet_data_path
+from bodymap.robot import Robot, pybullet_data_path
 from bodymap.robots import A1_STANDING, load_imitator
 from bodymap.run.options import RunOptions, WorldOptions
-from bodymap.standing import foot_bottoms, standing_base
+from bodymap.standing import FOUND_SOURCE, find_standing, foot_bottoms, standing_base
 
 MAPS = Path(__file__).parent / "data" / "maps"
 WALK = pybullet_data_path("data/motions/humanoid3d_walk.txt")
@@ -168,3 +170,75 @@ def test_the_fall_rule_is_tilt_or_height_from_the_standing_pose():
     assert fall(t, level, np.full(5, 0.3), 0.3) is None
     assert fall(t, level, np.array([0.3, 0.2, 0.15, 0.11, 0.1]), 0.3) == pytest.approx(0.3)
     assert fall(t, np.radians([0, 10, 61, 0, 0]), np.full(5, 0.3), 0.3) == pytest.approx(0.2)
+
+
+def _pybullet_feet_and_com(urdf: Path, joints: dict[str, float], base: np.ndarray,
+                           feet: tuple[str, ...]) -> tuple[np.ndarray, np.ndarray]:
+    """PyBullet's own lowest point (3,) of each foot link's collision shapes, (n, 3) [m], and
+    the CoM (3,) [m] from its links' masses and inertial frames, robot at the pose."""
+    cid = p.connect(p.DIRECT)
+    try:
+        rid = p.loadURDF(str(urdf), basePosition=base[:3].tolist(),
+                         baseOrientation=base[3:].tolist(), physicsClientId=cid)
+        link = {}
+        for k in range(p.getNumJoints(rid, physicsClientId=cid)):
+            info = p.getJointInfo(rid, k, physicsClientId=cid)
+            link[info[12].decode()] = k
+            if info[1].decode() in joints:
+                p.resetJointState(rid, k, joints[info[1].decode()], physicsClientId=cid)
+        plane = p.createMultiBody(0, p.createCollisionShape(p.GEOM_PLANE, physicsClientId=cid),
+                                  basePosition=(0, 0, -1.0), physicsClientId=cid)
+        lows = []
+        for foot in feet:
+            pts = p.getClosestPoints(rid, plane, 5.0, linkIndexA=link[foot], physicsClientId=cid)
+            lows.append(min((c[5] for c in pts), key=lambda q: q[2]))
+        masses = [p.getDynamicsInfo(rid, -1, physicsClientId=cid)[0]]
+        coms = [p.getBasePositionAndOrientation(rid, physicsClientId=cid)[0]]
+        for k in link.values():
+            masses.append(p.getDynamicsInfo(rid, k, physicsClientId=cid)[0])
+            coms.append(p.getLinkState(rid, k, physicsClientId=cid)[0])
+        m = np.array(masses)
+        return np.array(lows), m @ np.array(coms) / m.sum()
+    finally:
+        p.disconnect(cid)
+
+
+@pytest.mark.parametrize("rel", ["mini_cheetah/mini_cheetah.urdf", "aliengo/aliengo.urdf",
+                                 "laikago/laikago_toes_zup.urdf"])
+def test_a_found_standing_pose_has_level_feet_and_the_com_over_them(rel):
+    """No pose declared: the one found has the feet level and the CoM inside their polygon,
+    checked on PyBullet's own geometry and masses (its standing for 5 s in PyBullet:
+    tests/test_quadrupeds_stand.py, which holds this same pose)."""
+    urdf = pybullet_data_path(rel)
+    robot = Robot.from_urdf(urdf, floating_base=True)
+    t0 = time.perf_counter()
+    pose, report = find_standing(robot)
+    assert time.perf_counter() - t0 < 1.0
+    assert report["converged"]
+    assert np.all(pose >= robot.lower) and np.all(pose <= robot.upper)
+    again, _ = find_standing(robot)
+    assert np.array_equal(pose, again)  # deterministic
+    base = standing_base(robot, pose)
+    lows, com = _pybullet_feet_and_com(urdf, dict(zip(robot.joint_names, pose)), base,
+                                       robot.feet)
+    assert np.ptp(lows[:, 2]) < 2e-3 and np.abs(lows[:, 2]).max() < 2e-3
+    margin = SupportPolygon(lows[:, :2]).signed_distance(com[:2])
+    assert margin > 0.02
+    # the CoM is over the feet's centroid (bodymap's geometry; PyBullet's within 5 mm)
+    assert np.hypot(*(com[:2] - lows[:, :2].mean(axis=0))) < 5e-3
+    assert np.allclose(foot_bottoms(robot, pose, base=base), 0.0, atol=1e-9)
+
+
+def test_a_path_given_robot_without_a_standing_pose_starts_at_the_found_one(tmp_path):
+    """A map without [offset] or [robot] standing: the run starts at the found pose, says so;
+    a map with an offset still starts at the offset (not at a found pose)."""
+    urdf = pybullet_data_path("a1/a1.urdf")
+    R = Retargeter(str(urdf), _limit_map(tmp_path),
+                   RunOptions(WorldOptions(free_base=True), "qp", allow_limit_targets=True))
+    assert R.start.source == FOUND_SOURCE
+    assert any(FOUND_SOURCE in w for w in R.start.warnings)
+    found, _ = find_standing(R.imitator.model)
+    assert np.array_equal(R.start.pose, found) and np.array_equal(R.imitator.standing, found)
+    assert all(abs(f["height_m"]) < 1e-9 for f in R.start.feet_at_start.values())
+    with_offset = Retargeter(str(urdf), "humanoid-a1", RunOptions(WorldOptions(free_base=True)))
+    assert "[offset]" in with_offset.start.source

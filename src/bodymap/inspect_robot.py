@@ -11,7 +11,8 @@
   were found: declared (a named robot's table) or guessed (the leaf links lowest at the
   zero pose), each with the collision shapes its contact points come from
   (:func:`bodymap.balance.contacts.foot_contact_candidates`);
-* the standing pose used and its check: the robot set down upright with its lowest foot
+* the standing pose used (for a URDF path, which declares none, the one
+  :func:`bodymap.standing.find_standing` finds) and its check: the robot set down upright with its lowest foot
   contact on z = 0 (:func:`bodymap.standing.standing_base`, the rule of every run), each foot's height above the ground (touching within ``contact_tol``,
   :class:`~bodymap.balance.options.BalanceOptions`), the CoM's margin in the support polygon
   of the touching feet (:class:`~bodymap.balance.geometry.SupportPolygon`, positive inside),
@@ -331,6 +332,19 @@ def inspect_robot(spec: str | os.PathLike[str], free_base: bool | None = None,
     standing_how = {"named": "the named robot's standing pose (bodymap.robots)",
                     "rig": "the rig's rest pose (0 within the limits)",
                     "urdf": "the rest pose: 0 clipped into the limits"}[im.kind]
+    check_pose = np.asarray(im.standing, dtype=float)
+    if im.kind == "urdf" and im.floating_base and robot.feet:  # no pose declared: find one
+        from bodymap.standing import FOUND_SOURCE, find_standing
+
+        found, report = find_standing(robot, robot.feet, pose)
+        if report["converged"]:
+            pose = check_pose = found
+            standing_how = (f"{FOUND_SOURCE} (feet level within {report['feet_level_mm']:.2f} "
+                            f"mm, CoM {report['com_offset_mm']:.2f} mm from their centroid, "
+                            f"joints moved up to {report['moved_rad']:.3f} rad from the rest "
+                            "pose)")
+        else:
+            standing_how += " (bodymap found no pose with the feet level and the CoM over them)"
     joints = tuple(_joint_info(j) for j in urdf.tree.joints if j.type != "fixed")
     n_fixed = sum(1 for j in urdf.tree.joints if j.type == "fixed")
     from bodymap.balance.options import BalanceOptions
@@ -350,7 +364,7 @@ def inspect_robot(spec: str | os.PathLike[str], free_base: bool | None = None,
     mass, com = robot.total_mass, robot.com()
     check = None
     if im.floating_base and pybullet:
-        check, said = _pybullet_check(im, path, np.asarray(im.standing, dtype=float), feet,
+        check, said = _pybullet_check(im, path, check_pose, feet,
                                       seconds, None if base is None else float(base[2]))
         feet = tuple(FootInfo(f.links, f.shapes, f.contact, f.points, f.height, f.touching,
                               t) for f, t in zip(feet, check.feet_touching or [None] * len(feet)))

@@ -22,8 +22,8 @@ from typing import Any
 
 import numpy as np
 
-__all__ = ["STAND_TOL", "StandingChoice", "choose_standing", "foot_bottoms", "foot_report",
-           "standing_base"]
+__all__ = ["FOUND_SOURCE", "STAND_TOL", "StandingChoice", "choose_standing", "find_standing",
+           "foot_bottoms", "foot_report", "standing_base"]
 
 #: How far [m] a foot's lowest point may be above the ground at the start and still be
 #: taken as standing, when no run says otherwise (a run states its own, the balance's
@@ -31,6 +31,13 @@ __all__ = ["STAND_TOL", "StandingChoice", "choose_standing", "foot_bottoms", "fo
 STAND_TOL = 0.01
 
 _IDENTITY_BASE = (0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 1.0)
+
+#: The spread [rad] of the fixed nudge :func:`find_standing` restarts from when its reference
+#: is singular (a leg straight: its feet cannot be levelled to first order).
+_NUDGE = 0.2
+
+#: The source string of a pose :func:`find_standing` found (``summary.json``, ``inspect``).
+FOUND_SOURCE = "found by bodymap: feet level on the ground, CoM over them"
 
 
 def foot_bottoms(robot: Any, pose: np.ndarray, feet: Sequence[str] | None = None,
@@ -79,6 +86,114 @@ def standing_base(robot: Any, pose: np.ndarray, feet: Sequence[str] | None = Non
     return base
 
 
+# ---------------------------------------------------------------------------- finding a pose
+def _foot_geometry(robot: Any, feet: Sequence[str]) -> list[tuple[int, np.ndarray, np.ndarray]]:
+    """Per foot: its frame id, the points (k, 3) of its contact geometry in its frame (the
+    candidates of :func:`_foot_z`, then its mesh vertices) and their reach (k,) [m]."""
+    from bodymap.balance.contacts import foot_contact_candidates, mesh_vertices
+
+    out = []
+    for foot in feet:
+        pts, reach = foot_contact_candidates(robot.path, foot)
+        v = mesh_vertices(robot.path, foot)
+        out.append((robot.frame_id(foot), np.vstack([pts, v]),
+                    np.concatenate([reach, np.zeros(len(v))])))
+    return out
+
+
+def _lowest(robot: Any, geometry: list[tuple[int, np.ndarray, np.ndarray]], m: int
+            ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Each foot's lowest point (n, 3) [m] (the touching point: the candidate's xy, its z less
+    its reach) and d point / d joints (n, 3, m), robot kinematics computed."""
+    pts, jac = [], []
+    for fid, local, reach in geometry:
+        R, P = robot.frame_rotation(fid), robot.frame_position(fid)
+        world = local @ R.T + P
+        k = int(np.argmin(world[:, 2] - reach))
+        d = world[k] - P
+        J = robot.frame_jacobian(fid)[:, -m:]
+        Jv, Jw = J[:3], J[3:]
+        pts.append(np.array([world[k, 0], world[k, 1], world[k, 2] - reach[k]]))
+        jac.append(Jv + np.cross(Jw.T, d).T)  # v + w x d, per joint column
+    return np.array(pts), np.array(jac)
+
+
+def find_standing(robot: Any, feet: Sequence[str] | None = None,
+                  reference: np.ndarray | None = None) -> tuple[np.ndarray, dict[str, Any]]:
+    """A standing pose for a free robot that declares none: the joints nearest ``reference``
+    (default 0 clipped into the limits, :meth:`bodymap.robot.Robot.rest_state`) within the
+    limits such that, the base upright, every foot's lowest point is at the same height and
+    the CoM's horizontal projection is over the centroid of those points.
+
+    A small SLSQP problem over the joints (minimise ``|q - reference|^2`` subject to those
+    equalities, with Pinocchio's Jacobians of the feet's lowest points and of the CoM), so a
+    robot whose rest pose already stands barely moves. Deterministic.
+
+    Args:
+        robot: A floating-base :class:`bodymap.robot.Robot`.
+        feet: Foot links (default ``robot.feet``).
+        reference: (m,) the neutral pose [rad] to stay near.
+
+    Returns:
+        ``(pose (m,), report)``; the report: ``converged``, ``iterations``, ``feet_level_mm``
+        (the spread of the feet's heights), ``com_offset_mm`` (CoM to the feet's centroid,
+        horizontally), ``moved_rad`` (the largest change from ``reference``).
+    """
+    from scipy.optimize import minimize
+
+    feet = tuple(robot.feet if feet is None else feet)
+    lower, upper = np.asarray(robot.lower, dtype=float), np.asarray(robot.upper, dtype=float)
+    x0 = np.clip(np.asarray(robot.rest_state() if reference is None else reference,
+                            dtype=float), lower, upper)
+    m = x0.size
+    if len(feet) < 2 or m == 0:
+        return x0, {"converged": True, "iterations": 0, "feet_level_mm": 0.0,
+                    "com_offset_mm": 0.0, "moved_rad": 0.0}
+    geometry = _foot_geometry(robot, feet)
+    n = len(feet)
+    cache: dict[bytes, tuple[np.ndarray, np.ndarray]] = {}
+
+    def residual(x: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        key = x.tobytes()
+        if key not in cache:
+            robot.update(x)
+            pts, J = _lowest(robot, geometry, m)
+            com, Jc = robot.com(), robot.com_jacobian()[:, -m:]
+            r = np.concatenate([pts[1:, 2] - pts[0, 2], com[:2] - pts[:, :2].mean(axis=0)])
+            dr = np.vstack([J[1:, 2] - J[0, 2], Jc[:2] - J[:, :2].mean(axis=0)])
+            cache.clear()
+            cache[key] = (r, dr)
+        return cache[key]
+
+    bounds = [(lo if np.isfinite(lo) else None, hi if np.isfinite(hi) else None)
+              for lo, hi in zip(lower, upper)]
+
+    def solve(start: np.ndarray) -> tuple[np.ndarray, np.ndarray, Any]:
+        res = minimize(lambda x: 0.5 * float((x - x0) @ (x - x0)), start, jac=lambda x: x - x0,
+                       method="SLSQP", bounds=bounds,
+                       constraints=[{"type": "eq", "fun": lambda x: residual(x)[0],
+                                     "jac": lambda x: residual(x)[1]}],
+                       options={"maxiter": 200, "ftol": 1e-12})
+        pose = np.clip(res.x, lower, upper)
+        return pose, residual(pose)[0], res
+
+    def ok(r: np.ndarray) -> bool:
+        return bool(np.all(np.isfinite(r)) and np.ptp(np.r_[0.0, r[:n - 1]]) < 1e-3
+                    and np.hypot(*r[n - 1:]) < 1e-3)
+
+    pose, r, res = solve(x0)
+    if not ok(r):  # a singular start (legs straight): again from a fixed nudge of it
+        nudge = np.random.default_rng(0).normal(0.0, _NUDGE, m)
+        pose, r, res = solve(np.clip(x0 + nudge, lower, upper))
+    found = ok(r)
+    if not found:  # no pose found: the reference, said so
+        pose, r = x0, residual(x0)[0]
+    return pose, {"converged": found, "iterations": int(res.nit),
+                  "feet_level_mm": float(np.ptp(np.r_[0.0, r[:n - 1]])) * 1000,
+                  "com_offset_mm": float(np.hypot(*r[n - 1:])) * 1000,
+                  "moved_rad": float(np.abs(pose - x0).max())}
+
+
 # ---------------------------------------------------------------------------- the run's pose
 @dataclass(frozen=True)
 class StandingChoice:
@@ -97,7 +212,7 @@ class StandingChoice:
 
 def choose_standing(model: Any, default: np.ndarray, default_source: str, C: Any = None,
                     demonstrator: Any = None, declared: Mapping[str, float] | None = None,
-                    ) -> StandingChoice:
+                    find: bool = False) -> StandingChoice:
     """The start pose of a run, in this order of precedence:
 
     1. ``declared`` ``{DOF name: value}`` (a map's ``[robot] standing`` table), over
@@ -105,7 +220,10 @@ def choose_standing(model: Any, default: np.ndarray, default_source: str, C: Any
     2. an affine map's target for the demonstrator at rest (``C.target_state`` of the rest
        state: the ``[offset]`` where the rest maps to 0), on every DOF the map weights or
        offsets, over ``default`` for the others: the map's offset is the standing pose;
-    3. ``default`` (a named robot's standing pose, a rig's or a URDF's rest state).
+    3. with ``find`` (a free robot given by its URDF, which declares no pose): the pose
+       :func:`find_standing` finds near ``default`` on the model's feet (source
+       :data:`FOUND_SOURCE`), unless it finds none;
+    4. ``default`` (a named robot's standing pose, a rig's or a URDF's rest state).
 
     Args:
         model: The imitator's model (``dof_names``, ``dof_index``, ``lower``, ``upper``).
@@ -114,6 +232,7 @@ def choose_standing(model: Any, default: np.ndarray, default_source: str, C: Any
         C: The run's correspondence (conformed to the bodies), or None.
         demonstrator: The demonstrator body (its ``rest_state``), with ``C``.
         declared: A standing pose declared for the run.
+        find: Find a standing pose when none is declared or given by an offset.
 
     Raises:
         UnknownNameError: a declared name that is no DOF of the model.
@@ -129,6 +248,9 @@ def choose_standing(model: Any, default: np.ndarray, default_source: str, C: Any
         used = (np.asarray(C.eps) > 0) | (np.asarray(C.offset) != 0)
         pose[used] = target[used]
         source = "the map's [offset] (the map's target for the demonstrator at rest)"
+    elif find:
+        found, report = find_standing(model, model.feet, pose)
+        return StandingChoice(found, FOUND_SOURCE if report["converged"] else default_source)
     else:
         return StandingChoice(pose, default_source)
     lower, upper = np.asarray(model.lower), np.asarray(model.upper)

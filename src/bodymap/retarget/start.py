@@ -21,7 +21,7 @@ from bodymap.body import Body
 from bodymap.retarget.robot_table import RobotTable
 from bodymap.robot import Robot
 from bodymap.robots import NAMED_ROBOTS, Imitator
-from bodymap.standing import choose_standing, foot_report, standing_base
+from bodymap.standing import FOUND_SOURCE, choose_standing, foot_report, standing_base
 
 __all__ = ["RunStart", "run_start"]
 
@@ -99,7 +99,8 @@ def run_start(im: Imitator, C: Any, demonstrator: Any, table: RobotTable, tol: f
         warnings.append("the map's [robot] feet are ignored: the robot is not free-standing")
     own = {"named": f"the named robot {im.name!r}'s standing pose",
            "rig": "the rig's rest state", "urdf": "the zero pose within the limits"}[im.kind]
-    choice = choose_standing(im.model, im.standing, own, C, demonstrator, table.standing)
+    find = im.kind == "urdf" and im.floating_base and is_robot and bool(im.model.feet)
+    choice = choose_standing(im.model, im.standing, own, C, demonstrator, table.standing, find)
     if choice.clipped:
         warnings.append(f"the standing pose ({choice.source}) is outside the joint limits at "
                         f"{', '.join(choice.clipped)}: clipped into them")
@@ -107,9 +108,12 @@ def run_start(im: Imitator, C: Any, demonstrator: Any, table: RobotTable, tol: f
     base = np.array([0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 1.0])
     if not (im.floating_base and is_robot and im.model.feet) or isinstance(im.model, Body):
         return im, RunStart(choice.pose, choice.source, base, warnings=tuple(warnings))
-    if choice.source == own and im.kind == "urdf":
+    if choice.source == FOUND_SOURCE:
         warnings.append("no standing pose given (no [offset] or [robot] standing in the map): "
-                        "the run starts at the zero pose")
+                        f"the run starts at a pose {FOUND_SOURCE}")
+    elif choice.source == own and im.kind == "urdf":
+        warnings.append("no standing pose given (no [offset] or [robot] standing in the map) "
+                        "and none found: the run starts at the zero pose")
     base = standing_base(im.model, choice.pose)
     feet = foot_report(im.model, choice.pose, base, tol)
     high = {f: r["height_m"] for f, r in feet.items() if r["height_m"] > tol}
