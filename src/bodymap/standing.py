@@ -12,6 +12,12 @@ with coal), so a mesh foot (the Go2's) stands on its bottom, not on its link ori
 :func:`foot_bottoms` gives each foot's lowest point in a pose (the check reported in
 ``summary.json``: a foot more than :data:`STAND_TOL` above the ground at the start is a
 warning, not a lifted foot taken silently).
+
+:func:`find_standing` finds a standing pose for a free robot that declares none (a URDF given
+by its path, with a map that has no ``[offset]`` or ``[robot] standing``): the joints nearest
+the rest pose, the base upright, the feet's lowest points level, the CoM over their centroid.
+:func:`choose_standing` picks a run's start pose (declared, the map's offset, found, or the
+robot's own).
 """
 
 from __future__ import annotations
