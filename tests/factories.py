@@ -28,3 +28,27 @@ def fork() -> Body:
         Segment("b", 1.0, "root", (0.5, 0.5), HALF),
         Segment("c", 1.0, "a", FULL, HALF),
     ])
+
+
+#: A two-joint BVH file of two frames (hips and spine), for the readers' tests.
+TINY_BVH = """HIERARCHY
+ROOT Hips
+{
+  OFFSET 0 0 0
+  CHANNELS 6 Xposition Yposition Zposition Zrotation Xrotation Yrotation
+  JOINT Spine
+  {
+    OFFSET 0 10 0
+    CHANNELS 3 Zrotation Xrotation Yrotation
+    End Site
+    {
+      OFFSET 0 10 0
+    }
+  }
+}
+MOTION
+Frames: 2
+Frame Time: 0.0333
+0 90 0 0 0 0 0 0 0
+0 90 0 0 0 0 10 0 0
+"""

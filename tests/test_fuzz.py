@@ -17,6 +17,7 @@ from pathlib import Path
 import numpy as np
 import pybullet_data
 import pytest
+from factories import TINY_BVH
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
@@ -109,27 +110,7 @@ def test_fuzzed_deepmimic_clips(text):
 
 
 # --------------------------------------------------------------------------- BVH files
-BVH = """HIERARCHY
-ROOT Hips
-{
-  OFFSET 0 0 0
-  CHANNELS 6 Xposition Yposition Zposition Zrotation Xrotation Yrotation
-  JOINT Spine
-  {
-    OFFSET 0 10 0
-    CHANNELS 3 Zrotation Xrotation Yrotation
-    End Site
-    {
-      OFFSET 0 10 0
-    }
-  }
-}
-MOTION
-Frames: 2
-Frame Time: 0.0333
-0 90 0 0 0 0 0 0 0
-0 90 0 0 0 0 10 0 0
-"""
+BVH = TINY_BVH
 _TOKENS = st.one_of(
     st.sampled_from(["{", "}", "JOINT", "End", "Site", "OFFSET", "CHANNELS", "ROOT", "MOTION",
                      "Frames:", "Frame", "Time:", "Xrotation", "Yposition", "Wrotation", "",

@@ -23,6 +23,7 @@ from pathlib import Path
 import numpy as np
 import pybullet_data
 import pytest
+from factories import TINY_BVH
 
 from bodymap.cli import main
 from bodymap.errors import BodymapError, ConfigError, MotionFileError, RobotLoadError
@@ -150,27 +151,7 @@ def test_an_absurd_angle_or_position_is_refused(tmp_path, cli, index, field, val
 
 
 # --------------------------------------------------------------------------- BVH files
-BVH = """HIERARCHY
-ROOT Hips
-{
-  OFFSET 0 0 0
-  CHANNELS 6 Xposition Yposition Zposition Zrotation Xrotation Yrotation
-  JOINT Spine
-  {
-    OFFSET 0 10 0
-    CHANNELS 3 Zrotation Xrotation Yrotation
-    End Site
-    {
-      OFFSET 0 10 0
-    }
-  }
-}
-MOTION
-Frames: 2
-Frame Time: 0.0333
-0 90 0 0 0 0 0 0 0
-0 90 0 0 0 0 10 0 0
-"""
+BVH = TINY_BVH
 
 
 def _bvh(tmp_path: Path, old: str = "", new: str = "") -> Path:
@@ -193,6 +174,9 @@ def _bvh(tmp_path: Path, old: str = "", new: str = "") -> Path:
      ("line 17", "span 19999.5 s", "at most 600 s")),
     ("CHANNELS 3 Zrotation Xrotation Yrotation", "CHANNELS 6 Zrotation Xrotation Yrotation",
      ("line 9", "CHANNELS count of 'Spine' is 6 but 3 channel names follow")),
+    # an integer too long for a float (found by the fuzz test: it was an OverflowError)
+    ("CHANNELS 3 Zrotation Xrotation Yrotation", "CHANNELS " + "9" * 400 + " Zrotation",
+     ("line 9", "CHANNELS count of 'Spine' is 999", "expected 0..6")),
 ])
 def test_a_bvh_value_out_of_range_is_refused(tmp_path, cli, old, new, named):
     args, out = retarget_args(tmp_path, _bvh(tmp_path, old, new), "--world", "pybullet")

@@ -180,7 +180,7 @@ class _Tokens:
             raise self.error(
                 line, f"{what}: {tok!r} is not {'an integer' if integer else 'a number'}"
             ) from None
-        if not math.isfinite(value):
+        if not integer and not math.isfinite(value):  # an int is finite however long
             raise self.error(line, f"{what}: {tok!r} is not finite")
         if not integer and abs(value) > MAX_BVH_LENGTH:
             raise self.error(line, f"{what}: {tok} is out of range; expected "
