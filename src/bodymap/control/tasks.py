@@ -25,6 +25,7 @@ calls (``compute_residual(context)``) it is ``context.tasks``.
 
 from __future__ import annotations
 
+from abc import abstractmethod
 from typing import Any
 
 import numpy as np
@@ -107,9 +108,9 @@ class ConstantTask(QPTask):
             raise ShapeError(f"{self.name}: target view {out.shape}; expected ({self.size},)")
         self.t = out
 
+    @abstractmethod
     def target(self, ctx: TaskContext) -> np.ndarray:
         """Write this step's target into :attr:`t` (k,) and return it."""
-        raise NotImplementedError(f"{type(self).__name__} does not define target")
 
     def compute_residual(self, context: Any) -> Residual:
         """``Residual(J (k, n), t (k,), w (k,))`` of a step: ``context.tasks`` is its

@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from abc import ABC
+from abc import ABC, abstractmethod
 from typing import Any
 
 import numpy as np
@@ -44,6 +44,7 @@ class QPTask(ABC):
         self.name = name or type(self).__name__
         self.pattern = pattern
 
+    @abstractmethod
     def compute_residual(self, context: Any) -> Residual:
         """Residual of this task for the current step.
 
@@ -53,7 +54,6 @@ class QPTask(ABC):
         Returns:
             ``Residual(J (k, n), t (k,), w (k,))``.
         """
-        raise NotImplementedError(f"{type(self).__name__} does not define compute_residual")
 
     def compute_qp_objective(self, context: Any) -> Objective:
         """Squared-L2 cost of the residual: ``H = J^T W J``, ``c = -J^T W t``.
