@@ -303,3 +303,27 @@ def test_out_dot_writes_into_the_current_folder_and_keeps_it(tmp_path):
     assert (here / "notes.txt").read_text() == "mine"
     assert manifest(here) == set(hashes(here)) - {"notes.txt", "manifest.json"}
     assert staging_left(tmp_path) == [] and staging_left(here) == []
+
+
+def test_an_interrupt_inside_a_file_write_comes_after_the_file():
+    """A SIGINT that lands inside a writer (numpy's zip writer, once, left a ValueError in
+    place of the interrupt) is held until the file is written whole, then raised."""
+    import signal
+    import tempfile
+
+    import numpy as np
+
+    from bodymap.fileio import write_with
+
+    with tempfile.TemporaryDirectory() as d:
+        target = Path(d) / "trace.npz"
+
+        def writer(fh):
+            os.kill(os.getpid(), signal.SIGINT)  # arrives before the first byte is written
+            np.savez(fh, x=np.arange(10))
+
+        with pytest.raises(KeyboardInterrupt):
+            write_with(target, writer)
+        with np.load(target) as f:
+            assert f["x"].tolist() == list(range(10))
+        assert [p.name for p in Path(d).iterdir()] == ["trace.npz"]  # no temporary left

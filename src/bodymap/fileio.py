@@ -10,9 +10,10 @@ replaces them as a set (an old file the new run does not write is removed), and 
 other file, the user's, alone. A folder holding only a previous run's files is swapped for the
 new one in one rename (unless it holds the current folder); a folder that also holds the
 user's files is updated file by file, the old manifest removed first and the new one written
-last. Interrupts (SIGINT, SIGTERM, SIGHUP) are held while the folder is being swapped or
-cleaned up: an interrupt or an error before then leaves the previous folder exactly as it was
-and removes the staging folder (and any parent folder the run created).
+last. Interrupts (SIGINT, SIGTERM, SIGHUP) are held while a file is being written and while
+the folder is being swapped or cleaned up: an interrupt or an error before then leaves the
+previous folder exactly as it was and removes the staging folder (and any parent folder the
+run created).
 """
 
 from __future__ import annotations
@@ -58,32 +59,36 @@ def atomic_path(path: str | os.PathLike[str], suffix: str = ".tmp") -> Iterator[
     """A temporary path beside ``path`` for a writer that wants a file name (imageio, ...);
     renamed onto ``path`` only if the block succeeds, removed otherwise."""
     path = Path(path)
-    fd, tmp = _mkstemp(path, f".{path.stem}.", suffix)
-    os.close(fd)
-    try:
-        yield Path(tmp)
-        os.chmod(tmp, 0o666 & ~_UMASK)
-        os.replace(tmp, path)
-    except BaseException:
-        _discard(tmp)
-        raise
+    with _interrupts_held():  # a file is written whole: an interrupt comes after it
+        fd, tmp = _mkstemp(path, f".{path.stem}.", suffix)
+        os.close(fd)
+        try:
+            yield Path(tmp)
+            os.chmod(tmp, 0o666 & ~_UMASK)
+            os.replace(tmp, path)
+        except BaseException:
+            _discard(tmp)
+            raise
 
 
 @contextmanager
 def atomic_open(path: str | os.PathLike[str], mode: str = "w") -> Iterator[IO[Any]]:
     """Open a temporary file beside ``path``; rename it onto ``path`` only on success."""
     path = Path(path)
-    fd, tmp = _mkstemp(path, f".{path.name}.", ".tmp")
-    try:
-        os.fchmod(fd, 0o666 & ~_UMASK)  # mkstemp makes 0600; a finished file gets the usual mode
-        with os.fdopen(fd, mode) as fh:
-            yield fh
-            fh.flush()
-            os.fsync(fh.fileno())
-        os.replace(tmp, path)
-    except BaseException:
-        _discard(tmp)
-        raise
+    # a file is written whole: an interrupt meanwhile comes after it (one that lands inside a
+    # writer such as numpy's zip writer can leave it raising something else on the way out)
+    with _interrupts_held():
+        fd, tmp = _mkstemp(path, f".{path.name}.", ".tmp")
+        try:
+            os.fchmod(fd, 0o666 & ~_UMASK)  # mkstemp makes 0600; a finished file: the usual mode
+            with os.fdopen(fd, mode) as fh:
+                yield fh
+                fh.flush()
+                os.fsync(fh.fileno())
+            os.replace(tmp, path)
+        except BaseException:
+            _discard(tmp)
+            raise
 
 
 def make_folder(path: str | os.PathLike[str]) -> Path:
