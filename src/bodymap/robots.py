@@ -165,6 +165,15 @@ def _cache_dir() -> Path:
     return d
 
 
+def _cached_urdf(stem: str, source: str, cache: str | os.PathLike[str] | None) -> Path:
+    """Where a URDF generated from ``source`` (the text and whatever else shapes the result)
+    is cached: ``STEM-HASH.urdf`` in ``cache`` (default :func:`_cache_dir`), so that a changed
+    source makes a new file; the folder is created, the file may not exist yet."""
+    folder = Path(cache) if cache is not None else _cache_dir()
+    folder.mkdir(parents=True, exist_ok=True)
+    return folder / f"{stem}-{hashlib.sha1(source.encode()).hexdigest()[:12]}.urdf"
+
+
 def _prefixed_panda(text: str, prefix: str, mesh_dir: Path) -> tuple[str, str]:
     """The links and joints of ``panda.urdf`` with ``prefix`` on every link and joint name
     and absolute mesh paths; also the name of its root link (prefixed)."""
@@ -209,10 +218,7 @@ def dual_panda_urdf(spacing: float = DUAL_PANDA_SPACING, cache: str | os.PathLik
         raise ConfigError(f"spacing={spacing!r}; expected a positive distance [m]")
     src = pybullet_data_path("franka_panda/panda.urdf")
     text = src.read_text()
-    key = hashlib.sha1(f"{text}|{spacing!r}|{src.parent}".encode()).hexdigest()[:12]
-    folder = Path(cache) if cache is not None else _cache_dir()
-    folder.mkdir(parents=True, exist_ok=True)
-    out = folder / f"dual_panda-{key}.urdf"
+    out = _cached_urdf("dual_panda", f"{text}|{spacing!r}|{src.parent}", cache)
     if out.is_file():
         return out
     parts = ['<?xml version="1.0"?>',
@@ -308,10 +314,7 @@ def example_robot_urdf(rel: str, cache: str | os.PathLike[str] | None = None) ->
     if not src.is_file():
         raise RobotLoadError(f"{rel} is not in {EXAMPLE_ROBOT_DATA} ({share / _ERD_ROBOTS})")
     text = src.read_text()
-    key = hashlib.sha1(f"{text}|{src}".encode()).hexdigest()[:12]
-    folder = Path(cache) if cache is not None else _cache_dir()
-    folder.mkdir(parents=True, exist_ok=True)
-    out = folder / f"{Path(rel).stem}-{key}.urdf"
+    out = _cached_urdf(Path(rel).stem, f"{text}|{src}", cache)
     if out.is_file():
         return out
     body = re.sub(r'(<mesh\s+filename=")([^"]+)"', lambda m: _resolved_mesh(m, share, src), text)
