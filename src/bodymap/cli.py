@@ -144,12 +144,14 @@ def _cmd_demo(args: argparse.Namespace) -> int:
 
 
 def _cmd_retarget(args: argparse.Namespace) -> int:
+    from bodymap.exports import parse_formats
     from bodymap.retarget import retarget_command
 
     chosen = options_from_args(args)
     return retarget_command(args.motion, args.robot, args.map, chosen.run, _subgoals(chosen),
                             chosen.output, settle=args.settle, bvh_up=args.bvh_up,
-                            bvh_forward=args.bvh_forward, progress=_progress)
+                            bvh_forward=args.bvh_forward, progress=_progress,
+                            formats=parse_formats(args.format), links=_names(args.links))
 
 
 def _cmd_export_urdf(args: argparse.Namespace) -> int:
@@ -179,6 +181,21 @@ def _cmd_inspect(args: argparse.Namespace) -> int:
     else:
         print(report.table())
     return 0
+
+
+def _names(text: str | None) -> tuple[str, ...]:
+    """``"a,b"`` as names (none for None or an empty string)."""
+    return tuple(s.strip() for s in (text or "").split(",") if s.strip())
+
+
+def add_export_options(p: argparse.ArgumentParser) -> None:
+    """``--format`` and ``--links``: the export files a run folder gets (bodymap.exports)."""
+    g = p.add_argument_group("exports")
+    g.add_argument("--format", default="bodymap", metavar="FMT[,FMT]",
+                   help="files for training beside the run folder's own: bodymap (the run "
+                        "folder only, default), csv, npz, pkl (GMR's layout); comma-separated")
+    g.add_argument("--links", default=None, metavar="LINK[,LINK]",
+                   help="npz and pkl exports: also the positions of these links")
 
 
 def _positive_int(text: str) -> int:
@@ -382,6 +399,7 @@ def build_parser() -> argparse.ArgumentParser:
                     help="with --world pybullet: write an offscreen video of the run "
                          "(.gif, or .mp4 with imageio)")
     _add_memory_options(rt)
+    add_export_options(rt)
     rt.set_defaults(func=_cmd_retarget)
     ins = sub.add_parser("inspect", help="a robot's joints, limits, mass, feet and standing "
                          "pose, checked (on the ground and in PyBullet)")

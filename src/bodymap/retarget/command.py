@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 import sys
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 from pathlib import Path
 
 from bodymap.retarget.runner import retarget
@@ -15,7 +15,8 @@ def retarget_command(motion: str, robot: str, mapping: str | None, options: RunO
                      subgoals: SubgoalSource | None, output: OutputOptions, *,
                      settle: float | None = None, bvh_up: str = "y",
                      bvh_forward: str | None = None,
-                     progress: Callable[[int, int], None] | None = None) -> int:
+                     progress: Callable[[int, int], None] | None = None,
+                     formats: Sequence[str] = (), links: Sequence[str] = ()) -> int:
     """``bodymap retarget``: run, write, print one line; exit 0, or 1 if the robot fell, left
     its joint limits or did not finish the clip (``--max-steps``), the reason on stderr."""
     from bodymap.fileio import check_file_target, check_output_folder
@@ -25,7 +26,7 @@ def retarget_command(motion: str, robot: str, mapping: str | None, options: RunO
         check_file_target(options.world.video, "--video")
     r = retarget(motion, robot, mapping, options, subgoals, out=output.out,
                  figures=output.figures, settle=settle, bvh_up=bvh_up, bvh_forward=bvh_forward,
-                 progress=progress)
+                 progress=progress, formats=formats, links=links)
     s = r.summary["retarget"]
     tr = s["tracking"]
     bal = s.get("balance", {})

@@ -6,6 +6,7 @@ from __future__ import annotations
 
 import json
 import os
+from collections.abc import Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -88,13 +89,20 @@ class Retargeting:
         rows = [json.dumps([float(f"{v:.9g}") for v in row], allow_nan=False) for row in frames]
         return lines + ",\n".join(rows) + "\n ]\n}\n"
 
-    def write(self, out: str | os.PathLike[str], figures: bool = True) -> Path:
+    def write(self, out: str | os.PathLike[str], figures: bool = True,
+              formats: Sequence[str] = (), links: Sequence[str] = ()) -> Path:
         """Write the run folder (module doc) as a whole: staged beside ``out``, moved into
-        place at the end, a previous run's files replaced as a set."""
+        place at the end, a previous run's files replaced as a set. ``formats``: the export
+        formats to add (:mod:`bodymap.exports`: ``csv``, ``npz``, ``pkl``), with the world
+        positions of ``links``."""
         with run_folder(out) as tmp:
             self.run.write_into(tmp, figures=figures)
             write_text(tmp / "joints.csv", self.csv_text())
             write_text(tmp / "motion.json", self.motion_text())
+            if formats:
+                from bodymap.exports import RobotMotion, write_exports
+
+                write_exports(RobotMotion.from_retargeting(self, links), tmp, formats)
         return Path(out)
 
 

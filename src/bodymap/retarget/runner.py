@@ -8,7 +8,7 @@ import dataclasses
 import math
 import os
 import time
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 from pathlib import Path
 from typing import Any
 
@@ -206,10 +206,16 @@ class Retargeter:
     def run(self, motion: str | os.PathLike[str] | MotionClip,
             subgoals: SubgoalSource | None = None, *, out: str | os.PathLike[str] | None = None,
             figures: bool = True, bvh_up: str = "y", bvh_forward: str | None = None,
-            progress: Callable[[int, int], None] | None = None) -> Retargeting:
-        """Retarget one clip; write the run folder if ``out`` (checked before the run)."""
+            progress: Callable[[int, int], None] | None = None,
+            formats: Sequence[str] = (), links: Sequence[str] = ()) -> Retargeting:
+        """Retarget one clip; write the run folder if ``out`` (checked before the run), with
+        the exports ``formats`` (:meth:`Retargeting.write`)."""
         if out is not None:
             _check_output(Path(out))
+        if links:
+            from bodymap.exports.motion import check_links
+
+            check_links(self.imitator.model, links)
         job = self.prepare(motion, bvh_up=bvh_up, bvh_forward=bvh_forward)
         settle = self.settle
         if settle is None:
@@ -217,7 +223,7 @@ class Retargeter:
         r = run_prepared(job, subgoals, settle=settle, progress=progress,
                          controller=self.controller(job.seen.demonstration.dt))
         if out is not None:
-            r.write(out, figures=figures)
+            r.write(out, figures=figures, formats=formats, links=links)
         return r
 
 
@@ -318,7 +324,8 @@ def retarget(motion: str | os.PathLike[str] | MotionClip, robot: str | os.PathLi
              options: RunOptions | None = None, subgoals: SubgoalSource | None = None, *,
              out: str | os.PathLike[str] | None = None, figures: bool = True,
              settle: float | None = None, bvh_up: str = "y", bvh_forward: str | None = None,
-             progress: Callable[[int, int], None] | None = None) -> Retargeting:
+             progress: Callable[[int, int], None] | None = None,
+             formats: Sequence[str] = (), links: Sequence[str] = ()) -> Retargeting:
     """Retarget a motion file onto a robot (module doc); write the run folder if ``out``.
 
     Args:
@@ -334,6 +341,8 @@ def retarget(motion: str | os.PathLike[str] | MotionClip, robot: str | os.PathLi
         subgoals: Reactive (default) or a :class:`~bodymap.subgoals.SubgoalMemory`.
         out: The run folder; checked before the run, written after it.
         figures: Write ``metrics.png`` and ``traces.png``.
+        formats, links: Export files to add to the folder (``csv``, ``npz``, ``pkl``:
+            :mod:`bodymap.exports`) and the links whose positions they hold.
         settle: How long [s] the run may go on after the clip's last frame (see
             :class:`Retargeter`; default 1 s reactive, until done with a memory).
 
@@ -345,7 +354,7 @@ def retarget(motion: str | os.PathLike[str] | MotionClip, robot: str | os.PathLi
         _check_output(Path(out))
     return Retargeter(robot, mapping, options, settle=settle).run(
         motion, subgoals, out=out, figures=figures, bvh_up=bvh_up, bvh_forward=bvh_forward,
-        progress=progress)
+        progress=progress, formats=formats, links=links)
 
 
 
