@@ -370,6 +370,35 @@ class Body:
         R, base = self.frames_rigid(state, origin)
         return SegmentPoints(base, base + self._lengths[:, None] * R[:, :, 0])
 
+    def tips_rigid(self, states: np.ndarray) -> np.ndarray:
+        """The rigid-chain FK of many states at once: segment tips (T, n_segments, 3) [m] of
+        states (T, n), the root at the origin (each frame equals ``fk_rigid(state).tip``;
+        one pass over the segments for all frames, not one Python FK per frame)."""
+        S = np.atleast_2d(self.check_state(states))
+        T, n = len(S), len(self.segments)
+        full = np.broadcast_to(self._const, (T, n, 2)).copy()
+        full[:, self._dof_seg, self._dof_ang] = S
+        c, s = np.cos(full), np.sin(full)
+        R = np.empty((T, n, 3, 3))
+        tip = np.zeros((T, n, 3))
+        R[:, self.root] = np.eye(3)
+        for i in self.order:
+            p = self.parent_index[i]
+            if p < 0:
+                continue
+            fixed = self._fixed_rot.get(i)
+            if fixed is None:  # Rz(theta) @ Ry(-phi), column by column
+                ct, st, cp, sp = c[:, i, 0], s[:, i, 0], c[:, i, 1], s[:, i, 1]
+                local = np.empty((T, 3, 3))
+                local[:, 0, 0], local[:, 0, 1], local[:, 0, 2] = ct * cp, -st, -ct * sp
+                local[:, 1, 0], local[:, 1, 1], local[:, 1, 2] = st * cp, ct, -st * sp
+                local[:, 2, 0], local[:, 2, 1], local[:, 2, 2] = sp, 0.0, cp
+                R[:, i] = R[:, p] @ local
+            else:
+                R[:, i] = R[:, p] @ fixed
+            tip[:, i] = tip[:, p] + self._lengths[i] * R[:, i, :, 0]
+        return tip
+
     def fk(self, state: np.ndarray, mode: FK = "paper",
            origin: Sequence[float] = (0.0, 0.0, 0.0)) -> SegmentPoints:
         """Forward kinematics by name: ``"paper"`` (Appendix) or ``"rigid"`` (URDF chain)."""

@@ -245,18 +245,20 @@ def _axis(text: str) -> str:
     return text.strip()
 
 
-def _weights(text: str) -> tuple[float, float, float]:
+def _weights(text: str) -> tuple[float, ...]:
     from bodymap.limits import MAX_METRIC_WEIGHT
 
     try:
         w = tuple(float(v) for v in text.split(","))
     except ValueError:
-        raise argparse.ArgumentTypeError(f"{text!r}: expected REL,ABS,ACT numbers") from None
-    if (len(w) != 3 or any(not (0 <= v <= MAX_METRIC_WEIGHT) for v in w)
+        raise argparse.ArgumentTypeError(f"{text!r}: expected REL,ABS,ACT[,EFF] numbers"
+                                         ) from None
+    if (len(w) not in (3, 4) or any(not (0 <= v <= MAX_METRIC_WEIGHT) for v in w)
             or not any(v > 0 for v in w)):
-        raise argparse.ArgumentTypeError(f"{text!r}: expected three weights in "
-                                         f"0..{MAX_METRIC_WEIGHT:g}, not all 0")
-    return w  # type: ignore[return-value]
+        raise argparse.ArgumentTypeError(f"{text!r}: expected three or four weights "
+                                         f"(REL,ABS,ACT[,EFF]) in 0..{MAX_METRIC_WEIGHT:g}, "
+                                         "not all 0")
+    return w
 
 
 def _add_run_options(p: argparse.ArgumentParser) -> None:
@@ -294,7 +296,7 @@ def _add_run_options(p: argparse.ArgumentParser) -> None:
     c.add_argument("--controller", choices=("paper", "qp"), default="paper",
                    help="the paper's rule (default) or one QP per step (induced metrics under "
                         "joint limits, velocity bounds and balance)")
-    c.add_argument("--weights", type=_weights, default=None, metavar="REL,ABS,ACT",
+    c.add_argument("--weights", type=_weights, default=None, metavar="REL,ABS,ACT[,EFF]",
                    help="qp: weights of the induced relative-state, absolute-state and action "
                         "metrics (default 1,0,0)")
     c.add_argument("--norm", choices=("l2", "l1"), default=None,

@@ -41,6 +41,7 @@ from typing import Any, Protocol
 import numpy as np
 
 from bodymap.body import mirror_name
+from bodymap.effects.pairs import EffectPair, effects_to_dicts, parse_effects
 from bodymap.errors import CorrespondenceError, ShapeError, UnknownNameError
 from bodymap.fileio import write_text
 from bodymap.limits import MAX_OFFSET, MAX_WEIGHT
@@ -77,6 +78,8 @@ class Correspondence:
         name: A label for the mapping.
         offset: Constant part ``b`` of the induced state target, shape (m,) [rad];
             ``None`` (the paper's linear map) is stored as zeros.
+        effects: The map's effect pairs (:class:`bodymap.effects.EffectPair`: which
+            demonstrator point each imitator frame follows), ``()`` if it has none.
     """
 
     matrix: np.ndarray
@@ -86,8 +89,10 @@ class Correspondence:
     imitator: str | None = None
     name: str = ""
     offset: np.ndarray | None = None
+    effects: tuple[EffectPair, ...] = ()
 
     def __post_init__(self) -> None:
+        object.__setattr__(self, "effects", tuple(self.effects))
         m = np.array(self.matrix, dtype=float)
         object.__setattr__(self, "matrix", m)
         object.__setattr__(self, "rows", tuple(self.rows))
@@ -202,7 +207,8 @@ class Correspondence:
                 and self.columns == other.columns and self.demonstrator == other.demonstrator
                 and self.imitator == other.imitator and self.name == other.name
                 and np.array_equal(self.matrix, other.matrix)
-                and np.array_equal(self.offset, other.offset))
+                and np.array_equal(self.offset, other.offset)
+                and self.effects == other.effects)
 
     def __repr__(self) -> str:
         aff = f", offset on {np.count_nonzero(self.offset)}" if self.has_offset else ""
@@ -324,7 +330,7 @@ class Correspondence:
 
     def _with(self, m: np.ndarray, name: str, offset: np.ndarray | None = None) -> Correspondence:
         return Correspondence(m, self.rows, self.columns, self.demonstrator, self.imitator, name,
-                              self.offset if offset is None else offset)
+                              self.offset if offset is None else offset, self.effects)
 
     # ------------------------------------------------------------------ file format
     def to_dict(self) -> dict[str, Any]:
@@ -342,6 +348,8 @@ class Correspondence:
         if self.has_offset:
             d["offset"] = {c: float(v) for c, v in zip(self.columns, self.offset)  # type: ignore[arg-type]
                            if v != 0.0}
+        if self.effects:
+            d["effects"] = effects_to_dicts(self.effects)
         return d
 
     def to_toml(self) -> str:
@@ -349,7 +357,9 @@ class Correspondence:
 
         header = ("# bodymap correspondence matrix (paper Sec. IV): rows are demonstrator DOFs,\n"
                   "# columns imitator DOFs; [weights.ROW] lists the non-zero weights of a row;\n"
-                  "# [offset], if present: S_target = S^a C + offset [rad].\n")
+                  "# [offset], if present: S_target = S^a C + offset [rad];\n"
+                  "# [[effects]], if present: which demonstrator point each imitator frame\n"
+                  "# follows (bodymap.effects).\n")
         return header + tomli_w.dumps(self.to_dict())
 
     def save(self, path: str | os.PathLike[str]) -> None:
@@ -404,8 +414,9 @@ class Correspondence:
                     f"{source}: offset of {col} = {_shown(v)}; offsets must be finite and within "
                     f"-{MAX_OFFSET:.6g}..{MAX_OFFSET:.6g} [rad] (or [m])")
             b[c.column_index(col)] = float(v)
+        effects = parse_effects(d["effects"], source) if "effects" in d else ()
         return Correspondence(c.matrix, c.rows, c.columns, d.get("demonstrator"),
-                              d.get("imitator"), c.name, b)
+                              d.get("imitator"), c.name, b, effects)
 
     @classmethod
     def load(cls, path: str | os.PathLike[str]) -> Correspondence:
@@ -431,7 +442,7 @@ class Correspondence:
 #: The keys a correspondence file may have. ``robot`` is the table of a retargeting map
 #: whose contents (the robot's feet and standing pose) are read by :mod:`bodymap.robots`.
 FILE_KEYS = ("format", "name", "demonstrator", "imitator", "rows", "columns", "weights",
-             "offset", "robot")
+             "offset", "effects", "robot")
 _TABLES = ("weights", "offset", "robot")
 
 

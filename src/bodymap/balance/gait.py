@@ -20,6 +20,13 @@ held again, once it is no longer wanted up and back on the ground. Should the Co
 support of the feet on the ground, every foot in the air is put down at once and goes up
 again only once the subgoal has let it down. The options are those of
 :class:`bodymap.balance.options.BalanceOptions`.
+
+Feet that follow the demonstrator's contacts (:meth:`GaitPlanner.follow`: a map's effect
+pairs name whose contact each robot foot follows, :mod:`bodymap.effects`) keep the
+demonstrator's timing instead: such a foot lifts as soon as its label is off (no weight
+shift is waited for: keeping the CoM over what is left of the support is then the balance
+constraints' work, bringing it back along their profile) and is held again, where it is put
+down, as soon as its label is on.
 """
 
 from __future__ import annotations
@@ -141,11 +148,22 @@ class GaitPlanner:
         self._lift_key: Any = None
         self._key_stale = True
         self._last_sub = b""
+        self._labels: list[int] = [-1] * self._n
+        self._follows = False
+        self._last_contact = b""
+
+    def follow(self, labels: Sequence[int]) -> None:
+        """Which contact label each foot follows (n_feet,): an index into the ``contact``
+        array :meth:`advance` is given, -1 for a foot the subgoal's heights decide."""
+        if len(labels) != self._n:
+            raise ValueError(f"{len(labels)} contact labels for {self._n} feet")
+        self._labels = [int(v) for v in labels]
+        self._follows = any(v >= 0 for v in self._labels)
 
     @property
     def lifts(self) -> bool:
-        """Some foot may be lifted by the subgoal."""
-        return any(self._affected)
+        """Some foot may be lifted (by the subgoal, or by a contact label it follows)."""
+        return any(self._affected) or any(v >= 0 for v in self._labels)
 
     @property
     def com_margin(self) -> float:
@@ -166,6 +184,7 @@ class GaitPlanner:
         self._lift_key = None
         self._key_stale = True
         self._last_sub = b""
+        self._last_contact = b""
         self.unload_margin = self.margin
         self.landed = []
         return self.decide()
@@ -201,7 +220,8 @@ class GaitPlanner:
             line_width(self.options, len(stance)))
 
     def advance(self, state: np.ndarray, subgoal: np.ndarray, support: float,
-                com_xy: np.ndarray, pts: np.ndarray, lift: np.ndarray) -> bool:
+                com_xy: np.ndarray, pts: np.ndarray, lift: np.ndarray,
+                contact: np.ndarray | None = None) -> bool:
         """Advance the feet's phases by one step; True if a phase, or which held feet are
         wanted up, changed (then :meth:`decide`). The feet that landed (to be held where
         they are put down) are :attr:`landed`.
@@ -213,6 +233,8 @@ class GaitPlanner:
             com_xy: (2,) the CoM over the ground [m].
             pts: (k, 3) the contact points [m].
             lift: (n_feet,) each foot's height above its ground [m].
+            contact: (F,) bool the demonstrator's contact labels of this step (the feet
+                that :meth:`follow` them are wanted up while theirs is off), or None.
         """
         if self.landed:
             self.landed = []
@@ -235,14 +257,14 @@ class GaitPlanner:
                 want = [w or (a and m > thr)
                         for w, a, m in zip(want, self._affected, self._predict.moved.tolist())]
             self._want_height = above
-            if want != self._want:  # (most new subgoals change no foot's want)
-                # a foot put down early may go again once unwanted
-                self._grounded = [g and w for g, w in zip(self._grounded, want)]
-                self._want = want
-                wanted = tuple(i for i in held if want[i])
-                changed = wanted != self.decision.quiet
-                self._key_stale = True
+            if contact is not None:
+                want = self._labelled(want, contact)
+            changed = self._set_want(want, held)
+        elif contact is not None and contact.tobytes() != self._last_contact:
+            changed = self._set_want(self._labelled(list(self._want), contact), held)
         phases, want, grounded = self.phases, self._want, self._grounded
+        if self._follows:
+            changed |= self._follow_labels()
         if self._key_stale:  # the wants or a phase changed since the key was made
             self._key_stale = False
             ground = tuple(i for i in range(self._n) if phases[i] != SWING)
@@ -264,14 +286,14 @@ class GaitPlanner:
             # do what the step planned): every foot in the air is put down at once, and
             # lifted again only once the subgoal has let it down
             for i in range(self._n):
-                if phases[i] == SWING:
+                if phases[i] == SWING and self._labels[i] < 0:
                     phases[i] = STANCE
                     self.landed.append(i)
                     grounded[i] = True
             return True
         tol = opt.contact_tol
         for i in range(self._n):
-            if phases[i] == SWING and not want[i] and lift[i] <= tol:
+            if phases[i] == SWING and not want[i] and lift[i] <= tol and self._labels[i] < 0:
                 # land once its leg is where the subgoal wants it, or once it is down on the
                 # ground (which then keeps the leg from getting there)
                 k = self._foot_eps[i]
@@ -281,6 +303,42 @@ class GaitPlanner:
                     self.landed.append(i)
                     changed = True
         return changed
+
+    def _follow_labels(self) -> bool:
+        """The feet that follow a label: lifted as soon as it is off (the demonstrator's
+        timing; no weight shift is waited for), held again as soon as it is on (anchored on
+        the ground below where the foot is, levelled: the held foot's correction puts it
+        down within a few steps). True if a phase changed."""
+        changed = False
+        phases = self.phases
+        for i, f in enumerate(self._labels):
+            if f < 0:
+                continue
+            if self._want[i] and phases[i] != SWING:
+                phases[i] = SWING
+                changed = True
+            elif not self._want[i] and phases[i] == SWING:
+                phases[i] = STANCE
+                self.landed.append(i)
+                changed = True
+        if changed:
+            self._key_stale = True
+        return changed
+
+    def _labelled(self, want: list[bool], contact: np.ndarray) -> list[bool]:
+        """``want`` with the feet that follow a label wanted up while it is off."""
+        self._last_contact = contact.tobytes()
+        return [w if f < 0 else not bool(contact[f]) for w, f in zip(want, self._labels)]
+
+    def _set_want(self, want: list[bool], held: tuple[int, ...]) -> bool:
+        """Take a new set of feet wanted up; True if the held feet wanted up changed."""
+        if want == self._want:  # (most new subgoals change no foot's want)
+            return False
+        # a foot put down early may go again once unwanted
+        self._grounded = [g and w for g, w in zip(self._grounded, want)]
+        self._want = want
+        self._key_stale = True
+        return tuple(i for i in held if want[i]) != self.decision.quiet
 
     def _choose(self, key: tuple[tuple[int, ...], tuple[int, ...]], pts: np.ndarray,
                 com_xy: np.ndarray) -> bool:

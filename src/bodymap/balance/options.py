@@ -64,6 +64,10 @@ class BalanceOptions:
             stays held.
         held_weight: While a foot the subgoal wants to lift is still held on the ground, the
             weights of the imitated DOFs that move it are scaled by this factor in [0, 1].
+        com_support: Keep the CoM over the support polygon (the quasi-static constraint).
+            False: the stance feet are held and the feet in the air kept above the ground,
+            but the CoM is free (a motion retargeted with the demonstrator's contact timing
+            in the kinematic world, where the CoM margin is recorded, not imposed).
 
     Raises:
         ConfigError: a bad value (the message names the option and the range expected).
@@ -86,6 +90,7 @@ class BalanceOptions:
     unload_depth: float = 0.75
     lift_feet: bool = True
     held_weight: float = 0.0
+    com_support: bool = True
 
     def __post_init__(self) -> None:
         for label in ("margin", "lift_height", "line_margin", "contact_tol", "swing_posture",
@@ -120,6 +125,7 @@ class BalanceOptions:
             object.__setattr__(self, name, float(getattr(self, name)))
         object.__setattr__(self, "com_accel", None if a is None else float(a))
         object.__setattr__(self, "lift_feet", bool(self.lift_feet))
+        object.__setattr__(self, "com_support", bool(self.com_support))
         object.__setattr__(self, "enabled", None if self.enabled is None else bool(self.enabled))
         if self.feet is not None:
             object.__setattr__(self, "feet", tuple(str(f) for f in self.feet))

@@ -83,6 +83,12 @@ class BalanceStep:
         self._rest_idx = np.zeros(0, dtype=np.intp)
         self._contact_tol = options.contact_tol  # read every step
         self._may_lift = False  # the subgoal may lift some foot (set at the first step)
+        self._labels: tuple[int, ...] = ()  # the contact label each foot follows (-1: none)
+
+    def follow(self, labels: tuple[int, ...]) -> None:
+        """Which of the demonstrator's contact labels each foot follows (n_feet,), -1 for
+        none (:meth:`bodymap.balance.gait.GaitPlanner.follow`); from the next run on."""
+        self._labels = tuple(int(v) for v in labels)
 
     # ------------------------------------------------------------------ first step
     def select(self, state: np.ndarray, base: np.ndarray | None, eps_idx: np.ndarray,
@@ -125,6 +131,7 @@ class BalanceStep:
         predict = FootPrediction(kin.model, kin.data_pred, contacts, self.legs, kin.q, state,
                                  eps_idx, lower_eps, upper_eps, kin.q_of_dof, pts,
                                  math.isfinite(bal.move_threshold), kin.fill_state())
+        self.gait.follow(self._labels or (-1,) * len(self.feet))
         decision = self.gait.start(z, ground, predict)
         self._may_lift = bal.lift_feet and self.gait.lifts
         self._held = HeldFeet(contacts, kin.data, bal.foot_gain, base_from_world)
@@ -153,9 +160,10 @@ class BalanceStep:
 
     # ------------------------------------------------------------------ every step
     def step(self, ctx: StepKinematics, state: np.ndarray, subgoal: np.ndarray,
-             com_xy: np.ndarray) -> FeetRecord:
+             com_xy: np.ndarray, contact: np.ndarray | None = None) -> FeetRecord:
         """The feet's part of one step (after the step's kinematics): lifts, phases,
-        polygon and, with balance, what the balance constraints read into ``ctx``."""
+        polygon and, with balance, what the balance constraints read into ``ctx``
+        (``contact``: the demonstrator's contact labels of the step, or None)."""
         contacts, decision = self.contacts, self.decision
         pts = contacts.points()
         n_feet = len(self.feet)
@@ -180,7 +188,8 @@ class BalanceStep:
                                            poly.offsets)
         d, dmin, support = _support(poly, com_xy)
         gait = self.gait
-        if self._may_lift and gait.advance(state, subgoal, support, com_xy, pts, lift):
+        if self._may_lift and gait.advance(state, subgoal, support, com_xy, pts, lift,
+                                             contact):
             for i in gait.landed:  # held where they are put down
                 self._held.anchor(i, land=True)
             # the DOFs nobody imitates hold the posture they have now: pulled back to the

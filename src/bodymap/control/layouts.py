@@ -30,7 +30,7 @@ from bodymap.control.qp import QPProblem
 from bodymap.control.tasks import (
     AbsoluteStateTask,
     ActionTask,
-    ConstantTask,
+    EffectTask,
     LevelTask,
     PostureTask,
     RelativeStateTask,
@@ -53,21 +53,30 @@ class Layout:
 
     Args:
         problem: The QP (its Hessian built once, from the tasks' constant Jacobians).
-        tasks: Its cost terms (:class:`~bodymap.control.tasks.ConstantTask`).
+        tasks: Its cost terms (:class:`~bodymap.control.tasks.ConstantTask`, and varying
+            ones such as :class:`~bodymap.control.tasks.EffectTask`, whose ``J^T W J`` is
+            added to the constant Hessian each step).
         box: The joint box (always there).
         feet, polygon, clearance: The balance constraints, or None.
+        constant_hessian: (n, n) the Hessian of the constant terms and the damping (the
+            problem's, when no task varies).
     """
 
-    def __init__(self, problem: QPProblem, tasks: list[ConstantTask], box: JointBox,
+    def __init__(self, problem: QPProblem, tasks: list[Any], box: JointBox,
                  feet: StanceFeet | None, polygon: CoMPolygon | None,
-                 clearance: GroundClearance | None = None) -> None:
+                 clearance: GroundClearance | None = None,
+                 constant_hessian: np.ndarray | None = None) -> None:
         self.problem = problem
+        self.varying = [t for t in tasks if getattr(t, "varying", False)]
+        tasks = [t for t in tasks if not getattr(t, "varying", False)]
         self.tasks = tasks
         self.box = box
         self.feet = feet
         self.polygon = polygon
         self.clearance = clearance
         n = problem.n
+        self.P_constant = (problem.P[:n, :n].copy() if constant_hessian is None
+                           else constant_hessian)
         # the L2 tasks' targets are views into one stacked vector t_l2, so that their whole
         # linear term is one product: q_x = -[W1 J1; W2 J2; ...]^T [t1; t2; ...]
         l2 = [t for t in tasks if t.norm == "l2"]
@@ -134,6 +143,15 @@ class Layout:
                 A2[...] = A
                 l2[...] = u
         p = self.problem
+        if self.varying:  # their J^T W J onto the constant Hessian, -J^T W t onto q_x
+            Pxx = p.P[:p.n, :p.n]
+            Pxx[...] = self.P_constant
+            for task in self.varying:
+                task.fill(ctx.tasks)
+                WJ = task.w[:, None] * task.J
+                Pxx += task.J.T @ WJ
+                self.qx -= WJ.T @ task.t
+            p.P_version += 1
         p.A_version += 1  # rows depend on the kinematics; solvers of the layer resend A
         p.updated = True
 
@@ -152,21 +170,24 @@ class LayoutBuilder:
         eps_idx, rest_idx: The DOFs imitated and those nobody imitates.
         feet: The feet's part of the step (read when a layout is built: its contact points
             are chosen at the first step), None for a rig without feet.
+        effects: ``(frame ids (P,), weights (P,), model, data)`` of the effect pairs (the
+            effect term, with the effect weight > 0), or None.
     """
 
     def __init__(self, options: QPOptions, balance_options: BalanceOptions, balance: bool,
                  posture: float, nv: int, absolute_matrix: np.ndarray,
                  absolute_offset: np.ndarray, v_of_dof: np.ndarray, box: JointBox,
                  eps_idx: np.ndarray, rest_idx: np.ndarray,
-                 feet: BalanceStep | None) -> None:
+                 feet: BalanceStep | None, effects: tuple[Any, ...] | None = None) -> None:
         self.options, self.balance_options, self.balance = options, balance_options, balance
         self.posture, self.nv = posture, nv
         self.absolute_matrix, self.absolute_offset = absolute_matrix, absolute_offset
         self.v_of_dof, self.box = v_of_dof, box
         self.eps_idx, self.rest_idx = eps_idx, rest_idx
         self.feet = feet
+        self.effects = effects
 
-    def tasks(self, quiet: np.ndarray, held: tuple[int, ...] = ()) -> list[ConstantTask]:
+    def tasks(self, quiet: np.ndarray, held: tuple[int, ...] = ()) -> list[Any]:
         """The cost terms of one layout; ``quiet`` (m,) bool marks the imitated DOFs of held
         feet the subgoal wants to lift (their weight is scaled by ``held_weight``); the
         DOFs nobody imitates on the legs of feet in the air (not in ``held``) hold their
@@ -175,8 +196,8 @@ class LayoutBuilder:
         cols = self.v_of_dof[k]  # the mapped DOFs' entries of x
         opt, bal = self.options, self.balance_options
         scale = np.where(quiet[k], bal.held_weight, 1.0)
-        tasks: list[ConstantTask] = []
-        w_rel, w_abs, w_act = opt.weights
+        tasks: list[Any] = []
+        w_rel, w_abs, w_act, w_eff = opt.weights
         if w_rel > 0 and len(k):
             tasks.append(RelativeStateTask(n, k, cols, w_rel * scale, norm=opt.norm))
         if w_abs > 0 and len(k):
@@ -184,6 +205,9 @@ class LayoutBuilder:
                                            self.v_of_dof, w_abs * scale, norm=opt.norm))
         if w_act > 0 and len(k):
             tasks.append(ActionTask(n, k, cols, w_act * scale, norm=opt.norm))
+        if w_eff > 0 and self.effects is not None:
+            frames, w, model, data = self.effects
+            tasks.append(EffectTask(n, frames, w_eff * w, model, data))
         if self.balance and bal.level > 0:
             tasks.append(LevelTask(n, bal.level))
         rest = self.rest_idx
@@ -206,7 +230,7 @@ class LayoutBuilder:
             feet = StanceFeet(held, tuple(feet_list[f].rows for f in held), soft=relaxed == 2,
                               penalty=opt.penalty, name="stance_feet")
             constraints.append(feet)
-        if self.balance:
+        if self.balance and self.balance_options.com_support:
             # hard here (its rows already let an outside CoM come back at com_step); soft,
             # with the feet, in the relaxed layout of a step that is infeasible
             n_points = 0 if feet_part is None else len(feet_part.contacts.frames)
@@ -227,8 +251,14 @@ class LayoutBuilder:
         # nearly an LP and daqp's active set can cycle on it
         problem = QPProblem(self.nv, tasks, constraints, damping=opt.damping,
                             slack_damping=1.0, default_penalty=opt.penalty)
+        varying = [t for t in tasks if getattr(t, "varying", False)]
+        for t in varying:
+            t.enabled = False
         problem.update(ctx)  # the constant parts (Hessian, L1 rows, slack costs), once
-        return Layout(problem, tasks, self.box, feet, polygon, clearance)
+        constant = problem.P[:self.nv, :self.nv].copy()
+        for t in varying:
+            t.enabled = True
+        return Layout(problem, tasks, self.box, feet, polygon, clearance, constant)
 
 
 def _member(a: np.ndarray, values: Sequence[int]) -> np.ndarray:

@@ -36,8 +36,10 @@ class QPOptions:
         rate_limit: Cap on each DOF's change per step [rad/step]: one number, ``inf``, or a
             mapping ``{dof: cap}`` (others ``default_rate``). The velocity bound is
             ``min(rate_limit, v_max * dt)`` with ``v_max`` from the URDF.
-        weights: ``(relative, absolute, action)`` weights of the induced metrics, >= 0, not
-            all 0; default ``(1, 0, 0)`` (the metric the paper minimises).
+        weights: ``(relative, absolute, action, effect)`` weights of the induced metrics,
+            >= 0, not all 0; default ``(1, 0, 0, 0)`` (the metric the paper minimises). Three
+            values are the paper's three metrics (effect 0). The effect term
+            (:class:`~bodymap.control.tasks.EffectTask`) needs the map's effect pairs.
         norm: ``"l2"`` (squared, smooth) or ``"l1"`` (the paper's metric, exactly).
         solver: ``"daqp"`` (fast path, default), ``"daqp-kkt"``, ``"osqp"`` or
             ``"qpsolvers:<backend>"`` (an unknown name fails at the controller's ``reset``).
@@ -65,7 +67,7 @@ class QPOptions:
 
     gain: float = 0.5
     rate_limit: float | Mapping[str, float] = 0.05
-    weights: tuple[float, float, float] = (1.0, 0.0, 0.0)
+    weights: tuple[float, ...] = (1.0, 0.0, 0.0, 0.0)
     norm: str = "l2"
     solver: str = DEFAULT_SOLVER
     damping: float = 1e-6
@@ -85,9 +87,11 @@ class QPOptions:
             w = tuple(float(v) for v in weights)
         except (TypeError, ValueError):
             w = ()
-        if len(w) != 3 or not all(math.isfinite(v) and v >= 0 for v in w) or not any(w):
-            raise ConfigError(f"weights={weights!r}; expected (relative, absolute, action) "
-                              ">= 0, not all 0")
+        if len(w) == 3:
+            w = (*w, 0.0)
+        if len(w) != 4 or not all(math.isfinite(v) and v >= 0 for v in w) or not any(w):
+            raise ConfigError(f"weights={weights!r}; expected (relative, absolute, action"
+                              "[, effect]) >= 0, not all 0")
         if self.norm not in NORMS:
             raise ConfigError(f"norm={self.norm!r}; expected 'l2' or 'l1'")
         for label in ("damping", "penalty"):

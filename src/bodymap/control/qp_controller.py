@@ -141,6 +141,10 @@ class QPController:
             DOF order (a :class:`~bodymap.body.Body` or :class:`~bodymap.robot.Robot`);
             default the URDF robot's own. Its ``feet``, if it declares them, are the default
             feet.
+        effects: The map's effect pairs (:class:`bodymap.effects.EffectPair`): with an
+            effect weight > 0 the effect term moves their frames towards the targets each
+            :meth:`command` is given; a foot among their frames that follows a contact
+            label is lifted while the label is off (:mod:`bodymap.balance.gait`).
 
     Attributes:
         info: The last step's :class:`~bodymap.control.step_record.StepRecord` (an empty
@@ -159,6 +163,7 @@ class QPController:
     """
 
     name = "qp"
+    accepts_effects = True  # command() takes effect targets and contact labels
 
     def __init__(
         self,
@@ -169,6 +174,7 @@ class QPController:
         *,
         floating_base: bool = False,
         absolute_model: Any = None,
+        effects: Sequence[Any] = (),
     ) -> None:
         from bodymap.robot import Robot
 
@@ -219,6 +225,15 @@ class QPController:
         self._kin = RigKinematics(robot.model, robot._pin_ids[file_index], floating_base)
         self._feet = (BalanceStep(bal, on, contacts, self._kin)
                       if contacts is not None and contacts.feet else None)
+        self.effects = tuple(effects)
+        self._effects = None
+        if self.effects and opt.weights[3] > 0:
+            frames = np.array([robot.frame_id(p.frame) for p in self.effects], dtype=np.intp)
+            w = np.array([p.weight for p in self.effects], dtype=float)
+            self._effects = (frames, w, self._kin.model, self._kin.data)
+            self._kin.frames = True
+        if self._feet is not None and self._effects is not None:
+            self._feet.follow(_foot_labels(self.effects, [f.links for f in self._feet.feet]))
         self._layouts = LayoutCache()
         self._task_ctx = TaskContext(m, opt.gain)
         self._levels = on and bal.level > 0  # a LevelTask reads the base's rotation
@@ -286,7 +301,7 @@ class QPController:
             self._layouts.rebuild(LayoutBuilder(
                 opt, self.balance_options, self.balance, self.posture, self.nv,
                 self.absolute_matrix, self.absolute_offset, self._kin.v_of_dof, self._box,
-                self._eps_idx, self._rest_idx, self._feet).build)
+                self._eps_idx, self._rest_idx, self._feet, self._effects).build)
         self.base_pose = self.base_command = self.start_base = None
         self._last_layout = None
         self._ready = False
@@ -325,7 +340,8 @@ class QPController:
 
     def command(self, state: np.ndarray, subgoal: np.ndarray, target_action: np.ndarray,
                 absolute_target: np.ndarray | None = None, *,
-                base: np.ndarray | None = None) -> np.ndarray:
+                base: np.ndarray | None = None, effect_target: np.ndarray | None = None,
+                contact: np.ndarray | None = None) -> np.ndarray:
         """The next joint state (m,): one QP step from ``state`` towards ``subgoal``.
 
         Args:
@@ -336,6 +352,10 @@ class QPController:
             base: (7,) the base pose the world observed (position [m], quaternion xyzw),
                 for a free-standing rig: required in a physics world; in the kinematic world
                 the pose of :attr:`base_command` handed back (default: the same).
+            effect_target: (P, 3) the effect pairs' world targets [m] (the effect term's;
+                None: the frames hold where they are).
+            contact: (F,) bool the demonstrator's contact labels of the subgoal's step (the
+                feet that follow them), or None.
 
         After the call, :attr:`info` is the step's record and :attr:`base_command` (7,) the
         base pose this step reaches (a free-standing rig in the kinematic world, which
@@ -356,7 +376,9 @@ class QPController:
         ctx = kin.compute(self._ctx, state, base)
         # 2. the feet and the gait's decision
         com_xy = ctx.com[:2].copy() if self.floating_base else _NAN2
-        rec = None if feet is None else feet.step(ctx, state, subgoal, com_xy)
+        if self._effects is None:
+            contact = None  # (without the effect term no foot follows the labels)
+        rec = None if feet is None else feet.step(ctx, state, subgoal, com_xy, contact)
         if self.balance:
             held, quiet = feet.decision.key if feet is not None else ((), ())
             level = 0 if ctx.com_step == math.inf else 1
@@ -366,7 +388,7 @@ class QPController:
         tasks = self._task_ctx.update(
             state, subgoal, np.asarray(target_action, dtype=float), self._hold_state,
             None if absolute_target is None else np.asarray(absolute_target, dtype=float),
-            kin.base_rotation if self._levels else None)
+            kin.base_rotation if self._levels else None, effect_target)
         ctx.tasks = tasks  # (for the QP layer's calls)
         lay = self._last_layout = self._layouts.get((held, quiet, level), ctx)
         result = self._solve(lay, ctx, tasks)
@@ -437,11 +459,13 @@ class QPController:
         opt, bal = self.options, self.balance_options
         rl = (dict(opt.rate_limit) if isinstance(opt.rate_limit, Mapping)
               else (None if math.isinf(opt.rate_limit) else float(opt.rate_limit)))
-        w_rel, w_abs, w_act = opt.weights
+        w_rel, w_abs, w_act, w_eff = opt.weights
         return {
             "controller": self.name, "gain": opt.gain, "rate_limit": rl,
             "rate_limit_units": "rad/step", "velocity_bound": "min(rate_limit, v_max * dt)",
-            "weights": {"relative_state": w_rel, "absolute_state": w_abs, "action": w_act},
+            "weights": {"relative_state": w_rel, "absolute_state": w_abs, "action": w_act,
+                        "effect": w_eff},
+            "effects": [p.name for p in self.effects],
             "norm": opt.norm, "solver": opt.solver, "balance": self.balance,
             "margin_m": bal.margin, "floating_base": self.floating_base,
             "feet": ["+".join(f) for f in self.feet], "damping": opt.damping,
@@ -460,3 +484,17 @@ class QPController:
             "absolute_target": "C applied to the demonstrator's absolute state (from the session); "
                                "T @ subgoal + c when none is given",
         }
+
+
+def _foot_labels(effects: Sequence[Any], feet: Sequence[tuple[str, ...]]) -> tuple[int, ...]:
+    """The contact label each foot follows: the index, among the pairs' distinct contact
+    points (in order of first mention, as :class:`bodymap.effects.targets.EffectTargets`
+    numbers them), of the label of the pair whose frame is one of the foot's links; -1 for
+    a foot no pair with a label names."""
+    names = list(dict.fromkeys(p.contact for p in effects if p.contact is not None))
+    labels = []
+    for links in feet:
+        found = [names.index(p.contact) for p in effects
+                 if p.contact is not None and p.frame in links]
+        labels.append(found[0] if found else -1)
+    return tuple(labels)

@@ -38,6 +38,8 @@ class RigKinematics:
         v_of_dof, q_of_dof: (m,) each DOF's index in ``x`` and in ``q``.
         dof_of_vj: (m,) the DOF of each joint entry of ``x`` (in velocity order).
         any_continuous: Some DOF is a continuous joint (two entries of ``q``: cos, sin).
+        frames: A mounted rig's :meth:`compute` also computes the frames' placements and
+            Jacobians (a free-standing rig's always does).
     """
 
     def __init__(self, model: Any, pin_ids: np.ndarray, floating_base: bool) -> None:
@@ -59,6 +61,7 @@ class RigKinematics:
         self.data_pred = model.createData()
         self.q = pin.neutral(model)
         self._joint_q = np.zeros(m)  # the joints in velocity order (a step's)
+        self.frames = False  # a mounted rig's steps compute the frames too (effect terms)
 
     def start(self) -> None:
         """A run starts: the configuration forgets the last run's."""
@@ -119,6 +122,10 @@ class RigKinematics:
             pin.updateFramePlacements(model, data)
             ctx.com_jacobian = pin.jacobianCenterOfMass(model, data, False)
             ctx.com = data.com[0]
+        elif self.frames:  # a mounted rig whose frames some cost term reads
+            self.fill_q(state, None)
+            pin.computeJointJacobians(self.model, self.data, self.q)
+            pin.updateFramePlacements(self.model, self.data)
         return ctx
 
     def frame_jacobian(self, frame: int) -> np.ndarray:

@@ -12,11 +12,15 @@ term                       target ``t``                                       ``
 :class:`ActionTask`        ``A_target`` at the mapped DOFs                     selection
 :class:`LevelTask`         the base's tilt back to upright                    base angular
 :class:`PostureTask`       ``S_hold - S`` at the DOFs nobody imitates          selection
+:class:`EffectTask`        ``g (abs_k - x_k)`` per effect pair ``k``           frame rows
 =========================  =================================================  ===========
 
 (``g`` the gain, ``S`` the imitator's relative state (m,), ``T`` (m, m) and ``c`` (m,) its
-absolute matrix and offset; paper eqs. 3-7.) ``J`` and the weights ``w`` are constant for a
-task's life: the base class :class:`ConstantTask` computes the L2 Hessian ``J^T W J`` once,
+absolute matrix and offset; paper eqs. 3-7; ``abs_k`` the effect target of pair ``k`` and
+``x_k`` its frame's world position, :mod:`bodymap.effects`.) The effect term's ``J`` (the
+translation rows of its frames' Jacobians) changes every step: it is *varying*, and a layout
+adds its ``J^T W J`` to the Hessian each step. The other terms' ``J`` and weights ``w`` are
+constant for a task's life: the base class :class:`ConstantTask` computes the L2 Hessian ``J^T W J`` once,
 and each subclass only says how its target follows the step (:meth:`ConstantTask.target`),
 writing it in place into arrays allocated at set-up. What a step hands the terms is one
 :class:`TaskContext` (the step's arrays, handed over by the controller); in the QP layer's
@@ -29,6 +33,7 @@ from abc import abstractmethod
 from typing import Any
 
 import numpy as np
+import pinocchio as pin
 
 from bodymap.control import _kernels
 from bodymap.control.qp import Objective, QPTask, Residual
@@ -38,6 +43,7 @@ __all__ = [
     "AbsoluteStateTask",
     "ActionTask",
     "ConstantTask",
+    "EffectTask",
     "LevelTask",
     "PostureTask",
     "RelativeStateTask",
@@ -57,24 +63,29 @@ class TaskContext:
         hold: (m,) the posture the DOFs nobody imitates hold [rad].
         base_rotation: (3, 3) the base's orientation in the world (a free-standing rig), or
             None.
+        effect_target: (P, 3) the effect pairs' world targets [m], or None (the frames
+            hold where they are).
     """
 
-    __slots__ = ("absolute_target", "action", "base_rotation", "gain", "hold", "state",
-                 "subgoal")
+    __slots__ = ("absolute_target", "action", "base_rotation", "effect_target", "gain",
+                 "hold", "state", "subgoal")
 
     def __init__(self, m: int, gain: float) -> None:
         self.gain = float(gain)
         self.state = self.subgoal = self.action = self.hold = np.zeros(m)
         self.absolute_target: np.ndarray | None = None
         self.base_rotation: np.ndarray | None = None
+        self.effect_target: np.ndarray | None = None
 
     def update(self, state: np.ndarray, subgoal: np.ndarray, action: np.ndarray,
                hold: np.ndarray, absolute_target: np.ndarray | None = None,
-               base_rotation: np.ndarray | None = None) -> TaskContext:
+               base_rotation: np.ndarray | None = None,
+               effect_target: np.ndarray | None = None) -> TaskContext:
         """Hand this step's arrays over (not copied); returns self."""
         self.state, self.subgoal, self.action, self.hold = state, subgoal, action, hold
         self.absolute_target = absolute_target
         self.base_rotation = base_rotation
+        self.effect_target = effect_target
         return self
 
 
@@ -253,3 +264,60 @@ class PostureTask(ConstantTask):
     def target(self, ctx: TaskContext) -> np.ndarray:
         _kernels.gather_difference(ctx.hold, ctx.state, self.rest, 1.0, self.t)
         return self.t
+
+
+class EffectTask(QPTask):
+    """The induced effect metric: each pair's frame moves ``g (abs_k - x_k)`` towards its
+    world target [m] (``x_k`` its position now, :attr:`TaskContext.effect_target` the
+    targets). Its rows are the translation rows of the frames' Jacobians (Pinocchio,
+    LOCAL_WORLD_ALIGNED: world axes at the frame), recomputed every step from the step's
+    kinematics: the task is *varying* (module doc). Always L2.
+
+    Args:
+        n: size of ``x``.
+        frames: (P,) the pairs' Pinocchio frame ids.
+        w: (P,) the pairs' weights (the effect weight times each pair's).
+        model, data: The Pinocchio model and the data each step's kinematics are in (joint
+            Jacobians and frame placements computed).
+    """
+
+    varying = True
+
+    def __init__(self, n: int, frames: np.ndarray, w: np.ndarray, model: Any, data: Any, *,
+                 name: str = "effect") -> None:
+        P = len(frames)
+        super().__init__(3 * P, norm="l2", name=name)
+        self.frames = [int(f) for f in frames]
+        self.w = np.repeat(np.asarray(w, dtype=float), 3)
+        if self.w.shape != (3 * P,):
+            raise ShapeError(f"{name}: {len(w)} weights for {P} frames")
+        self.J = np.zeros((3 * P, n))
+        self.t = np.zeros(3 * P)
+        self._model, self._data = model, data
+        self.enabled = True  # off: a zero objective (a layout's constant Hessian is built so)
+
+    def fill(self, ctx: TaskContext) -> None:
+        """This step's rows :attr:`J` (3P, n) and targets :attr:`t` (3P,)."""
+        model, data, J, t = self._model, self._data, self.J, self.t
+        target = ctx.effect_target
+        g = ctx.gain
+        for k, f in enumerate(self.frames):
+            r = slice(3 * k, 3 * k + 3)
+            J[r] = pin.getFrameJacobian(model, data, f, pin.LOCAL_WORLD_ALIGNED)[:3]
+            if target is None:
+                t[r] = 0.0
+            else:
+                np.subtract(target[k], data.oMf[f].translation, out=t[r])
+                t[r] *= g
+
+    def compute_residual(self, context: Any) -> Residual:
+        self.fill(context.tasks)
+        return Residual(self.J, self.t, self.w)
+
+    def compute_qp_objective(self, context: Any) -> Objective:
+        n = self.J.shape[1]
+        if not self.enabled:
+            return Objective(np.zeros((n, n)), np.zeros(n), 0.0)
+        self.fill(context.tasks)
+        WJ = self.w[:, None] * self.J
+        return Objective(self.J.T @ WJ, -(WJ.T @ self.t), 0.5 * float(self.t @ (self.w * self.t)))

@@ -82,7 +82,7 @@ def conform(C: Correspondence, demonstrator: Any, imitator: Any, source: str = "
     m[np.ix_([ri[n] for n in C.rows], [ci[n] for n in C.columns])] = C.matrix
     b = np.zeros(len(cols))
     b[[ci[n] for n in C.columns]] = C.offset
-    return Correspondence(m, rows, cols, C.demonstrator, C.imitator, C.name, b)
+    return Correspondence(m, rows, cols, C.demonstrator, C.imitator, C.name, b, C.effects)
 
 
 def load_map(spec: str | os.PathLike[str] | Correspondence, demonstrator: Any = None,

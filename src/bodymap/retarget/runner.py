@@ -33,6 +33,7 @@ from bodymap.retarget.motion import _DEMONSTRATORS, marker_map_for, read_motion,
 from bodymap.retarget.robot_table import robot_table
 from bodymap.retarget.start import RunStart, run_start
 from bodymap.retarget.summary import _summary
+from bodymap.robot import Robot
 from bodymap.robots import Imitator, load_imitator
 from bodymap.run.factory import make_controller, make_world
 from bodymap.run.options import RunOptions
@@ -157,7 +158,7 @@ class Retargeter:
         if self.warnings:  # matched by its DOF names: the map's imitator name is not checked
             C = self.correspondence
             self.correspondence = Correspondence(C.matrix, C.rows, C.columns, C.demonstrator,
-                                                 None, C.name, C.offset)
+                                                 None, C.name, C.offset, C.effects)
         self.imitator, self.start = run_start(imitator, self.correspondence, self.demonstrator,
                                               table, opt.balance.contact_tol)
         self.options = opt
@@ -258,14 +259,40 @@ def _controller(job: _Prepared, dt: float) -> Any:
     else:
         rate = math.inf  # the URDF's velocity limits only
     physics = opt.world.kind == "pybullet"
+    balance = dataclasses.replace(opt.balance, enabled=opt.balance.active(im.floating_base),
+                                  move_threshold=math.inf)
+    if _follows_contacts(job) and not physics:
+        # the feet keep the demonstrator's timing; the kinematic world records the CoM's
+        # margin rather than holding the CoM back over one foot (a human walk's CoM is
+        # over no foot for long: its balance is dynamic)
+        rate = math.inf
+        balance = dataclasses.replace(balance, com_support=False)
     return make_controller(
         opt.controller,
         # a clip's targets never pass through the standing pose: feet go up when the
         # subgoal lifts them, not when it moves them from the start
-        dataclasses.replace(opt.balance, enabled=opt.balance.active(im.floating_base),
-                move_threshold=math.inf),
+        balance,
         im.model, rate=rate, urdf=im.urdf, floating_base=im.floating_base,
-        limit_margin=PHYSICS_LIMIT_MARGIN if physics else 0.0)
+        effects=job.C.effects, limit_margin=PHYSICS_LIMIT_MARGIN if physics else 0.0)
+
+
+def _follows_contacts(job: _Prepared) -> bool:
+    """The QP's effect term is on and the map's effects follow the demonstrator's contacts."""
+    opt = job.options.controller
+    w = opt.weights if opt.weights is not None else (1.0, 0.0, 0.0, 0.0)
+    return (opt.kind == "qp" and len(w) == 4 and w[3] > 0
+            and any(p.contact is not None for p in job.C.effects))
+
+
+def _effect_targets(job: _Prepared) -> Any:
+    """The run's effect targets (the map's effect pairs on a URDF robot), else None."""
+    im = job.imitator
+    if not job.C.effects or not isinstance(im.model, Robot):
+        return None
+    from bodymap.effects.targets import effect_targets
+
+    return effect_targets(job.C.effects, job.seen.demonstration, im.model, job.start.pose,
+                          job.start.base if im.floating_base else None, job.seen.placement)
 
 
 def run_prepared(job: _Prepared, subgoals: SubgoalSource | None = None, *,
@@ -290,7 +317,8 @@ def run_prepared(job: _Prepared, subgoals: SubgoalSource | None = None, *,
                             max_steps=max_steps, start=im.standing, name=demo.name, fk=job.fk,
                             patience=None if math.isinf(settle) or opt.world.kind == "pybullet"
                             else max(1, math.ceil(SETTLE_PATIENCE / dt - 1e-9)),
-                            progress=progress, on_step=getattr(world, "on_step", None))
+                            progress=progress, on_step=getattr(world, "on_step", None),
+                            effects=_effect_targets(job))
         loop_time = time.perf_counter() - t0
         finish = getattr(world, "finish", None)
         if finish is not None:

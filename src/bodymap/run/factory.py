@@ -57,7 +57,8 @@ def make_world(options: WorldOptions, model: Any, dt: float, *, urdf: str | Path
 
 def make_controller(options: ControllerOptions, balance: BalanceOptions, model: Any, *,
                     rate: float | Mapping[str, float], urdf: str | Path | None = None,
-                    floating_base: bool = False, **qp: Any) -> Controller:
+                    floating_base: bool = False, effects: tuple[Any, ...] = (),
+                    **qp: Any) -> Controller:
     """The controller of a run.
 
     Args:
@@ -68,6 +69,7 @@ def make_controller(options: ControllerOptions, balance: BalanceOptions, model: 
             command's default when ``options.rate_limit`` is None.
         urdf: The imitator's URDF (default: the model's own, or the exported paper body).
         floating_base: The QP's model has a free-flyer base (a free-standing imitator).
+        effects: The map's effect pairs (the QP's effect term; the paper's rule has none).
         **qp: More :class:`~bodymap.control.options.QPOptions` fields (e.g. ``limit_margin``).
     """
     if options.rate_limit is not None:
@@ -82,7 +84,8 @@ def make_controller(options: ControllerOptions, balance: BalanceOptions, model: 
     return QPController(urdf if urdf is not None else urdf_for(model), tuple(model.dof_names),
                         QPOptions(gain=options.gain, rate_limit=rate,
                                   **{**options.qp_given(), **qp}),
-                        balance, floating_base=floating_base, absolute_model=model)
+                        balance, floating_base=floating_base, absolute_model=model,
+                        effects=effects)
 
 
 def make_subgoals(options: SubgoalOptions | None) -> SubgoalSource | None:

@@ -82,8 +82,8 @@ class ControllerOptions:
         gain: Fraction of the error removed per step, (0, 1]. ``--gain``
         rate_limit: Cap per DOF [rad/step] (``inf``: none); None: the command's default
             (a scenario's own cap; retargeting: the URDF's velocity limits). ``--rate-limit``
-        weights: QP: ``(relative, absolute, action)`` weights of the induced metrics;
-            None: the QP's default. ``--weights``
+        weights: QP: ``(relative, absolute, action[, effect])`` weights of the induced
+            metrics; None: the QP's default. ``--weights``
         norm: QP: ``"l2"`` or ``"l1"``; None: the QP's default. ``--norm``
         solver: QP: the solver's name; None: the QP's default. ``--solver``
 
@@ -94,7 +94,7 @@ class ControllerOptions:
     kind: str = "paper"
     gain: float = 0.5
     rate_limit: float | None = None
-    weights: tuple[float, float, float] | None = None
+    weights: tuple[float, ...] | None = None
     norm: str | None = None
     solver: str | None = None
 

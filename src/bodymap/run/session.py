@@ -122,6 +122,7 @@ def run_imitation(
     patience: int | None = None,
     progress: Callable[[int, int], None] | None = None,
     on_step: Callable[[int, np.ndarray, np.ndarray], None] | None = None,
+    effects: Any = None,
 ) -> RunResult:
     """Run one imitation and return what it recorded.
 
@@ -139,6 +140,10 @@ def run_imitation(
             reached (the impersistence count).
         progress: Called as ``progress(step, max_steps)`` every 200 steps.
         on_step: Called as ``on_step(step, demonstrator_state, imitator_state)`` (video, ghost).
+        effects: The run's effect targets (:class:`bodymap.effects.targets.EffectTargets`,
+            the imitator a URDF robot), or None. A controller that takes them (its
+            ``accepts_effects``) is given the targets and contact labels of the subgoal's
+            demonstration step each step; every run records the effect metrics.
     """
     demonstrator = demonstration.body
     correspondence.check_bodies(demonstrator, imitator)
@@ -178,6 +183,9 @@ def run_imitation(
     k = 0
     # without physics the world adopts the base pose the controller's step reaches
     adopt = not physics and hasattr(controller, "base_command")
+    steer = effects is not None and getattr(controller, "accepts_effects", False)
+    if steer:
+        effect_targets, contact_labels = effects.absolute, effects.contact
     controller_s = world_s = 0.0
     # bound once: the loop below is the framework's own per-step cost beside the world's
     observe, current, finished = subgoals.observe, subgoals.current, subgoals.finished
@@ -197,8 +205,12 @@ def run_imitation(
             action = zero_action
         goal = current(s)
         t1 = clock()
-        cmd = command(s, goal, action, absolute_target=absolute_targets[subgoals.subgoal_step],
-                      base=obs.base)
+        j = subgoals.subgoal_step
+        if steer:
+            cmd = command(s, goal, action, absolute_target=absolute_targets[j], base=obs.base,
+                          effect_target=effect_targets[j], contact=contact_labels[j])
+        else:
+            cmd = command(s, goal, action, absolute_target=absolute_targets[j], base=obs.base)
         t2 = clock()
         obs = apply(cmd, controller.base_command) if adopt else apply(cmd)  # type: ignore[attr-defined]
         t3 = clock()
@@ -250,6 +262,10 @@ def run_imitation(
     for key in METRICS:
         arrays[f"metric_{key}"] = metrics[key]
     arrays.update(recorded)
+    if effects is not None:
+        from bodymap.effects.positions import effect_arrays
+
+        arrays.update(effect_arrays(effects, imitator, arrays["imitator_state"], base, idx, p))
 
     # Impersistence count: steps of the demonstration at which the pursued subgoal was reached.
     demo_rows = slice(1, min(T, n))
@@ -280,6 +296,11 @@ def run_imitation(
         },
         "wall_time_s": wall,
     }
+    if effects is not None:
+        for key in ("effect", "effect_absolute"):
+            series = arrays[f"metric_{key}"]
+            summary["metrics"][key] = {"final": float(series[-1]), "max": _finite_max(series)}
+        summary["effects"] = list(effects.names)
     summary["settled"] = settled
     summary.update(_note(converged, settled, stale, stop, float(metrics["relative_state"][-1])))
     return RunResult(arrays, summary, C, demonstrator, imitator, fk, base=base,

@@ -153,12 +153,13 @@ CHECKS = ("primal", "none")
 class _Warm:
     """One problem's daqp model and whether its next solve starts cold."""
 
-    __slots__ = ("cold", "model", "sense")
+    __slots__ = ("P_version", "cold", "model", "sense")
 
     def __init__(self) -> None:
         self.model: Any = None  # daqp.Model, set up on first use (None after a failure)
         self.sense: np.ndarray | None = None  # its constraint senses at set-up
         self.cold = False  # the next solve starts from an empty working set
+        self.P_version = -1  # the problem's Hessian version the model holds
 
 
 class DAQPLayoutSolver:
@@ -244,6 +245,7 @@ class DAQPLayoutSolver:
 
     def _setup(self, st: _Warm, problem: QPProblem) -> bool:
         model, flag = daqp_model(self._daqp, problem, self.settings)
+        st.P_version = problem.P_version
         st.model = model if flag >= 0 else None
         st.cold = False
         if st.sense is None:
@@ -260,6 +262,14 @@ class DAQPLayoutSolver:
         if not warm:
             if not self._setup(st, p):
                 return result(np.zeros(p.n), FAILED, math.nan, 0, time.perf_counter() - t0)
+        elif st.P_version != p.P_version:  # a varying cost term moved the Hessian
+            st.P_version = p.P_version
+            sense = st.sense if st.cold else None
+            st.cold = False
+            if p.m:
+                st.model.update(H=p.P, f=p.q, A=p.A, bupper=p.hi, blower=p.lo, sense=sense)
+            else:
+                st.model.update(H=p.P, f=p.q, bupper=p.hi, blower=p.lo, sense=sense)
         elif st.cold:  # the first solve of a run: from an empty working set
             st.cold = False
             if p.m:

@@ -16,21 +16,53 @@ import numpy as np
 
 from bodymap.body import FK, Body
 from bodymap.motion.perception.inversion import _check_fk, _directions_array, _perceive_unit
-from bodymap.motion.perception.markers import MarkerMap, marker_directions
+from bodymap.motion.perception.markers import (
+    MarkerMap,
+    heading_yaw,
+    marker_directions,
+    marker_points,
+)
 from bodymap.motion.perception.results import PerceptionInfo
 from bodymap.motion.scripted import Demonstration
 from bodymap.motion.skeleton import MotionClip
 
-__all__ = ["ClipPerception", "clip_to_demonstration"]
+__all__ = ["ClipPerception", "ClipPlacement", "clip_to_demonstration"]
+
+
+class ClipPlacement(NamedTuple):
+    """Where the clip's demonstrator is in the world, frame by frame (the demonstration's
+    frames, z up) [m]: the root marker's position (T, 3), the heading yaw (T,) [rad] of the
+    pelvis heading frame (0 where the map has no heading) and the world position (T, 3) of
+    the marker each perceived segment points to (its tip), by segment."""
+
+    root: np.ndarray
+    heading: np.ndarray
+    tips: dict[str, np.ndarray]
 
 
 class ClipPerception(NamedTuple):
-    """A clip seen as a paper body: the demonstration, the perception info and the
-    directions that were perceived ({segment: (T, 3)}, in the heading frame)."""
+    """A clip seen as a paper body: the demonstration, the perception info, the
+    directions that were perceived ({segment: (T, 3)}, in the heading frame) and where the
+    demonstrator was (:class:`ClipPlacement`)."""
 
     demonstration: Demonstration
     info: PerceptionInfo
     directions: dict[str, np.ndarray]
+    placement: ClipPlacement | None = None
+
+
+def _placement(clip: MotionClip, body: Body, marker_map: MarkerMap) -> ClipPlacement:
+    """The clip's root, heading and segment tips; the root marker is the one a segment based
+    at the body's root starts from (the humanoid's torso, the V's arms: DeepMimic's
+    ``root``, a BVH's hips)."""
+    tips = {seg: marker_points(clip, b) for seg, (_, b) in marker_map.segments.items()}
+    bases = body.fk_rigid(body.rest_state()).base
+    starts = [a for seg, (a, _) in marker_map.segments.items()
+              if not np.any(bases[body.segment_index(seg)])]
+    root = marker_points(clip, starts[0]) if starts else np.zeros((clip.frames, 3))
+    yaw = (heading_yaw(*(marker_points(clip, m) for m in marker_map.heading))
+           if marker_map.heading is not None else np.zeros(clip.frames))
+    return ClipPlacement(root, yaw, tips)
 
 
 def clip_to_demonstration(
@@ -68,4 +100,5 @@ def clip_to_demonstration(
     perceived, unit = _directions_array(body, dirs)
     states, info = _perceive_unit(body, perceived, unit, fk, body.rest_state())
     label = name if name is not None else (Path(clip.source).stem if clip.source else "clip")
-    return ClipPerception(Demonstration(body, states, step, label), info, dirs)
+    return ClipPerception(Demonstration(body, states, step, label), info, dirs,
+                          _placement(clip, body, marker_map))

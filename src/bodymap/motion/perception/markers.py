@@ -28,6 +28,7 @@ __all__ = [
     "deepmimic_v_map",
     "heading_yaw",
     "marker_directions",
+    "marker_points",
 ]
 
 #: A clip point: a joint name, or a weighted mean of joints ``{joint: weight}``.
@@ -84,7 +85,8 @@ class MarkerMap:
         return tuple(out)
 
 
-def _marker_points(clip: MotionClip, marker: Marker) -> np.ndarray:
+def marker_points(clip: MotionClip, marker: Marker) -> np.ndarray:
+    """(T, 3) world positions of a marker (a joint, or a weighted mean of joints)."""
     if isinstance(marker, str):
         return clip.joint(marker)
     weights = dict(marker)
@@ -122,11 +124,11 @@ def marker_directions(clip: MotionClip, marker_map: MarkerMap) -> dict[str, np.n
     dirs = np.zeros((clip.frames, 0, 3))
     if marker_map.segments:
         dirs = np.stack(
-            [_marker_points(clip, b) - _marker_points(clip, a) for a, b in marker_map.segments.values()],
+            [marker_points(clip, b) - marker_points(clip, a) for a, b in marker_map.segments.values()],
             axis=1,
         )
     if marker_map.heading is not None:
-        yaw = heading_yaw(*(_marker_points(clip, m) for m in marker_map.heading))
+        yaw = heading_yaw(*(marker_points(clip, m) for m in marker_map.heading))
         c, s = np.cos(yaw)[:, None], np.sin(yaw)[:, None]
         d0, d1 = dirs[..., 0], dirs[..., 1]
         dirs = np.stack((c * d0 + s * d1, -s * d0 + c * d1, dirs[..., 2]), axis=-1)  # Rz(-yaw) d
