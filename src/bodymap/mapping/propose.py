@@ -42,6 +42,7 @@ import numpy as np
 from bodymap.bodies import get_body
 from bodymap.body import Body
 from bodymap.correspondence import Correspondence
+from bodymap.effects import parse_effects
 from bodymap.errors import CorrespondenceError
 from bodymap.mapping.chains import Chain, demonstrator_chains, place_landmarks, robot_chains
 from bodymap.mapping.motions import DofMotion, chain_motions, direction_dot, similarity
@@ -350,9 +351,12 @@ def propose_map(robot: str | Any, demonstrator: str | Body = "humanoid",
     offset = {n: float(v) for n, v in zip(model.dof_names, pose) if v != 0.0}
     C = Correspondence.from_weights(body, model, [(j.row, j.column, j.weight) for j in joints],
                                     name=name or f"{body.name}-{im.name}")
-    C = Correspondence(C.matrix, C.rows, C.columns, body.name, im.name, C.name,
-                       np.array([offset.get(c, 0.0) for c in C.columns]))
     effects = _effects(pairs, rcs, dcs, body, more_feet, mapped)
+    C = Correspondence(C.matrix, C.rows, C.columns, body.name, im.name, C.name,
+                       np.array([offset.get(c, 0.0) for c in C.columns]),
+                       parse_effects([{"point": e.point, "frame": e.frame, "weight": e.weight,
+                                       **({"contact": e.contact} if e.contact else {})}
+                                      for e in effects], "the proposal"))
     return Proposal(im.name, body.name, rcs, dcs, pairs, joints, unmapped, offset, source,
                     effects, tuple(model.feet) if im.floating_base else (), C, im.kind, notes)
 

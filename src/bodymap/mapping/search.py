@@ -99,7 +99,7 @@ class SearchSpace:
         for j, d in zip(self.columns, x[n:]):
             b[j] = float(np.clip(b[j] + OFFSET_UNIT * d, self.lower[j], self.upper[j]))
         return Correspondence(m, C.rows, C.columns, C.demonstrator, C.imitator,
-                              name or C.name, b)
+                              name or C.name, b, C.effects)
 
 
 @dataclass(frozen=True)
