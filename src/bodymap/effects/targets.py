@@ -66,17 +66,20 @@ def _rz(yaw: np.ndarray) -> np.ndarray:
 
 
 def _segment_length(body: Body, point: str) -> float:
-    """Length [m] of the movable segments from the root to ``point``'s tip (its limb)."""
+    """Length [m] of the demonstrator's limb to ``point``'s tip: the distances between the
+    successive joints (bases of the movable segments) on the path from the root, and from
+    the last to the tip (as :func:`_frame_chain_length` measures the imitator's)."""
     if point == ROOT:
         return 0.0
+    pts = body.fk_rigid(body.rest_state())
     i = body.segment_index(point)
-    total = 0.0
+    chain = [pts.tip[i]]
     while i >= 0:
         seg = body.segments[i]
         if seg.is_movable("theta") or seg.is_movable("phi"):
-            total += seg.length
+            chain.append(pts.base[i])
         i = body.parent_index[i]
-    return total
+    return float(sum(np.linalg.norm(a - b) for a, b in zip(chain[:-1], chain[1:])))
 
 
 def _frame_chain_length(robot: Any, frame: str) -> float:
