@@ -37,6 +37,7 @@ not travel (``s_r = 0``).
 
 from __future__ import annotations
 
+import itertools
 import math
 from collections.abc import Sequence
 from dataclasses import dataclass
@@ -79,7 +80,7 @@ def _segment_length(body: Body, point: str) -> float:
         if seg.is_movable("theta") or seg.is_movable("phi"):
             chain.append(pts.base[i])
         i = body.parent_index[i]
-    return float(sum(np.linalg.norm(a - b) for a, b in zip(chain[:-1], chain[1:])))
+    return float(sum(np.linalg.norm(a - b) for a, b in itertools.pairwise(chain)))
 
 
 def _frame_chain_length(robot: Any, frame: str) -> float:
