@@ -111,30 +111,40 @@ def test_identity_map_of_a_body_onto_itself_has_zero_effect_error(humanoid_rig):
                                 et.weights)).max() < 1e-6
 
 
+def _rz(a: float) -> np.ndarray:
+    c, s = math.cos(a), math.sin(a)
+    return np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
+
+
 def test_targets_follow_the_formula_by_hand(humanoid_rig):
     body, robot = humanoid_rig
     pairs = (EffectPair("LK", "LAn_theta_link", scale=0.5), EffectPair("root", "waist"))
     S = np.zeros((3, body.n_dofs))
     S[1, body.dof_index("LH.theta")] = -0.4  # the left thigh swung forward
-    T = 3
-    root = np.array([[0.0, 0, 0.9], [1.0, 0, 0.9], [2.0, 1.0, 0.9]])
-    heading = np.array([0.0, 0.0, math.pi / 2])
-    tips = {"LK": root + [0.0, 0.1, -0.86], "RK": root + [0.0, -0.1, -0.86]}
+    heading = np.array([0.0, 0.0, math.pi / 2])  # at frame 2 the human has turned left
+    rest = body.tips_rigid(body.rest_state())[0]
+    root = np.array([[0.0, 0, 0.0], [1.0, 0, 0.0], [2.0, 1.0, 0.0]]) - [0, 0, rest[:, 2].min()]
+    fk = body.tips_rigid(S)
+    # a clip of a human the paper body's size: its markers where the body's FK puts them
+    tips = {seg: np.array([root[t] + _rz(heading[t]) @ fk[t, body.segment_index(seg)]
+                           for t in range(3)]) for seg in ("LK", "RK", "LAn", "RAn")}
     et = effect_targets(pairs, Demonstration(body, S, 0.1), robot, body.rest_state(), None,
                         ClipPlacement(root, heading, tips))
-    assert T == len(et.absolute)
-    stand = robot.frame_position("LAn_theta_link")  # the rig is mounted: its root stays
-    np.testing.assert_allclose(et.root, np.tile(robot.frame_position("waist"), (3, 1)))
-    np.testing.assert_allclose(et.absolute[0, 0], stand, atol=1e-12)  # rest -> standing
-    # frame 1: the knee-ankle point moved by d in the heading frame; the target by d/2
-    tip0 = body.tips_rigid(S[0])[0, body.segment_index("LK")]
-    tip1 = body.tips_rigid(S[1])[0, body.segment_index("LK")]
-    np.testing.assert_allclose(et.relative[1, 0], stand + 0.5 * (tip1 - tip0), atol=1e-12)
-    # frame 2: the demonstrator turned by 90 deg: the relative target does not, the
-    # absolute turns with the heading
+    waist = robot.frame_position("waist")
+    stand = robot.frame_position("LAn_theta_link") - waist  # (the rig's heading is 0)
+    np.testing.assert_allclose(et.root, np.tile(waist, (3, 1)))  # mounted: it stays
+    np.testing.assert_allclose(et.relative[0, 0], stand, atol=1e-12)  # rest -> standing
+    np.testing.assert_allclose(et.absolute[0, 0], waist + stand, atol=1e-12)
+    # frame 1: the ankle moved by d in the heading frame; the target by d / 2
+    d = fk[1, body.segment_index("LK")] - fk[0, body.segment_index("LK")]
+    np.testing.assert_allclose(et.relative[1, 0], stand + 0.5 * d, atol=1e-12)
+    # frame 2: the human turned by 90 deg at rest: the relative target does not move, the
+    # absolute one turns with the heading about the (fixed) root
     np.testing.assert_allclose(et.heading, heading)
-    d = et.relative[2, 0]
-    np.testing.assert_allclose(et.absolute[2, 0], [-d[1], d[0], d[2]], atol=1e-12)
+    np.testing.assert_allclose(et.relative[2, 0], stand, atol=1e-12)
+    np.testing.assert_allclose(et.absolute[2, 0], waist + _rz(math.pi / 2) @ stand, atol=1e-12)
+    # the demonstrator's own points, recorded unscaled
+    np.testing.assert_allclose(et.source[:, 0], tips["LK"], atol=1e-12)
 
 
 def test_a_free_robot_travels_by_the_ratio_of_root_heights(humanoid_rig):

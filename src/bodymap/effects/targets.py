@@ -22,17 +22,20 @@ mid-stride: the targets are moved on the ground (a constant shift, zero when no 
 contact at the start) so that the feet in contact at the start have their targets, on
 average, where they stand.
 
-``p^a`` are the demonstrator's points: the tips of its segments in the rigid-chain FK of its
-(perceived) state, which is expressed in its heading frame about its root
-(:meth:`bodymap.body.Body.tips_rigid`), so ``o^a`` is that FK itself; ``r^a``, ``\psi_a`` are
-its root position and heading yaw in the world (a clip's, :class:`ClipPlacement`; a paper
-scenario's demonstrator stands at the origin, heading 0). ``o^b_k`` is frame ``b_k``'s offset
-from the imitator's root link in its heading frame in the standing pose (the map's
-``[offset]`` state, standing on the ground), so that the demonstrator at rest asks for the
-imitator standing; ``s_k`` defaults to the ratio of the two limbs' lengths
-(:func:`chain_scale`), ``s_r`` to the ratio of the roots' heights above the ground
-(:func:`root_scale`): a robot half as tall travels half as far. A mounted imitator's root does
-not travel (``s_r = 0``).
+``p^a`` are the demonstrator's points. From a clip, they are the clip's own markers (the
+tip marker of each segment's marker pair, :class:`ClipPlacement`): what the human did, which
+perception's ranges cannot clip. Without a clip, or for a point the clip has no marker of,
+they come from the rigid-chain FK of the demonstrator's state (in its heading frame about its
+root, :meth:`bodymap.body.Body.tips_rigid`). ``r^a``, ``\psi_a`` are its root position and
+heading yaw in the world (a clip's; a paper scenario's demonstrator stands at the origin,
+heading 0). The demonstrator's size is its root's height above its lowest foot: a clip's
+human is the paper body scaled to it (its rest pose ``o^a(rest)`` and its limbs' lengths).
+``o^b_k`` is frame ``b_k``'s offset from the imitator's root link in its heading frame in the
+standing pose (the map's ``[offset]`` state, standing on the ground), so that the
+demonstrator at rest asks for the imitator standing; ``s_k`` defaults to the ratio of the two
+limbs' lengths (:func:`chain_scale`), ``s_r`` to the ratio of the roots' heights above the
+ground (:func:`root_scale`): a robot half as tall travels half as far. A mounted imitator's
+root does not travel (``s_r = 0``).
 """
 
 from __future__ import annotations
@@ -133,6 +136,8 @@ class EffectTargets:
         contact: (T, F) bool, the labels (:func:`~bodymap.effects.contacts.source_contacts`).
         pair_contact: (P,) index into ``contact_names`` of the label each pair follows, -1
             for none.
+        source: (T, P, 3) the demonstrator's points in the world (unscaled) [m].
+        source_heading: (T,) the demonstrator's heading yaw ``psi_a`` [rad].
     """
 
     pairs: tuple[EffectPair, ...]
@@ -147,6 +152,8 @@ class EffectTargets:
     contact_names: tuple[str, ...]
     contact: np.ndarray
     pair_contact: np.ndarray
+    source: np.ndarray
+    source_heading: np.ndarray
 
     @property
     def names(self) -> tuple[str, ...]:
@@ -168,6 +175,8 @@ class EffectTargets:
             "effect_heading_target": self.heading[idx],
             "contact_names": np.array(self.contact_names),
             "contact_source": self.contact[idx],
+            "effect_source": self.source[idx],
+            "effect_source_heading": self.source_heading[idx],
         }
 
 
@@ -215,10 +224,27 @@ def effect_targets(pairs: Sequence[EffectPair], demonstration: Any, robot: Any,
                               f"({', '.join(f for f in FOOT_POINTS if f in body.segment_names)})")
     states = np.asarray(demonstration.states, dtype=float)
     T, P = len(states), len(pairs)
-    tips = body.tips_rigid(states)
     rest_tips = body.tips_rigid(body.rest_state())
-    o_a = _points(body, tips, pairs)
-    o_a_rest = _points(body, rest_tips, pairs)[0]
+    feet_rest = [rest_tips[0, body.segment_index(f)] for f in FOOT_POINTS
+                 if f in body.segment_names]
+    body_height = -min(float(f[2]) for f in feet_rest) if feet_rest else 0.0
+    # the demonstrator: where it is, how tall (its root above its lowest foot), its points
+    if placement is not None:
+        r_a, psi_a = np.asarray(placement.root, dtype=float), np.asarray(placement.heading)
+        feet = [placement.tips[f] for f in FOOT_POINTS if f in placement.tips]
+        ground = min(float(f[:, 2].min()) for f in feet) if feet else 0.0
+        demo_height = float(r_a[0, 2]) - ground
+    else:
+        r_a, psi_a = np.zeros((T, 3)), np.zeros(T)
+        demo_height = body_height
+    size = demo_height / body_height if demo_height > 1e-6 and body_height > 1e-6 else 1.0
+    o_a = size * _points(body, body.tips_rigid(states), pairs)
+    if placement is not None:  # the clip's own markers where it has them: nothing clipped
+        turn_a = _rz(psi_a)
+        for k, p in enumerate(pairs):
+            if p.point in placement.tips:
+                o_a[:, k] = np.einsum("tji,tj->ti", turn_a, placement.tips[p.point] - r_a)
+    o_a_rest = size * _points(body, rest_tips, pairs)[0]
     # the imitator standing
     floating = standing_base is not None and bool(getattr(robot, "floating_base", False))
     robot.update(np.asarray(standing_state, dtype=float), standing_base if floating else None)
@@ -229,19 +255,9 @@ def effect_targets(pairs: Sequence[EffectPair], demonstration: Any, robot: Any,
     offsets = np.array([Rz0.T @ (robot.frame_position(p.frame) - r0) for p in pairs]
                        ).reshape(P, 3)
     scales = np.array([p.scale if p.scale is not None else
-                       chain_scale(body, p.point, robot, p.frame) for p in pairs])
+                       chain_scale(body, p.point, robot, p.frame) / size for p in pairs])
     relative = offsets[None] + scales[None, :, None] * (o_a - o_a_rest[None])
-    # the roots
-    if placement is not None:
-        r_a, psi_a = np.asarray(placement.root, dtype=float), np.asarray(placement.heading)
-        feet = [placement.tips[f] for f in FOOT_POINTS if f in placement.tips]
-        ground = min(float(f[:, 2].min()) for f in feet) if feet else 0.0
-        demo_height = float(r_a[0, 2]) - ground
-    else:
-        r_a, psi_a = np.zeros((T, 3)), np.zeros(T)
-        feet_rest = [rest_tips[0, body.segment_index(f)] for f in FOOT_POINTS
-                     if f in body.segment_names]
-        demo_height = -min(float(f[2]) for f in feet_rest) if feet_rest else 0.0
+    source = r_a[:, None, :] + np.einsum("tij,tpj->tpi", _rz(psi_a), o_a)
     s_r = root_scale(float(r0[2]), demo_height) if floating else 0.0
     turn = _rz(np.array([psi0 - psi_a[0]]))[0]
     root = r0[None] + s_r * (r_a - r_a[0]) @ turn.T
@@ -253,8 +269,9 @@ def effect_targets(pairs: Sequence[EffectPair], demonstration: Any, robot: Any,
         if placement is not None and all(n in placement.tips for n in names):
             foot_points = np.stack([placement.tips[n] for n in names], axis=1)
         else:  # the body's own tips, placed at the root
-            idx = [body.segment_index(n) for n in names]
-            foot_points = tips[:, idx] @ np.eye(3)
+            foot_points = r_a[:, None, :] + np.einsum(
+                "tij,tpj->tpi", _rz(psi_a),
+                size * _points(body, body.tips_rigid(states), [EffectPair(n, "") for n in names]))
         contact = source_contacts(foot_points, float(demonstration.dt),
                                   **(contact_options or {}))
     else:
@@ -277,4 +294,4 @@ def effect_targets(pairs: Sequence[EffectPair], demonstration: Any, robot: Any,
         absolute[on, k, 2] = r0[2] + offsets[k, 2]
     weights = np.array([p.weight for p in pairs], dtype=float)
     return EffectTargets(pairs, weights, scales, offsets, relative, absolute, root, heading,
-                         s_r, names, contact, pair_contact)
+                         s_r, names, contact, pair_contact, source, psi_a)
