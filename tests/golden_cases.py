@@ -21,6 +21,9 @@ PHYSICS_TOL = 0.05
 
 # wall-clock readings: they differ from run to run, so they are not pinned
 UNPINNED = ("qp_solve_time", "solve_time", "step_time", "controller_time", "wall_time")
+# series recorded since the golden files were written: a run has them beside the pinned
+# ones (test_golden compares the pinned keys and allows these, and only these, as extra)
+ADDED = ("velocity_saturated", "subgoal_lead")
 
 
 def _paper(name: str, world: str, controller: str) -> Callable[[], dict[str, np.ndarray]]:

@@ -1,11 +1,13 @@
 """Golden traces: the pinned runs (``golden_cases.CASES``) give the same arrays as when they
-were recorded, to 1e-12 (absolute and relative), with the same keys and shapes."""
+were recorded, to 1e-12 (absolute and relative), with the same keys and shapes; the only
+keys a run may have beyond the pinned ones are the series recorded since
+(``golden_cases.ADDED``)."""
 
 from __future__ import annotations
 
 import numpy as np
 import pytest
-from golden_cases import CASES, GOLDEN, pinned
+from golden_cases import ADDED, CASES, GOLDEN, pinned
 
 TOL = 1e-12
 
@@ -17,7 +19,7 @@ def test_trace_equals_golden(name):
     with np.load(path) as f:
         golden = {k: f[k] for k in f.files}
     got = pinned(CASES[name]())
-    assert sorted(got) == sorted(golden)
+    assert sorted(set(got) - set(ADDED)) == sorted(golden)
     for key, want in golden.items():
         have = got[key]
         assert have.shape == want.shape, key

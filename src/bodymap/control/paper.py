@@ -75,6 +75,11 @@ class PaperController:
             out[self._free] = self._hold
         return out
 
+    @property
+    def rate_caps(self) -> np.ndarray:
+        """Each DOF's cap on its change per step (m,) [rad/step] of the run (after ``reset``)."""
+        return self._cap
+
     def params(self) -> dict:
         rl = (dict(self.rate_limit) if isinstance(self.rate_limit, Mapping)
               else (None if math.isinf(self.rate_limit) else float(self.rate_limit)))

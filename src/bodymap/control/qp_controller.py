@@ -307,6 +307,12 @@ class QPController:
         self._ready = False
         self.info = _NO_STEP
 
+    @property
+    def rate_caps(self) -> np.ndarray:
+        """Each DOF's velocity bound per step (m,) [rad/step] of the run (after ``reset``):
+        ``min(rate_limit, v_max dt)``."""
+        return self.cap
+
     def _first_step(self, state: np.ndarray, base: np.ndarray | None) -> None:
         """Place the base (kinematic world), find the ground and the stance feet."""
         self._kin.start()  # nothing of a previous run

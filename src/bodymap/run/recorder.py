@@ -10,6 +10,10 @@ series is the situation after step ``k``; row 0 is the start (the reset's observ
 * the base pose each row observed: (K, 7) :attr:`RunResult.base` (position [m], quaternion
   xyzw; NaN rows where the world observed none), and as the series ``base_position`` (K, 3)
   and ``base_orientation`` (K, 4) from step 1 on (row 0 NaN, as every per-step series);
+* where impersistence happens (:func:`impersistence`, from the rows above at the end of the
+  run): ``velocity_saturated`` (K, m) bool, the DOFs whose commanded change was at the
+  controller's per-step velocity bound, and ``subgoal_lead`` (K,) [rad], how far the
+  demonstration's current target ran ahead of the pursued subgoal;
 * per name, the controller's values and the world's extras: one row per step that reported
   the name; a series reported by every step gets row 0 padded (NaN, or 0 for integers), one
   reported now and then is kept as reported. A name both the controller and the observation
@@ -150,6 +154,39 @@ class Recorder:
         return out, (self.base[:n].copy() if self._any_base else None)
 
 
+#: A DOF is at its velocity bound when its commanded change is within this fraction of it.
+SATURATION_RTOL = 1e-6
+
+
+def impersistence(state: np.ndarray, command: np.ndarray, subgoal: np.ndarray,
+                  target: np.ndarray, eps: np.ndarray, caps: np.ndarray | None
+                  ) -> dict[str, np.ndarray]:
+    """Where a run's imitator could not keep up, per row (row 0 is the start: none).
+
+    Args:
+        state: (K, m) the imitator's recorded states.
+        command: (K, m) the commands sent (the next joint state the controller asked for).
+        subgoal: (K, m) the subgoals pursued.
+        target: (K, m) the induced target of the demonstration's current step.
+        eps: (m,) the correspondence's DOF mask.
+        caps: (m,) the controller's bound on each DOF's change per step [rad/step]
+            (``inf``: none), or None (a controller without one: nothing saturates).
+
+    Returns:
+        ``velocity_saturated`` (K, m) bool: row ``k``'s command moved DOF ``j`` by at least
+        ``(1 - SATURATION_RTOL) caps_j`` from the state of row ``k - 1``; ``subgoal_lead``
+        (K,) [rad]: ``sum_j eps_j |target_kj - subgoal_kj|``, how far the demonstration ran
+        ahead of the subgoal pursued (0 for reactive subgoals, which pursue the target).
+    """
+    K, m = state.shape
+    sat = np.zeros((K, m), dtype=bool)
+    if caps is not None and K > 1:
+        c = np.asarray(caps, dtype=float)
+        sat[1:] = np.abs(command[1:] - state[:-1]) >= (1.0 - SATURATION_RTOL) * c
+    lead = np.abs(target - subgoal) @ np.asarray(eps, dtype=float)
+    return {"velocity_saturated": sat, "subgoal_lead": lead}
+
+
 def _observed(obs: Observation) -> dict[str, Any] | None:
     """The observation's per-step values by name: its extras, then its base pose."""
     if obs.base is None:
@@ -206,4 +243,5 @@ def read_summary(path: str | Path) -> dict[str, Any]:
     return json.loads(Path(path).read_text())
 
 
-__all__ = ["Recorder", "RunResult", "load_trace", "read_summary"]
+__all__ = ["SATURATION_RTOL", "Recorder", "RunResult", "impersistence", "load_trace",
+           "read_summary"]

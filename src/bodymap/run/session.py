@@ -10,7 +10,9 @@ One run, step by step (paper Sec. VI-A, immediate imitation):
 4. the world applies the command (and adopts that base pose) and returns an
    :class:`~bodymap.sim.observation.Observation`: the imitator's new state ``S^b(k)``, its
    base pose, extras;
-5. the recorder keeps row ``k`` (:class:`~bodymap.run.recorder.Recorder`);
+5. the recorder keeps row ``k`` (:class:`~bodymap.run.recorder.Recorder`); at the end,
+   where the imitator could not keep up (``velocity_saturated``, ``subgoal_lead``:
+   :func:`~bodymap.run.recorder.impersistence`);
 6. the run ends by its :class:`Termination` policy: converged once the demonstration is over
    and the final subgoal is reached within ``tol``; settled when the imitator stops moving
    or (``patience``) stops coming closer; else at ``max_steps`` (not converged).
@@ -37,7 +39,7 @@ from bodymap.correspondence import Correspondence
 from bodymap.errors import ConfigError
 from bodymap.metrics import METRICS, InducedMetrics
 from bodymap.motion.scripted import Demonstration
-from bodymap.run.recorder import Recorder, RunResult
+from bodymap.run.recorder import Recorder, RunResult, impersistence
 from bodymap.sim.observation import Observation
 from bodymap.subgoals import ReactiveSubgoals, SubgoalSource
 
@@ -266,6 +268,9 @@ def run_imitation(
         from bodymap.effects.positions import effect_arrays
 
         arrays.update(effect_arrays(effects, imitator, arrays["imitator_state"], base, idx, p))
+    arrays.update(impersistence(arrays["imitator_state"], arrays["command"],
+                                arrays["subgoal_state"], arrays["target_state"], eps,
+                                getattr(controller, "rate_caps", None)))
 
     # Impersistence count: steps of the demonstration at which the pursued subgoal was reached.
     demo_rows = slice(1, min(T, n))
