@@ -122,12 +122,29 @@ def _cmd_run(args: argparse.Namespace) -> int:
 
 
 def _cmd_compare(args: argparse.Namespace) -> int:
+    from bodymap.scenarios import SCENARIOS
+
+    grains = args.granularity
+    if args.scenario not in SCENARIOS or args.robot is not None:
+        from bodymap.compare_command import compare_motion_command
+
+        args.granularity = grains[0]
+        chosen = options_from_args(args)
+        _check_outputs(chosen)
+        return compare_motion_command(args.scenario, args.robot, args.map, chosen, grains,
+                                      settle=args.settle, progress=_progress)
     from bodymap.compare import compare_scenario
 
+    if len(grains) > 1 or args.map is not None:
+        raise ConfigError(f"compare {args.scenario}: a scenario compares one memory "
+                          f"(--granularity {','.join(grains)!r} names {len(grains)}) and has "
+                          "its own map (--map); several granularities and --map are for a "
+                          "motion clip with --robot")
+    args.granularity = grains[0]
     chosen = options_from_args(args)
     _check_outputs(chosen)
     cmp = compare_scenario(args.scenario, chosen.run, _subgoals(chosen), progress=_progress)
-    out = cmp.write(chosen.output.out)
+    out = cmp.write(chosen.output.out, figures=chosen.output.figures)
     print(cmp.headline() + f" -> {out}")
     return 0 if cmp.converged else 1
 
@@ -310,7 +327,18 @@ def _add_run_options(p: argparse.ArgumentParser) -> None:
                    help="qp: keep the CoM over the support polygon (default: on for a free base)")
 
 
-def _add_memory_options(p: argparse.ArgumentParser, source: bool = True) -> None:
+def _granularities(text: str) -> list[str]:
+    from bodymap.run.options import GRANULARITIES
+
+    grains = [g.strip() for g in text.split(",")]
+    if not grains or any(g not in GRANULARITIES for g in grains):
+        raise argparse.ArgumentTypeError(f"{text!r}: expected one or more of "
+                                         f"{', '.join(GRANULARITIES)}, comma-separated")
+    return list(dict.fromkeys(grains))
+
+
+def _add_memory_options(p: argparse.ArgumentParser, source: bool = True,
+                        many: bool = False) -> None:
     from bodymap.run.options import GRANULARITIES, SubgoalOptions
 
     sub = SubgoalOptions()
@@ -318,8 +346,16 @@ def _add_memory_options(p: argparse.ArgumentParser, source: bool = True) -> None
     if source:
         g.add_argument("--subgoals", choices=("reactive", "memory"), default="reactive",
                        help="reactive (the paper's, default) or a memory of subgoals")
-    g.add_argument("--granularity", choices=GRANULARITIES, default=sub.granularity,
-                   help=f"how the demonstration is cut into subgoals (default {sub.granularity})")
+    if many:
+        g.add_argument("--granularity", type=_granularities, default=[sub.granularity],
+                       metavar="G[,G...]",
+                       help=f"how the demonstration is cut into subgoals: "
+                            f"{', '.join(GRANULARITIES)}; a motion clip: one memory run per "
+                            f"granularity, comma-separated (default {sub.granularity})")
+    else:
+        g.add_argument("--granularity", choices=GRANULARITIES, default=sub.granularity,
+                       help=f"how the demonstration is cut into subgoals (default "
+                            f"{sub.granularity})")
     g.add_argument("--every", type=_positive_int, default=sub.every,
                    help=f"with --granularity every: one subgoal per this many steps "
                         f"(default {sub.every})")
@@ -363,11 +399,27 @@ def build_parser() -> argparse.ArgumentParser:
                    help="with --world pybullet: write an offscreen video of the run "
                         "(.gif, or .mp4 with imageio)")
     _add_memory_options(r)
-    cm = sub.add_parser("compare", help="reactive versus memory imitation of one scenario")
-    cm.add_argument("scenario", help="scenario name (see `bodymap scenarios`)")
+    cm = sub.add_parser("compare", help="reactive versus memory imitation of one scenario, "
+                        "or of a motion clip on a robot")
+    cm.add_argument("scenario", metavar="SCENARIO|MOTION",
+                    help="scenario name (see `bodymap scenarios`), or a motion file or "
+                         "shipped clip name with --robot")
     cm.add_argument("--out", required=True, help="output folder")
+    cm.add_argument("--robot", default=None,
+                    help="motion: the robot (as for retarget: a rig, a named robot, a URDF)")
+    cm.add_argument("--map", default=None, metavar="MAP",
+                    help="motion: correspondence file or ready-made map (default the robot's)")
+    cm.add_argument("--settle", type=_finite, default=None, metavar="S",
+                    help="motion: as for retarget (default 1 s reactive, until done with "
+                         "a memory)")
+    cm.add_argument("--allow-limit-targets", action="store_true",
+                    help="motion: run even if the map targets a joint outside its limits "
+                         "on more than 5%% of the clip's frames")
+    cm.add_argument("--no-figures", action="store_true", help="skip the PNG figures")
     _add_run_options(cm)
-    _add_memory_options(cm, source=False)
+    cm.add_argument("--video", default=None, metavar="PATH",
+                    help="with --world pybullet: one video per run (PATH's stem + -VARIANT)")
+    _add_memory_options(cm, source=False, many=True)
     cm.set_defaults(func=_cmd_compare, subgoals="memory")
     d = sub.add_parser("demo", help="run all eight paper scenarios into one report folder")
     d.add_argument("--out", default="bodymap-report", help="report folder (default bodymap-report)")

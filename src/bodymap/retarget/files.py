@@ -96,14 +96,20 @@ class Retargeting:
         formats to add (:mod:`bodymap.exports`: ``csv``, ``npz``, ``pkl``), with the world
         positions of ``links``."""
         with run_folder(out) as tmp:
-            self.run.write_into(tmp, figures=figures)
-            write_text(tmp / "joints.csv", self.csv_text())
-            write_text(tmp / "motion.json", self.motion_text())
+            self.write_into(tmp, figures=figures)
             if formats:
                 from bodymap.exports import RobotMotion, write_exports
 
                 write_exports(RobotMotion.from_retargeting(self, links), tmp, formats)
         return Path(out)
+
+    def write_into(self, folder: str | os.PathLike[str], figures: bool = True) -> Path:
+        """Write the run folder's files into ``folder`` (created if absent), as they are: a
+        part of a folder being staged (:meth:`write` stages it)."""
+        out = self.run.write_into(folder, figures=figures)
+        write_text(out / "joints.csv", self.csv_text())
+        write_text(out / "motion.json", self.motion_text())
+        return out
 
 
 def _check_output(out: Path) -> None:
