@@ -33,8 +33,9 @@ def write_clip_compare_png(cmp: Any, path: str | Path) -> None:
     """Draw ``cmp`` (a :class:`~bodymap.compare_motion.ClipComparison`) into ``path``.
 
     One row per effect point (at most :data:`MAX_POINTS`): left the top view (x, y), right
-    the side view (x, z), world frame [m]; black dashed: the demonstration (of the reactive
-    run, the same clip frames for every run), one colour per run. Last row: left, the number
+    the side view (x, z), the robot's root frame [m]; black dashed: the scaled demonstrator
+    (the clip's frames of the reactive run), grey dotted: the frames under the mapped joint
+    targets, one colour per run. Last row: left, the number
     of mapped DOFs at their velocity bound per step; right, the subgoal's lag behind the clip
     [rad]; the clip's end dotted.
     """
@@ -53,21 +54,31 @@ def write_clip_compare_png(cmp: Any, path: str | Path) -> None:
     variants = cmp.summary["variants"]
     for row, i in enumerate(points):
         demo = ref.reference[1:T + 1, i]  # the clip's frames (row 0 is the robot's start)
+        mapped = None if ref.mapped is None else ref.mapped[1:T + 1, i]
         for col, (a, b, view) in enumerate(((0, 1, "top"), (0, 2, "side"))):
             ax = axes[row, col]
             for name, p in runs.items():
                 pf = variants[name]["path_fidelity_m"]
-                label = f"{name} ({pf['per_point'][p.names[i]]:.3f} m)" if pf else name
+                pm = variants[name]["path_fidelity_to_mapped_m"]
+                label = name
+                if pf and pm:
+                    label = (f"{name}: {pf['per_point'][p.names[i]]:.3f} | "
+                             f"{pm['per_point'][p.names[i]]:.3f} m")
                 ax.plot(p.robot[:, i, a], p.robot[:, i, b], color=_COLORS.get(name, "0.4"),
                         lw=1.2, label=label)
-            ax.plot(demo[:, a], demo[:, b], color="k", ls="--", lw=1.2, label="demonstration")
+            ax.plot(demo[:, a], demo[:, b], color="k", ls="--", lw=1.2,
+                    label="demonstration (scaled)")
+            if mapped is not None:
+                ax.plot(mapped[:, a], mapped[:, b], color="0.5", ls=":", lw=1.0,
+                        label="mapped joint targets")
             ax.plot(*ref.robot[0, i, [a, b]], "o", color="0.3", ms=4)
             ax.set_aspect("equal", adjustable="datalim")
             ax.set_xlabel("x [m]")
             ax.set_ylabel("y [m]" if view == "top" else "z [m]")
             ax.set_title(f"{ref.names[i]}: {view} view", fontsize=9)
             if col == 0:
-                ax.legend(fontsize=7, loc="best", title="Frechet", title_fontsize=7)
+                ax.legend(fontsize=7, loc="best", title="Frechet: to demonstration | mapped",
+                          title_fontsize=7)
     ax_sat, ax_lead = axes[n, 0], axes[n, 1]
     for name, r in cmp.runs.items():
         a = r.run.arrays
@@ -86,7 +97,8 @@ def write_clip_compare_png(cmp: Any, path: str | Path) -> None:
         ax.legend(fontsize=7)
     ax_sat.set_title("where impersistence happens (dotted: the clip's end)", fontsize=9)
     fig.suptitle(f"{cmp.summary['motion']} -> {cmp.summary['robot']} "
-                 f"({cmp.summary['world']}, {cmp.summary['controller']}): effect-point paths",
+                 f"({cmp.summary['world']}, {cmp.summary['controller']}): effect-point paths "
+                 "in the root frame",
                  fontsize=10)
     fig.tight_layout()
     buf = io.BytesIO()

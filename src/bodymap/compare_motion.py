@@ -7,12 +7,14 @@ granularity asked for (``every``, ``keypoints``, ``end``), each into its own run
 then measured the same way (``compare.json``):
 
 * **Path fidelity** per effect point [m]: the discrete Frechet distance
-  (:func:`bodymap.compare.discrete_frechet`) between the robot's point path and the
-  demonstration's (:mod:`bodymap.point_paths`: the map's ``[[effects]]`` points when the
-  trace has them, else the robot's hands and feet by FK). Both paths are resampled to at
-  most 5 mm between samples first (:func:`bodymap.compare.resample`). The Frechet distance
-  re-times freely, so a run that lags but traces the whole path scores near 0 and one that
-  cuts a loop short scores about the size of the shortcut; ``mean_m`` over the points is the
+  (:func:`bodymap.compare.discrete_frechet`) between the robot's point path and the scaled
+  demonstrator's, in the root frame (:mod:`bodymap.point_paths`: the map's ``[[effects]]``
+  pairs, else the robot's hands and feet paired with the demonstrator's hands and ankles),
+  and beside it against the *mapped* path (the frames under the induced joint targets: what
+  the map asks, without the map's own error). Both paths are resampled to at most 5 mm
+  between samples first (:func:`bodymap.compare.resample`). The Frechet distance re-times
+  freely, so a run that lags but traces the whole path scores near 0 and one that cuts a
+  loop short scores about the size of the shortcut; ``mean_m`` over the points is the
   headline.
 * **Subgoals reached**: every clip frame's induced target (the mapped DOFs clipped to the
   joint limits) counts as reached if the robot came within ``reach_tol`` of it (induced L1,
@@ -42,7 +44,7 @@ import numpy as np
 from bodymap.compare import discrete_frechet, resample, subgoals_reached
 from bodymap.errors import ConfigError
 from bodymap.fileio import run_folder, write_json
-from bodymap.point_paths import SOURCES, PointPaths, point_paths
+from bodymap.point_paths import SOURCES, PointPaths, point_paths, with_default_pairs
 from bodymap.run.options import GRANULARITIES, RunOptions, SubgoalOptions
 
 #: Largest gap [m] between path samples before the Frechet distance is taken.
@@ -52,9 +54,13 @@ MAX_SAMPLES = 3000
 
 DEFINITIONS = {
     "path_fidelity_m": "per effect point, the discrete Frechet distance [m] between the "
-                       "robot's path and the demonstration's (prefixed with the robot's "
-                       "start), both resampled to at most spacing_m between samples; mean_m "
-                       "and max_m over the points",
+                       "robot's path and the scaled demonstrator's (effect_target), both in "
+                       "the root frame, the demonstrator's prefixed with the robot's start, "
+                       "both resampled to at most spacing_m between samples; mean_m and "
+                       "max_m over the points",
+    "path_fidelity_to_mapped_m": "the same against the mapped path: the robot's frames "
+                                 "under the induced joint targets (mapped DOFs clipped to "
+                                 "the joint limits), what the map asks of the joints",
     "subgoals": "each clip frame's induced target (mapped DOFs clipped to the joint limits) "
                 "is reached if sum_j eps_j |S_b_j(k) - g_j| <= reach_tol at some row k at or "
                 "after its frame: during_clip (k within the clip) and by_end",
@@ -81,13 +87,18 @@ def variant_names(granularities: Sequence[str]) -> tuple[str, ...]:
 
 
 def frechet_per_point(paths: PointPaths, spacing: float = SPACING,
-                      max_samples: int = MAX_SAMPLES) -> dict[str, float]:
-    """The discrete Frechet distance [m] of each point's robot path against its reference,
-    both resampled (:func:`bodymap.compare.resample`) to at most ``spacing`` between samples
-    (more if a path would need more than ``max_samples``)."""
-    out = {}
+                      max_samples: int = MAX_SAMPLES, against: str = "reference"
+                      ) -> dict[str, float]:
+    """The discrete Frechet distance [m] of each point's robot path against its reference
+    (``against="mapped"``: its mapped path), both resampled
+    (:func:`bodymap.compare.resample`) to at most ``spacing`` between samples (more if a path
+    would need more than ``max_samples``)."""
+    ref = paths.reference if against == "reference" else paths.mapped
+    out: dict[str, float] = {}
+    if ref is None:
+        return out
     for i, name in enumerate(paths.names):
-        P, Q = paths.robot[:, i], paths.reference[:, i]
+        P, Q = paths.robot[:, i], ref[:, i]
         longest = max(float(np.linalg.norm(np.diff(X, axis=0), axis=1).sum()) for X in (P, Q))
         h = max(spacing, longest / max_samples)
         out[name] = discrete_frechet(resample(P, h), resample(Q, h))
@@ -101,8 +112,16 @@ def _stats(x: np.ndarray) -> dict[str, float | None]:
             else {"mean": None, "max": None})
 
 
-def measure(r: Any, reach_tol: float, paths: PointPaths | None,
-            frechet: dict[str, float] | None, note: str | None = None) -> dict[str, Any]:
+def _fidelity(frechet: dict[str, float] | None) -> dict[str, Any] | None:
+    if not frechet:
+        return None
+    return {"per_point": frechet, "mean_m": float(np.mean(list(frechet.values()))),
+            "max_m": float(np.max(list(frechet.values())))}
+
+
+def measure(r: Any, reach_tol: float, frechet: dict[str, float] | None,
+            to_mapped: dict[str, float] | None = None, note: str | None = None
+            ) -> dict[str, Any]:
     """One run's entry of ``compare.json`` (module doc)."""
     s = r.summary
     rs = s["retarget"]
@@ -130,10 +149,8 @@ def measure(r: Any, reach_tol: float, paths: PointPaths | None,
         "wall_time_s": s["wall_time_s"],
         "subgoals": {"of": len(frames), "during_clip": int((during >= 0).sum()),
                      "by_end": int((by_end >= 0).sum())},
-        "path_fidelity_m": None if frechet is None else {
-            "per_point": frechet,
-            "mean_m": float(np.mean(list(frechet.values()))),
-            "max_m": float(np.max(list(frechet.values())))},
+        "path_fidelity_m": _fidelity(frechet),
+        "path_fidelity_to_mapped_m": _fidelity(to_mapped),
         "metrics": s["metrics"],
         "tracking_rms_rad": rs["tracking"]["rms_error_rad"],
         "joint_limits_held": rs["joint_limits"]["held"],
@@ -232,43 +249,45 @@ def compare_motion(motion: str | os.PathLike[str], robot: Any, mapping: Any = No
     mem = memory or SubgoalOptions()
     names = variant_names(granularities)
     rt = Retargeter(robot, mapping, opt, settle=settle)
+    # the hands and feet as effect pairs where the map has none (recorded; with the QP's
+    # effect weight at 0, the default, they change nothing of the motion)
+    source = "effects" if rt.correspondence.effects else "default"
+    rt.correspondence = with_default_pairs(rt.correspondence, rt.demonstrator, rt.imitator)
     runs: dict[str, Any] = {}
     for k, name in enumerate(names, 1):
         t0 = time.perf_counter()
-        source = None if name == "reactive" else make_subgoals(dataclasses.replace(
+        subgoals = None if name == "reactive" else make_subgoals(dataclasses.replace(
             mem, kind="memory", granularity=name.split("-", 1)[1]))
         if _with_video(opt, name) is not opt:
             rt.options = _with_video(opt, name)
-        runs[name] = r = rt.run(motion, source, progress=progress)
+        runs[name] = r = rt.run(motion, subgoals, progress=progress)
         rt.options = opt
         if log:
             log(f"[{k}/{len(names)}] {name}: {r.summary['steps']} steps, converged="
                 f"{r.summary['converged']} ({time.perf_counter() - t0:.1f} s)")
-    return measure_runs(runs, motion, mem.reach_tol, opt)
+    return measure_runs(runs, motion, mem.reach_tol, opt, source)
 
 
 def measure_runs(runs: dict[str, Any], motion: Any, reach_tol: float,
-                 options: RunOptions) -> ClipComparison:
-    """Measure finished runs of one clip (``runs``: variant name -> Retargeting)."""
+                 options: RunOptions, source: str = "effects") -> ClipComparison:
+    """Measure finished runs of one clip (``runs``: variant name -> Retargeting; ``source``:
+    where the effect pairs came from, :data:`bodymap.point_paths.SOURCES`)."""
     paths: dict[str, PointPaths | None] = {}
     variants: dict[str, Any] = {}
     for name, r in runs.items():
-        note = None
+        note = to_mapped = None
         try:
-            paths[name] = p = point_paths(r)
+            paths[name] = p = point_paths(r, source)
             frechet = frechet_per_point(p)
+            to_mapped = frechet_per_point(p, against="mapped")
         except ConfigError as e:
             paths[name], frechet, note = None, None, str(e)
-        variants[name] = measure(r, reach_tol, paths[name], frechet, note)
+        variants[name] = measure(r, reach_tol, frechet, to_mapped, note)
     first = next(iter(runs.values()))
-    source = next((p.source for p in paths.values() if p is not None), None)
-    ratios: dict[str, float | None] = {}
-    react = variants.get("reactive", {}).get("path_fidelity_m")
-    for name, e in variants.items():
-        if name != "reactive" and react is not None and e["path_fidelity_m"] is not None:
-            m = e["path_fidelity_m"]["mean_m"]
-            ratios[name] = react["mean_m"] / m if m > 0 else (math.inf if react["mean_m"] > 0
-                                                             else None)
+    if all(p is None for p in paths.values()):
+        source = None
+    ratios = _ratios(variants, "path_fidelity_m")
+    ratios_mapped = _ratios(variants, "path_fidelity_to_mapped_m")
     s = first.summary
     summary = {
         "format": "bodymap-compare-motion/1",
@@ -290,8 +309,21 @@ def measure_runs(runs: dict[str, Any], motion: Any, reach_tol: float,
         "options": _json_safe(dataclasses.asdict(options)),
         "variants": variants,
         "path_fidelity_ratio_reactive_over_memory": ratios,
+        "path_fidelity_to_mapped_ratio_reactive_over_memory": ratios_mapped,
     }
     return ClipComparison(runs, paths, _json_safe(summary))
+
+
+def _ratios(variants: dict[str, Any], key: str) -> dict[str, float | None]:
+    """The reactive run's mean ``key`` over each memory run's."""
+    out: dict[str, float | None] = {}
+    react = variants.get("reactive", {}).get(key)
+    for name, e in variants.items():
+        if name != "reactive" and react is not None and e[key] is not None:
+            m = e[key]["mean_m"]
+            out[name] = react["mean_m"] / m if m > 0 else (math.inf if react["mean_m"] > 0
+                                                          else None)
+    return out
 
 
 def _json_safe(v: Any) -> Any:
