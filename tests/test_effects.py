@@ -200,3 +200,21 @@ def test_contact_options_are_checked():
         source_contacts(p, 0.1, height=0.1, height_off=0.05)
     with pytest.raises(ConfigError, match="dt="):
         source_contacts(p, 0.0)
+
+
+# ---------------------------------------------------------------------------- limbs
+def test_limb_angles_by_hand():
+    from bodymap.effects.limbs import limb_angles, limb_base
+
+    body = get_body("humanoid")
+    assert limb_base(body, "LK") == "LH" and limb_base(body, "LH") == "LPv"
+    assert limb_base(body, "LS") == "LCl" and limb_base(body, "torso") == "root"
+    names = ["LH->knee", "LK->ankle"]
+    # the human's shank straight down; the robot's 30 deg forward, and the robot faces +y
+    src = np.array([[[0.0, 0.0, 0.5], [0.0, 0.0, 0.0]]])
+    s30 = math.sin(math.radians(30))
+    c30 = math.cos(math.radians(30))
+    pos = np.array([[[0.0, 0.0, 0.5], [0.0, 0.4 * s30, 0.5 - 0.4 * c30]]])  # forward = +y
+    ang = limb_angles(body, names, src, np.zeros(1), pos, np.array([math.pi / 2]))
+    assert set(ang) == {"left shank"}  # the thigh's base (LPv) is not paired
+    assert ang["left shank"][0] == pytest.approx(30.0)

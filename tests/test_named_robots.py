@@ -222,7 +222,15 @@ def test_g1_map_covers_legs_waist_and_arms_and_no_head():
     assert {"waist_roll_joint", "waist_pitch_joint"} <= mapped
     for row in ("head.theta", "head.phi"):
         assert not C.matrix[C.rows.index(row)].any()
-    assert np.allclose(C.offset, load_imitator("g1").standing)
+    # the offset is a pose the G1 stands on: within its limits, both soles flat on the
+    # ground (every contact corner of each foot within 1 mm of the lowest)
+    g1 = load_imitator("g1").model
+    assert g1.within_limits(C.offset)
+    from bodymap.standing import foot_report, standing_base
+
+    report = foot_report(g1, C.offset, standing_base(g1, C.offset), 1e-3)
+    assert [f["contact"] for f in report.values()] == ["flat", "flat"]
+    assert max(abs(f["height_m"]) for f in report.values()) < 1e-3
 
 
 def test_go2_map_is_the_a1_map_on_the_go2_s_joints():

@@ -337,12 +337,17 @@ def example_robot_urdf(rel: str, cache: str | os.PathLike[str] | None = None) ->
 #: The G1 standing upright [rad]: knees slightly bent, hip pitch + knee + ankle pitch = 0 so
 #: that the soles are level (the file's +-0.1749 rad pitch offsets at the hip roll and knee
 #: joints cancel), the pitch split so that the CoM is over the middle of the feet; arms
-#: hanging, elbows a little bent (the G1's elbow is 0 at a right angle, +pi/2 straight).
+#: hanging straight down (the G1's elbow is 0 at a right angle, +pi/2 straight; its upper
+#: arm at zero points 5 deg forward and 2 deg out, which the shoulder pitch and roll undo):
+#: the human's rest pose, so that each limb's direction follows the human's
+#: (the humanoid-g1 map's [offset]).
 G1_STANDING: dict[str, float] = {
-    **{f"{side}_hip_pitch_joint": -0.15 for side in ("left", "right")},
-    **{f"{side}_knee_joint": 0.35 for side in ("left", "right")},
-    **{f"{side}_ankle_pitch_joint": -0.20 for side in ("left", "right")},
-    **{f"{side}_elbow_joint": 1.25 for side in ("left", "right")},
+    **{f"{side}_hip_pitch_joint": -0.05 for side in ("left", "right")},
+    **{f"{side}_knee_joint": 0.1 for side in ("left", "right")},
+    **{f"{side}_ankle_pitch_joint": -0.05 for side in ("left", "right")},
+    **{f"{side}_elbow_joint": 1.5 for side in ("left", "right")},
+    **{f"{side}_shoulder_pitch_joint": 0.085 for side in ("left", "right")},
+    "left_shoulder_roll_joint": -0.035, "right_shoulder_roll_joint": 0.035,
 }
 
 #: The Go2 on bent legs like the a1 [rad]: hips level, thighs 0.8 (front) / 1.0 (rear), calves

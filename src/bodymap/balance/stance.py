@@ -59,6 +59,9 @@ class HeldFeet:
         self._zero.setflags(write=False)
         self._clock = 0
         self._drifting = True  # look at the first step
+        # a full correction (foot_gain 1: each step takes the whole drift back) looks every
+        # step; a partial one every few steps while nothing drifts
+        self._every = 1 if self._gain >= 1.0 else _DRIFT_EVERY
         self._layouts: dict[tuple[int, ...], tuple[Any, ...]] = {}
         self.held: tuple[int, ...] = ()
         self.frames: list[tuple[int, int]] = []  # (foot, hold frame) of the held feet
@@ -122,7 +125,7 @@ class HeldFeet:
             return zero
         # without drift, look again only every few steps (drift builds up slowly)
         self._clock += 1
-        if not self._drifting and self._clock % _DRIFT_EVERY:
+        if not self._drifting and self._clock % self._every:
             return zero
         free_xy = self._free_xy
         b, held, rows, out, E = self._buffers

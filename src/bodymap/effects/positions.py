@@ -64,6 +64,7 @@ def effect_arrays(targets: EffectTargets, robot: Any, states: np.ndarray,
     out = targets.arrays(idx)
     x, root, yaw = frame_positions(robot, states, bases, targets.frames)
     out["effect_position"] = x
+    out["effect_heading"] = yaw
     w = targets.weights
     out["metric_effect"] = effect_metric(relative_positions(x, root, yaw),
                                          targets.relative[idx], w, p)

@@ -53,7 +53,11 @@ from bodymap.effects.contacts import source_contacts
 from bodymap.effects.pairs import FOOT_POINTS, ROOT, EffectPair
 from bodymap.errors import ConfigError, UnknownNameError
 
-__all__ = ["EffectTargets", "chain_scale", "effect_targets", "root_scale", "yaw_of"]
+#: Steps before a demonstrator foot lands from which the frame that follows it is aimed at the
+#: ground (the QP's frames lag their targets by about a step).
+LANDING_LEAD = 2
+
+__all__ = ["LANDING_LEAD", "EffectTargets", "chain_scale", "effect_targets", "root_scale", "yaw_of"]
 
 
 def yaw_of(R: np.ndarray) -> float:
@@ -289,8 +293,12 @@ def effect_targets(pairs: Sequence[EffectPair], demonstration: Any, robot: Any,
         absolute = absolute + shift
     # while its demonstrator foot is in contact a frame is on the ground: at the height it
     # stands at (the ground of the standing pose is z = 0)
+    # (and from LANDING_LEAD steps before it lands: the frame lags its target by a step or
+    # two, and is then down when the label comes on)
     for k in np.flatnonzero(pair_contact >= 0):
-        on = contact[:, pair_contact[k]]
+        on = contact[:, pair_contact[k]].copy()
+        for lead in range(1, LANDING_LEAD + 1):
+            on[:-lead] |= contact[lead:, pair_contact[k]]
         absolute[on, k, 2] = r0[2] + offsets[k, 2]
     weights = np.array([p.weight for p in pairs], dtype=float)
     return EffectTargets(pairs, weights, scales, offsets, relative, absolute, root, heading,

@@ -191,8 +191,10 @@ class Retargeter:
                                   "not finite")
         im = self.imitator
         counts = target_limit_counts(C, targets, im.lower, im.upper)
+        # with the effect term the joint targets are one term of several: the effects carry
+        # the motion, the QP's box the limits (a warning, not a refusal)
         warned = check_targets(counts, len(targets), self.map_source, im.name,
-                               opt.allow_limit_targets)
+                               opt.allow_limit_targets or _effect_term(opt, C))
         return _Prepared(clip, seen, im, C, self.map_source, opt, fk, self.start, counts,
                          (*self.warnings, *self.start.warnings, *warned))
 
@@ -265,8 +267,10 @@ def _controller(job: _Prepared, dt: float) -> Any:
         # the feet keep the demonstrator's timing; the kinematic world records the CoM's
         # margin rather than holding the CoM back over one foot (a human walk's CoM is
         # over no foot for long: its balance is dynamic)
+        # (and a foot the demonstrator puts down is put down at once: its whole drift from
+        # the ground is corrected in the step)
         rate = math.inf
-        balance = dataclasses.replace(balance, com_support=False)
+        balance = dataclasses.replace(balance, com_support=False, foot_gain=1.0)
     return make_controller(
         opt.controller,
         # a clip's targets never pass through the standing pose: feet go up when the
@@ -276,11 +280,16 @@ def _controller(job: _Prepared, dt: float) -> Any:
         effects=job.C.effects, limit_margin=PHYSICS_LIMIT_MARGIN if physics else 0.0)
 
 
+def _effect_term(options: RunOptions, C: Correspondence) -> bool:
+    """The run's QP has an effect term (an effect weight > 0 and the map's effect pairs)."""
+    opt = options.controller
+    w = opt.weights if opt.weights is not None else (1.0, 0.0, 0.0, 0.0)
+    return opt.kind == "qp" and len(w) == 4 and w[3] > 0 and bool(C.effects)
+
+
 def _follows_contacts(job: _Prepared) -> bool:
     """The QP's effect term is on and the map's effects follow the demonstrator's contacts."""
-    opt = job.options.controller
-    w = opt.weights if opt.weights is not None else (1.0, 0.0, 0.0, 0.0)
-    return (opt.kind == "qp" and len(w) == 4 and w[3] > 0
+    return (_effect_term(job.options, job.C)
             and any(p.contact is not None for p in job.C.effects))
 
 

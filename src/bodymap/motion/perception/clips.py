@@ -33,7 +33,9 @@ class ClipPlacement(NamedTuple):
     """Where the clip's demonstrator is in the world, frame by frame (the demonstration's
     frames, z up) [m]: the root marker's position (T, 3), the heading yaw (T,) [rad] of the
     pelvis heading frame (0 where the map has no heading) and the world position (T, 3) of
-    the marker each perceived segment points to (its tip), by segment."""
+    each segment's tip a marker gives, by segment: the marker each perceived segment points
+    to, and the marker it starts from as the tip of the segment it is mounted on (a hip
+    marker: the pelvis segment's tip)."""
 
     root: np.ndarray
     heading: np.ndarray
@@ -56,6 +58,15 @@ def _placement(clip: MotionClip, body: Body, marker_map: MarkerMap) -> ClipPlace
     at the body's root starts from (the humanoid's torso, the V's arms: DeepMimic's
     ``root``, a BVH's hips)."""
     tips = {seg: marker_points(clip, b) for seg, (_, b) in marker_map.segments.items()}
+    # a segment's start marker is also the tip of the segment it hangs from through
+    # zero-length mounts (the hips' markers: the pelvis segments' tips; the shoulders': the
+    # clavicles')
+    for seg, (a, _) in marker_map.segments.items():
+        i = body.parent_index[body.segment_index(seg)]
+        while i >= 0 and body.segments[i].length == 0.0 and i != body.root:
+            i = body.parent_index[i]
+        if i >= 0 and i != body.root:
+            tips.setdefault(body.segment_names[i], marker_points(clip, a))
     bases = body.fk_rigid(body.rest_state()).base
     starts = [a for seg, (a, _) in marker_map.segments.items()
               if not np.any(bases[body.segment_index(seg)])]
