@@ -73,13 +73,14 @@ def _rz(yaw: np.ndarray) -> np.ndarray:
     return R
 
 
-def _segment_length(body: Body, point: str) -> float:
+def _segment_length(body: Body, point: str, rest: Any = None) -> float:
     """Length [m] of the demonstrator's limb to ``point``'s tip: the distances between the
     successive joints (bases of the movable segments) on the path from the root, and from
-    the last to the tip (as :func:`_frame_chain_length` measures the imitator's)."""
+    the last to the tip (as :func:`_frame_chain_length` measures the imitator's); ``rest``:
+    the body's rigid FK at rest, if already computed."""
     if point == ROOT:
         return 0.0
-    pts = body.fk_rigid(body.rest_state())
+    pts = body.fk_rigid(body.rest_state()) if rest is None else rest
     i = body.segment_index(point)
     chain = [pts.tip[i]]
     while i >= 0:
@@ -108,11 +109,11 @@ def _frame_chain_length(robot: Any, frame: str) -> float:
     return total
 
 
-def chain_scale(body: Body, point: str, robot: Any, frame: str) -> float:
+def chain_scale(body: Body, point: str, robot: Any, frame: str, rest: Any = None) -> float:
     """The default scale of a pair: the imitator limb's length over the demonstrator's
     (:func:`_frame_chain_length` / the movable segments to the point); 1 where either has
-    no limb (a root, a frame on the trunk)."""
-    a, b = _segment_length(body, point), _frame_chain_length(robot, frame)
+    no limb (a root, a frame on the trunk). ``rest``: the body's rigid FK at rest."""
+    a, b = _segment_length(body, point, rest), _frame_chain_length(robot, frame)
     return b / a if a > 1e-9 and b > 1e-9 else 1.0
 
 
@@ -258,8 +259,10 @@ def effect_targets(pairs: Sequence[EffectPair], demonstration: Any, robot: Any,
     Rz0 = _rz(np.array([psi0]))[0]
     offsets = np.array([Rz0.T @ (robot.frame_position(p.frame) - r0) for p in pairs]
                        ).reshape(P, 3)
+    rest_fk = body.fk_rigid(body.rest_state())
     scales = np.array([p.scale if p.scale is not None else
-                       chain_scale(body, p.point, robot, p.frame) / size for p in pairs])
+                       chain_scale(body, p.point, robot, p.frame, rest_fk) / size
+                       for p in pairs])
     relative = offsets[None] + scales[None, :, None] * (o_a - o_a_rest[None])
     source = r_a[:, None, :] + np.einsum("tij,tpj->tpi", _rz(psi_a), o_a)
     s_r = root_scale(float(r0[2]), demo_height) if floating else 0.0
