@@ -86,3 +86,20 @@ def test_the_g1_s_limbs_point_as_the_human_s():
     ang0 = limb_angles(rt.demonstrator, b["effect_names"], b["effect_source"],
                        b["effect_source_heading"], b["effect_position"], b["effect_heading"])
     assert np.mean([np.median(v[:T]) for v in ang0.values()]) > np.mean(list(med.values()))
+
+
+def test_a_large_perception_residual_is_on_the_printed_line(tmp_path, capsys):
+    from bodymap.cli import main
+
+    # the punch outruns the humanoid's ranges (its knees), the walk does not
+    assert main(["retarget", "humanoid3d_punch.txt", "--robot", "a1", "--max-steps", "5",
+                 "--out", str(tmp_path / "p")]) in (0, 1)
+    line = capsys.readouterr().out
+    assert "perception clipped" in line and "residual up to" in line
+    import json
+
+    per = json.loads((tmp_path / "p" / "summary.json").read_text())["retarget"]["perception"]
+    worst = max(per["max_residual_deg_by_segment"], key=per["max_residual_deg_by_segment"].get)
+    assert f"{worst} {per['max_residual_deg']:.0f}" in line
+    main(["retarget", WALK, "--robot", "a1", "--max-steps", "5", "--out", str(tmp_path / "w")])
+    assert "perception clipped" not in capsys.readouterr().out

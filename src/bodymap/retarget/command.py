@@ -10,6 +10,9 @@ from bodymap.retarget.runner import retarget
 from bodymap.run.options import OutputOptions, RunOptions
 from bodymap.subgoals import SubgoalSource
 
+#: A perception residual above this [deg] is printed on the run's line (per segment).
+PRINTED_RESIDUAL_DEG = 5.0
+
 
 def retarget_command(motion: str, robot: str, mapping: str | None, options: RunOptions,
                      subgoals: SubgoalSource | None, output: OutputOptions, *,
@@ -40,6 +43,14 @@ def retarget_command(motion: str, robot: str, mapping: str | None, options: RunO
         parts.append(f"max tilt {bal['max_tilt_deg']:.1f} deg{' (FELL)' if bal['fell'] else ''}")
     if bal.get("com_margin_m", {}).get("min") is not None:
         parts.append(f"min CoM margin {bal['com_margin_m']['min'] * 1000:.1f} mm")
+    per = s["perception"]
+    if per["max_residual_deg"] > PRINTED_RESIDUAL_DEG:  # the clip outran the humanoid's ranges
+        worst = sorted(per["max_residual_deg_by_segment"].items(), key=lambda kv: -kv[1])[:3]
+        parts.append(f"perception clipped {per['clipped_frames']} of {s['clip_frames']} "
+                     f"frames, residual up to " + ", ".join(f"{k} {v:.0f}" for k, v in worst
+                                                           if v > PRINTED_RESIDUAL_DEG)
+                     + " deg" + (" (the effect targets follow the clip's markers)"
+                                 if "effect" in r.summary["metrics"] else ""))
     print(", ".join(parts) + f" -> {output.out}")
     outside = {k: v for k, v in s["map"]["targets_outside_limits"]["per_dof"].items() if v}
     if outside:

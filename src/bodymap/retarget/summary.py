@@ -85,7 +85,10 @@ def _summary(job: Any, r: Retargeting, loop_time: float, T: int) -> dict[str, An
         "demonstrator": job.seen.demonstration.body.name,
         "perception": {"fk": info.fk, "clipped_frames": info.clipped_frames,
                        "held_frame_dofs": int(np.count_nonzero(info.held)),
-                       "max_residual_deg": math.degrees(info.max_residual)},
+                       "max_residual_deg": math.degrees(info.max_residual),
+                       "max_residual_deg_by_segment": {
+                           seg: math.degrees(float(r)) for seg, r in
+                           zip(info.segments, info.residual.max(axis=0, initial=0.0))}},
         "robot": {"name": im.name, "kind": im.kind, "urdf": None if im.urdf is None
                   else str(im.urdf), "floating_base": im.floating_base,
                   "joint_names": list(im.joint_names),
