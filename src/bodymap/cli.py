@@ -74,7 +74,10 @@ def options_from_args(args: argparse.Namespace) -> _Chosen:
                                      rate_limit=args.rate_limit,
                                      weights=getattr(args, "weights", None),
                                      norm=getattr(args, "norm", None),
-                                     solver=getattr(args, "solver", None)),
+                                     solver=getattr(args, "solver", None),
+                                     self_collision=getattr(args, "self_collision", None),
+                                     collision_margin=getattr(args, "collision_margin", None),
+                                     ground=getattr(args, "ground", None)),
         balance=balance_opt, max_steps=args.max_steps, tol=args.tol, fk=args.fk,
         seed=args.seed, start_noise=args.start_noise,
         allow_limit_targets=bool(getattr(args, "allow_limit_targets", False)))
@@ -325,6 +328,14 @@ def _add_run_options(p: argparse.ArgumentParser) -> None:
                    help="qp: daqp (default), osqp, or qpsolvers:BACKEND")
     c.add_argument("--balance", action=argparse.BooleanOptionalAction, default=None,
                    help="qp: keep the CoM over the support polygon (default: on for a free base)")
+    c.add_argument("--self-collision", action="store_true", default=None,
+                   help="qp: keep the robot's links --collision-margin apart (its URDF's "
+                        "collision shapes)")
+    c.add_argument("--collision-margin", type=_finite, default=None, metavar="M",
+                   help="qp: distance kept between links with --self-collision [m] (default "
+                        "0.005)")
+    c.add_argument("--ground", action="store_true", default=None,
+                   help="qp: keep every link of a free-standing robot above the ground")
 
 
 def _granularities(text: str) -> list[str]:

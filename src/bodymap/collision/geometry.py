@@ -13,8 +13,14 @@ neither a cheap distance nor an inside. Each shape also gets
   at :data:`RIM_POINTS` angles each (below the true rim by at most ``r (1 - cos(pi /
   RIM_POINTS))``, 0.5 % of the radius), a convex hull's vertices; any other shape its local
   bounding box's 8 corners (a conservative point: never above the shape's lowest one);
-* a **bounding sphere** (centre in the parent joint's frame, radius), for the broad phase
+* a **bounding sphere** (centre in the parent joint's frame, radius) and a **bounding
+  capsule** (a segment along the points' principal axis and a radius), for the broad phase
   of distances and of the ground.
+
+Each shape also has a few **ground points** (a subset of its points: a sphere's centre, a
+capsule's ends, a box's corners, 8 points on each rim of a cylinder, the vertices of a hull
+that are extreme along :data:`GROUND_DIRECTIONS` directions): the points that may become
+the lowest when the shape turns, for the ground's linearised rows.
 
 The result is computed once per version of the file (:func:`bodymap.fileio.parsed`) and
 shared: callers do not modify it (each :class:`~bodymap.collision.CollisionModel` makes its
@@ -33,10 +39,13 @@ import pinocchio as pin
 from bodymap.errors import RobotLoadError
 from bodymap.native_output import quiet_native_output
 
-__all__ = ["RIM_POINTS", "CollisionGeometry", "collision_geometry", "shape_points"]
+__all__ = ["GROUND_DIRECTIONS", "RIM_POINTS", "CollisionGeometry", "collision_geometry",
+           "shape_points"]
 
 #: Points sampled on each rim of a cylinder, for its lowest point.
 RIM_POINTS = 32
+#: Directions along which a hull's extreme vertices are its ground points.
+GROUND_DIRECTIONS = 48
 
 
 @dataclass(frozen=True)
@@ -54,6 +63,11 @@ class CollisionGeometry:
         start: (G + 1,) shape g's points are ``points[start[g]:start[g + 1]]``.
         center: (G, 3) bounding sphere centres in the joint frames [m].
         bound: (G,) bounding sphere radii [m] (every point's distance plus its radius).
+        segment: (G, 2, 3) the bounding capsules' segment ends in the joint frames [m].
+        capsule: (G,) the bounding capsules' radii [m].
+        ground: (M,) indices into ``points`` of every shape's ground points, shape after
+            shape (shape g's are ``ground[ground_start[g]:ground_start[g + 1]]``).
+        ground_start: (G + 1,) offsets into ``ground``.
     """
 
     model: pin.GeometryModel
@@ -65,6 +79,43 @@ class CollisionGeometry:
     start: np.ndarray
     center: np.ndarray
     bound: np.ndarray
+    segment: np.ndarray
+    capsule: np.ndarray
+    ground: np.ndarray
+    ground_start: np.ndarray
+
+
+def _directions(n: int) -> np.ndarray:
+    """(n, 3) unit vectors spread over the sphere (a Fibonacci lattice)."""
+    i = np.arange(n) + 0.5
+    phi = np.arccos(1.0 - 2.0 * i / n)
+    theta = math.pi * (1.0 + 5.0 ** 0.5) * i
+    return np.stack([np.cos(theta) * np.sin(phi), np.sin(theta) * np.sin(phi), np.cos(phi)],
+                    axis=1)
+
+
+def ground_subset(kind: str, points: np.ndarray) -> np.ndarray:
+    """Indices of a shape's ground points among its points (module doc)."""
+    if kind == "cylinder":
+        step = max(1, RIM_POINTS // 8)
+        return np.concatenate([np.arange(0, RIM_POINTS, step),
+                               RIM_POINTS + np.arange(0, RIM_POINTS, step)])
+    if kind in ("convex", "other") and len(points) > 8:
+        return np.unique(np.argmax(points @ _directions(GROUND_DIRECTIONS).T, axis=0))
+    return np.arange(len(points))
+
+
+def bounding_capsule(points: np.ndarray, radius: np.ndarray) -> tuple[np.ndarray, float]:
+    """A capsule holding every point's ball: ``(segment ends (2, 3), radius)`` [m], the
+    segment along the points' principal axis over their extent along it."""
+    c = points.mean(axis=0)
+    X = points - c
+    if len(points) < 2 or not np.any(X):
+        return np.stack([c, c]), float(np.max(radius))
+    axis = np.linalg.eigh(X.T @ X)[1][:, -1]
+    t = X @ axis
+    rho = float(np.max(np.linalg.norm(X - t[:, None] * axis, axis=1) + radius))
+    return np.stack([c + t.min() * axis, c + t.max() * axis]), rho
 
 
 def shape_points(geometry: object) -> tuple[str, np.ndarray, np.ndarray]:
@@ -130,11 +181,15 @@ def _build(path: Path, model: pin.Model) -> CollisionGeometry:
                              f"{exc}") from exc
     _hulled(geom_model, path)
     links, joints, kinds, pts, rads, start = [], [], [], [], [], [0]
-    centers, bounds = [], []
+    centers, bounds, segments, capsules = [], [], [], []
+    ground, gstart = [], [0]
     for obj in geom_model.geometryObjects:
         links.append(model.frames[obj.parentFrame].name)
         joints.append(int(obj.parentJoint))
         kind, p, r = shape_points(obj.geometry)
+        sub = ground_subset(kind, p) + start[-1]
+        ground.append(sub)
+        gstart.append(gstart[-1] + len(sub))
         M = obj.placement
         p = p @ np.asarray(M.rotation).T + np.asarray(M.translation)
         kinds.append(kind)
@@ -144,6 +199,9 @@ def _build(path: Path, model: pin.Model) -> CollisionGeometry:
         c = 0.5 * (p.min(axis=0) + p.max(axis=0))
         centers.append(c)
         bounds.append(float(np.max(np.linalg.norm(p - c, axis=1) + r)))
+        seg, rho = bounding_capsule(p, r)
+        segments.append(seg)
+        capsules.append(rho)
     n = len(links)
     points = np.concatenate(pts) if pts else np.zeros((0, 3))
     radius = np.concatenate(rads) if rads else np.zeros(0)
@@ -151,7 +209,11 @@ def _build(path: Path, model: pin.Model) -> CollisionGeometry:
         a.setflags(write=False)
     return CollisionGeometry(geom_model, tuple(links), np.array(joints, dtype=np.int64),
                              tuple(kinds), points, radius, np.array(start, dtype=np.int64),
-                             np.array(centers).reshape(n, 3), np.array(bounds))
+                             np.array(centers).reshape(n, 3), np.array(bounds),
+                             np.array(segments).reshape(n, 2, 3), np.array(capsules),
+                             np.concatenate(ground).astype(np.int64) if ground
+                             else np.zeros(0, dtype=np.int64),
+                             np.array(gstart, dtype=np.int64))
 
 
 def collision_geometry(path: str | Path, floating_base: bool) -> CollisionGeometry:

@@ -52,6 +52,8 @@ class PairDistances:
         normal: (P, 3) unit vector from a to b along which the distance grows:
             ``point_b - point_a = distance * normal`` (NaN for a pair left out).
         joint_a, joint_b: (P,) the Pinocchio joints (bodies) the witness points move with.
+        index: (P,) each pair's position in :attr:`CollisionModel.pairs` (all of them, in
+            order, for :meth:`CollisionModel.distances`).
     """
 
     pairs: tuple[tuple[str, str], ...]
@@ -61,6 +63,7 @@ class PairDistances:
     normal: np.ndarray
     joint_a: np.ndarray
     joint_b: np.ndarray
+    index: np.ndarray
 
     def closest(self) -> tuple[tuple[str, str] | None, float]:
         """The closest pair and its distance [m] (``(None, inf)`` without pairs)."""
@@ -158,12 +161,16 @@ class CollisionModel:
         self._slot = np.searchsorted(self._joints, geo.joint).astype(np.int64)
         self._H = np.zeros((len(self._joints), 4, 4))
         self._C = np.zeros((len(geo.link), 3))
+        self._S = np.zeros((len(geo.link), 2, 3))
         self._lb = np.zeros(len(gpairs))
         self._shape_link = np.array([link_index[ln] for ln in geo.link], dtype=np.int64)
         self._shape_z = np.zeros(len(geo.link))
         self._shape_p = np.zeros((len(geo.link), 3))
         self._shape_exact = np.zeros(len(geo.link), dtype=bool)
         self._placed = False
+        self._results: dict[int, Any] = {}  # the last query's results by shape pair
+        m = len(geo.ground)
+        self._gz, self._gp, self._gj = np.zeros(m), np.zeros((m, 3)), np.zeros(m, dtype=np.int64)
 
     @classmethod
     def from_urdf(cls, path: str | os.PathLike[str], floating_base: bool = False,
@@ -192,7 +199,8 @@ class CollisionModel:
         H = self._H
         for s, j in enumerate(self._joints):
             H[s] = oMi[int(j)].homogeneous
-        _kernels.sphere_centers(H, self._slot, self.geometry.center, self._C)
+        _kernels.place_bounds(H, self._slot, self.geometry.center, self.geometry.segment,
+                              self._C, self._S)
         pin.updateGeometryPlacements(self.model, data, self.geometry_model, self.geometry_data)
         self._placed = True
 
@@ -204,10 +212,13 @@ class CollisionModel:
 
     # ------------------------------------------------------------------ queries
     def shape_bounds(self, q: np.ndarray | None = None) -> np.ndarray:
-        """(K,) the broad phase's lower bound of each shape pair's distance [m] (bounding
-        spheres), in :attr:`geometry_model`'s collision pair order."""
+        """(K,) the broad phase's lower bound of each shape pair's distance [m] (the larger
+        of the bounding spheres' and the bounding capsules' gaps), in
+        :attr:`geometry_model`'s collision pair order."""
         self._ensure(q)
-        _kernels.pair_bounds(self._C, self.geometry.bound, self._ga, self._gb, self._lb)
+        geo = self.geometry
+        _kernels.pair_bounds(self._C, geo.bound, self._S, geo.capsule, self._ga, self._gb,
+                             self._lb)
         return self._lb
 
     def distances(self, q: np.ndarray | None = None, *, bound: float = math.inf
@@ -216,45 +227,69 @@ class CollisionModel:
 
         Args:
             q: (nq,) the configuration; None: the last one placed.
-            bound: Evaluate only the shape pairs whose bounding spheres are closer than this
+            bound: Evaluate only the shape pairs whose bounding volumes are closer than this
                 [m]; the pairs left out get ``inf``. ``inf`` (default): every pair.
         """
+        dist, best = self._link_distances(q, bound)
+        return self._witnessed(dist, best, np.arange(len(self.pairs)))
+
+    def nearest(self, count: int, bound: float, q: np.ndarray | None = None
+                ) -> PairDistances:
+        """The at most ``count`` closest candidate pairs closer than ``bound`` [m], closest
+        first (the broad phase as :meth:`distances`): a :class:`PairDistances` of those
+        pairs only (its ``index`` says which of :attr:`pairs` they are)."""
+        dist, best = self._link_distances(q, bound)
+        close = np.flatnonzero(dist < bound)
+        order = close[np.argsort(dist[close], kind="stable")][:count]
+        return self._witnessed(dist, best, order)
+
+    def _link_distances(self, q: np.ndarray | None, bound: float
+                        ) -> tuple[np.ndarray, np.ndarray]:
+        """Per link pair its distance (inf: not evaluated) and the shape pair it comes from."""
         self._ensure(q)
         gm, gd = self.geometry_model, self.geometry_data
-        results = gd.distanceResults
         if math.isinf(bound):
             pin.computeDistances(gm, gd)
-            todo = range(len(self._ga))
+            todo = np.arange(len(self._ga))
+            results = list(gd.distanceResults)
         else:
-            lb = self.shape_bounds()
-            todo = np.flatnonzero(lb < bound).tolist()
-            for k in todo:
-                pin.computeDistance(gm, gd, k)
-        P = len(self.pairs)
-        dist = np.full(P, math.inf)
-        best = np.full(P, -1, dtype=np.int64)
-        owner = self._owner
-        for k in todo:
-            d = results[k].min_distance
-            p = owner[k]
-            if d < dist[p]:
-                dist[p] = d
-                best[p] = k
-        pa = np.full((P, 3), np.nan)
-        pb = np.full((P, 3), np.nan)
-        nrm = np.full((P, 3), np.nan)
-        ja = np.zeros(P, dtype=np.int64)
-        jb = np.zeros(P, dtype=np.int64)
+            todo = np.flatnonzero(self.shape_bounds() < bound)
+            compute = pin.computeDistance
+            results = [compute(gm, gd, k) for k in todo.tolist()]
+        self._results = dict(zip(todo.tolist(), results))
+        d = np.array([r.min_distance for r in results])
+        dist = np.full(len(self.pairs), math.inf)
+        best = np.full(len(self.pairs), -1, dtype=np.int64)
+        if len(todo):
+            owner = self._owner[todo]
+            np.minimum.at(dist, owner, d)
+            hit = d == dist[owner]  # the shape pair each link pair's minimum comes from
+            best[owner[hit]] = todo[hit]
+        return dist, best
+
+    def _witnessed(self, dist: np.ndarray, best: np.ndarray, index: np.ndarray
+                   ) -> PairDistances:
+        """The :class:`PairDistances` of the link pairs ``index`` (their witness points)."""
+        n = len(index)
+        pa = np.full((n, 3), np.nan)
+        pb = np.full((n, 3), np.nan)
+        nrm = np.full((n, 3), np.nan)
+        ja = np.zeros(n, dtype=np.int64)
+        jb = np.zeros(n, dtype=np.int64)
+        results = self._results
         joint = self.geometry.joint
-        for p in np.flatnonzero(best >= 0):
+        for i, p in enumerate(index.tolist()):
             k = int(best[p])
+            if k < 0:
+                continue
             r = results[k]
-            pa[p] = r.getNearestPoint1()
-            pb[p] = r.getNearestPoint2()
-            nrm[p] = r.normal
-            ja[p] = joint[self._ga[k]]
-            jb[p] = joint[self._gb[k]]
-        return PairDistances(self.pairs, dist, pa, pb, nrm, ja, jb)
+            pa[i] = r.getNearestPoint1()
+            pb[i] = r.getNearestPoint2()
+            nrm[i] = r.normal
+            ja[i] = joint[self._ga[k]]
+            jb[i] = joint[self._gb[k]]
+        pairs = self.pairs if n == len(self.pairs) else tuple(self.pairs[p] for p in index)
+        return PairDistances(pairs, dist[index], pa, pb, nrm, ja, jb, index)
 
     def lowest_points(self, q: np.ndarray | None = None, *, below: float = math.inf
                       ) -> LowestPoints:
@@ -272,17 +307,33 @@ class CollisionModel:
         _kernels.lowest_shapes(self._H, self._slot, geo.points, geo.radius, geo.start,
                                self._C, geo.bound, float(below), z, p, ex)
         L = len(self.links)
-        lz = np.full(L, math.inf)
-        lp = np.zeros((L, 3))
-        lj = np.zeros(L, dtype=np.int64)
-        lex = np.zeros(L, dtype=bool)
-        for g, link in enumerate(self._shape_link):
-            if z[g] < lz[link]:
-                lz[link] = z[g]
-                lp[link] = p[g]
-                lj[link] = geo.joint[g]
-                lex[link] = ex[g]
+        lz, lp = np.empty(L), np.zeros((L, 3))
+        lj, lex = np.zeros(L, dtype=np.int64), np.zeros(L, dtype=bool)
+        _kernels.lowest_links(self._shape_link, geo.joint, z, p, ex, lz, lp, lj, lex)
         return LowestPoints(self.links, lz, lp, lj, lex)
+
+    def ground_points(self, count: int, below: float, q: np.ndarray | None = None, *,
+                      per_shape: int = 3, skip: np.ndarray | None = None
+                      ) -> tuple[np.ndarray, np.ndarray]:
+        """The at most ``count`` lowest ground points (:mod:`bodymap.collision.geometry`:
+        the points of each shape that may become its lowest when it turns, and its lowest
+        point now), at most ``per_shape`` of each shape, of the shapes reaching below ``below`` [m], lowest
+        first: ``(points (k, 3) in the world [m], joints (k,))``; ``skip`` (njoints,) bool:
+        leave out the points moving with these joints."""
+        self._ensure(q)
+        geo = self.geometry
+        n = _kernels.ground_candidates(self._H, self._slot, geo.joint, geo.points, geo.radius,
+                                       geo.start, geo.ground, geo.ground_start, self._C, geo.bound,
+                                       float(below), int(per_shape), self._gz, self._gp,
+                                       self._gj)
+        z = self._gz[:n]
+        near = np.flatnonzero(z < below)
+        if skip is not None:
+            near = near[~skip[self._gj[near]]]
+        if len(near) > count:
+            near = near[np.argpartition(z[near], count - 1)[:count]]
+        order = near[np.argsort(z[near], kind="stable")]
+        return self._gp[order], self._gj[order]
 
     def __repr__(self) -> str:
         return (f"CollisionModel({self.robot.name!r}, {len(self.links)} links, "

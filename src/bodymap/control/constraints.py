@@ -21,6 +21,8 @@ constraint             rows                                                     
 :class:`StanceFeet`    ``J_foot x = b`` (3 rows a point foot, 6 a flat one)          equality
 :class:`CoMPolygon`    ``N J_xy x <= max(b - margin - N c, -com_step)``              soft ineq.
 :class:`GroundClearance`  ``-J_z x <= z - ground`` for each contact point in the air        ineq.
+:class:`SelfCollision`  ``-n^T (J_b - J_a) x <= d - margin`` for the K closest link pairs   soft ineq.
+:class:`AboveGround`   ``-J_z x <= z - ground`` for the K lowest links' lowest points      soft ineq.
 =====================  ==========================================================  ========
 
 ``c`` is the per-step cap ``min(rate_limit, v_max dt)``. The box is never empty: a joint
@@ -51,7 +53,8 @@ from bodymap.control.qp import (
 )
 from bodymap.errors import ConfigError, ShapeError
 
-__all__ = ["CoMPolygon", "GroundClearance", "JointBox", "StanceFeet", "StepKinematics"]
+__all__ = ["AboveGround", "CoMPolygon", "GroundClearance", "JointBox", "SelfCollision",
+           "StanceFeet", "StepKinematics"]
 
 @dataclass
 class StepKinematics:
@@ -80,6 +83,11 @@ class StepKinematics:
         margin: the polygon is shrunk by this much [m].
         com_step: the fastest the CoM is asked to come back into the polygon [m/step].
         tasks: what the cost terms read (a :class:`bodymap.control.tasks.TaskContext`).
+        collision_G, collision_h: (K, n), (K,) the self-collision rows ``G x <= h`` of the
+            step (:class:`bodymap.control.collision_step.CollisionStep`; unused rows 0 and
+            ``inf``); (0, n) without self-collision.
+        ground_G, ground_h: (K, n), (K,) the ground rows of the links' lowest points, the
+            same way.
     """
 
     n: int
@@ -96,6 +104,10 @@ class StepKinematics:
     margin: float = 0.0
     com_step: float = np.inf
     tasks: Any = None
+    collision_G: np.ndarray = field(default_factory=lambda: np.zeros((0, 0)))
+    collision_h: np.ndarray = field(default_factory=lambda: np.zeros(0))
+    ground_G: np.ndarray = field(default_factory=lambda: np.zeros((0, 0)))
+    ground_h: np.ndarray = field(default_factory=lambda: np.zeros(0))
 
 
 class JointBox(BoxConstraint):
@@ -251,3 +263,58 @@ class GroundClearance(InequalityConstraint):
     def fill(self, G_out: np.ndarray, h_out: np.ndarray, context: StepKinematics) -> None:
         _kernels.ground_rows(context.contact_jacobians, self._points, context.contact_z,
                              context.ground, G_out, h_out)
+
+
+class _StepRows(InequalityConstraint):
+    """Rows the step wrote into :class:`StepKinematics` (``G x <= h``), copied in place."""
+
+    _G = _h = ""  # the StepKinematics attributes
+
+    def compute_qp_inequalities(self, context: StepKinematics) -> Constraint:
+        G, h = np.empty((self.size, context.n)), np.empty(self.size)
+        self.fill(G, h, context)
+        return Constraint(G, h)
+
+    def fill(self, G_out: np.ndarray, h_out: np.ndarray, context: StepKinematics) -> None:
+        G, h = getattr(context, self._G), getattr(context, self._h)
+        if G.shape != G_out.shape:
+            raise ShapeError(f"{self.name}: the step wrote {G.shape} rows, room for "
+                             f"{G_out.shape}")
+        G_out[...] = G
+        h_out[...] = h
+
+
+class SelfCollision(_StepRows):
+    """Link pairs stay ``margin`` apart, linearised: for each of the K closest candidate
+    pairs within the activation distance, ``n^T (J_b(p_b) - J_a(p_a)) x >= margin - d``
+    (``d`` the signed distance, ``p_a, p_b`` the witness points, ``n`` the unit normal from
+    a to b, ``J`` the point Jacobians of the links there); unused rows ``0 <= inf``. Soft by
+    default (a pair deeper than one step can undo is brought out as fast as the bounds
+    allow, not made infeasible). The rows are the step's
+    (:attr:`StepKinematics.collision_G`, ``collision_h``).
+
+    Args:
+        size: K, the number of rows.
+    """
+
+    _G, _h = "collision_G", "collision_h"
+
+    def __init__(self, size: int, *, soft: bool = True, **kwargs: Any) -> None:
+        super().__init__(size, soft=soft, **kwargs)
+
+
+class AboveGround(_StepRows):
+    """The lowest point of every link stays at or above the ground, linearised: for each of
+    the K lowest links within the activation height, ``z + J_z(p) x >= ground`` at the
+    link's lowest point ``p``; unused rows ``0 <= inf``. Soft by default (a held foot a
+    hair below the ground is not a conflict with its stance rows). The rows are the step's
+    (:attr:`StepKinematics.ground_G`, ``ground_h``).
+
+    Args:
+        size: K, the number of rows.
+    """
+
+    _G, _h = "ground_G", "ground_h"
+
+    def __init__(self, size: int, *, soft: bool = True, **kwargs: Any) -> None:
+        super().__init__(size, soft=soft, **kwargs)

@@ -19,9 +19,11 @@ import numpy as np
 from bodymap.balance.options import BalanceOptions
 from bodymap.control import _kernels
 from bodymap.control.constraints import (
+    AboveGround,
     CoMPolygon,
     GroundClearance,
     JointBox,
+    SelfCollision,
     StanceFeet,
     StepKinematics,
 )
@@ -60,12 +62,14 @@ class Layout:
         feet, polygon, clearance: The balance constraints, or None.
         constant_hessian: (n, n) the Hessian of the constant terms and the damping (the
             problem's, when no task varies).
+        extra: More constraints whose rows are refilled each step (self-collision, ground).
     """
 
     def __init__(self, problem: QPProblem, tasks: list[Any], box: JointBox,
                  feet: StanceFeet | None, polygon: CoMPolygon | None,
                  clearance: GroundClearance | None = None,
-                 constant_hessian: np.ndarray | None = None) -> None:
+                 constant_hessian: np.ndarray | None = None,
+                 extra: Sequence[Any] = ()) -> None:
         self.problem = problem
         self.varying = [t for t in tasks if getattr(t, "varying", False)]
         tasks = [t for t in tasks if not getattr(t, "varying", False)]
@@ -94,7 +98,7 @@ class Layout:
                 b = problem.block(t.name)
                 self.l1.append((t, problem.u[b.rows], problem.l[b.rows2]))
         self.rows: list[tuple[str, Any, np.ndarray, np.ndarray, Any, Any]] = []
-        for con in (feet, polygon, clearance):
+        for con in (feet, polygon, clearance, *extra):
             if con is None:
                 continue
             b = problem.block(con.name)
@@ -243,6 +247,8 @@ class LayoutBuilder:
         if self.balance and air:
             clearance = GroundClearance(air, name="ground_clearance")
             constraints.append(clearance)
+        extra = _collision_constraints(opt, ctx)
+        constraints += extra
         quiet = np.zeros(len(self.v_of_dof), dtype=bool)
         for i in quiet_feet:
             quiet[feet_part.legs.foot_eps[i]] = True
@@ -258,7 +264,19 @@ class LayoutBuilder:
         constant = problem.P[:self.nv, :self.nv].copy()
         for t in varying:
             t.enabled = True
-        return Layout(problem, tasks, self.box, feet, polygon, clearance, constant)
+        return Layout(problem, tasks, self.box, feet, polygon, clearance, constant, extra)
+
+
+def _collision_constraints(opt: QPOptions, ctx: StepKinematics) -> list[Any]:
+    """The self-collision and ground constraints of the options, sized by the rows the
+    step's :class:`~bodymap.control.collision_step.CollisionStep` wrote into ``ctx``."""
+    out: list[Any] = []
+    if opt.self_collision and len(ctx.collision_h):
+        out.append(SelfCollision(len(ctx.collision_h), penalty=opt.penalty,
+                                 name="self_collision"))
+    if opt.ground and len(ctx.ground_h):
+        out.append(AboveGround(len(ctx.ground_h), penalty=opt.penalty, name="above_ground"))
+    return out
 
 
 def _member(a: np.ndarray, values: Sequence[int]) -> np.ndarray:

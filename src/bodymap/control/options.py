@@ -60,6 +60,12 @@ class QPOptions:
         check: ``"primal"`` (fast path: an answer violating a bound or row by more than
             ``1e-6 (1 + max cap)`` is downgraded, by more than 1e-3 rejected) or ``"none"``.
         solver_settings: Passed to the solver (daqp settings, OSQP settings, ...).
+        self_collision: Keep the robot's link pairs that can collide
+            (:class:`bodymap.collision.CollisionModel`) ``collision_margin`` apart
+            (:class:`~bodymap.control.constraints.SelfCollision`).
+        collision_margin: The distance kept between two links [m], >= 0.
+        ground: Keep the lowest point of every link at or above the ground
+            (:class:`~bodymap.control.constraints.AboveGround`; a free-standing rig only).
 
     Raises:
         ConfigError: a bad value (the message names the option and the range expected).
@@ -77,6 +83,9 @@ class QPOptions:
     default_rate: float = 0.05
     check: str = "primal"
     solver_settings: Mapping[str, Any] = field(default_factory=dict)
+    self_collision: bool = False
+    collision_margin: float = 0.005
+    ground: bool = False
 
     def __post_init__(self) -> None:
         gain = self.gain
@@ -119,6 +128,14 @@ class QPOptions:
             raise ConfigError(f"check={self.check!r}; expected 'primal' or 'none'")
         if not isinstance(self.solver, str):
             raise ConfigError(f"solver={self.solver!r}; expected a solver name (a string)")
+        cm = self.collision_margin
+        if not (isinstance(cm, (int, float)) and math.isfinite(cm) and 0 <= cm <= 0.5):
+            raise ConfigError(f"collision_margin={cm!r}; expected a distance in [0, 0.5] [m]")
+        for flag in ("self_collision", "ground"):
+            if not isinstance(getattr(self, flag), (bool, np.bool_)):
+                raise ConfigError(f"{flag}={getattr(self, flag)!r}; expected True or False")
+            object.__setattr__(self, flag, bool(getattr(self, flag)))
+        object.__setattr__(self, "collision_margin", float(cm))
         settings = MappingProxyType(dict(self.solver_settings or {}))
         for name, value in (("gain", float(gain)), ("weights", w), ("rate_limit", rate),
                             ("damping", float(self.damping)),

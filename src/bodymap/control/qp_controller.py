@@ -92,6 +92,7 @@ from bodymap.balance.gait import PHASE_NAMES, GaitPlanner
 from bodymap.balance.options import BalanceOptions
 from bodymap.control import _kernels
 from bodymap.control.balance_step import BalanceStep
+from bodymap.control.collision_step import CollisionStep
 from bodymap.control.constraints import JointBox, StepKinematics
 from bodymap.control.layouts import Layout, LayoutBuilder, LayoutCache
 from bodymap.control.options import QPOptions
@@ -201,6 +202,7 @@ class QPController:
         self.robot = robot
         file_index = match_dofs(robot.joint_names, self.dof_names, self.urdf_path.name)
         self.n_dofs = m = len(self.dof_names)
+        self._file_index = file_index
         self.nv = robot.model.nv
         self.lower = robot.lower[file_index]
         self.upper = robot.upper[file_index]
@@ -235,6 +237,11 @@ class QPController:
         if self._feet is not None and self._effects is not None:
             self._feet.follow(_foot_labels(self.effects, [f.links for f in self._feet.feet]))
         self._layouts = LayoutCache()
+        self._collide = (CollisionStep(
+            robot, self_collision=opt.self_collision, ground=opt.ground,
+            margin=opt.collision_margin,
+            foot_frames=() if self._feet is None else tuple(f.body_frame for f in self._feet.feet))
+            if opt.self_collision or opt.ground else None)
         self._task_ctx = TaskContext(m, opt.gain)
         self._levels = on and bal.level > 0  # a LevelTask reads the base's rotation
         self._solver: DAQPLayoutSolver | KKTLayoutSolver | None = None
@@ -281,6 +288,12 @@ class QPController:
         self.cap = opt.caps(self.dof_names, self.velocity_limit, dt)  # [rad/step]
         start = context.get("start")
         self._hold_state = None if start is None else np.array(start, dtype=float)
+        if self._collide is not None:  # the pairs touching in the start pose are left out
+            s = (np.clip(np.zeros(self.n_dofs), self.lower, self.upper) if start is None
+                 else self._hold_state)
+            standing = np.empty(self.n_dofs)
+            standing[self._file_index] = s  # in the robot's own DOF order
+            self._collide.start(standing)
         # the fast path's models are kept across runs; a generic solver is new each run
         # (an unknown name fails now, before the run)
         if opt.solver != "daqp" or self._solver is None:
@@ -390,6 +403,9 @@ class QPController:
             level = 0 if ctx.com_step == math.inf else 1
         else:
             held, quiet, level = (), (), 0
+        if self._collide is not None:  # (the held feet's points need no ground rows)
+            self._collide.compute(ctx, kin, state,
+                                  tuple(feet.feet[f].body_frame for f in held) if held else ())
         # 3.-4. targets, layout, solve (and the relaxed layout of the same feet if it fails)
         tasks = self._task_ctx.update(
             state, subgoal, np.asarray(target_action, dtype=float), self._hold_state,
@@ -485,6 +501,8 @@ class QPController:
             "unload_depth": bal.unload_depth, "held_weight": bal.held_weight,
             "lift_feet": bal.lift_feet, "check": opt.check,
             "limit_margin_rad": opt.limit_margin,
+            "self_collision": opt.self_collision, "collision_margin_m": opt.collision_margin,
+            "ground": opt.ground,
             "qp_status_codes": {v: k for k, v in STATUS_CODES.items()},
             "foot_phase_codes": dict(PHASE_NAMES),
             "absolute_target": "C applied to the demonstrator's absolute state (from the session); "

@@ -86,8 +86,14 @@ class ControllerOptions:
             metrics; None: the QP's default. ``--weights``
         norm: QP: ``"l2"`` or ``"l1"``; None: the QP's default. ``--norm``
         solver: QP: the solver's name; None: the QP's default. ``--solver``
+        self_collision: QP: keep the robot's links apart; None: the QP's default (off).
+            ``--self-collision``
+        collision_margin: QP: the distance kept between links [m]; None: the QP's default.
+            ``--collision-margin``
+        ground: QP: keep every link of a free-standing robot above the ground; None: the
+            QP's default (off). ``--ground``
 
-    ``weights``, ``norm`` and ``solver`` given with the paper's rule are an error naming the
+    ``weights``, ``norm``, ``solver`` and the collision options given with the paper's rule are an error naming the
     flag (they would be ignored).
     """
 
@@ -97,6 +103,9 @@ class ControllerOptions:
     weights: tuple[float, ...] | None = None
     norm: str | None = None
     solver: str | None = None
+    self_collision: bool | None = None
+    collision_margin: float | None = None
+    ground: bool | None = None
 
     def __post_init__(self) -> None:
         if self.kind not in CONTROLLERS:
@@ -110,7 +119,9 @@ class ControllerOptions:
         # the QP's own checks, once, with the flag named
         from bodymap.control.options import QPOptions
 
-        for flag, key in (("--weights", "weights"), ("--norm", "norm"), ("--solver", "solver")):
+        for flag, key in (("--weights", "weights"), ("--norm", "norm"), ("--solver", "solver"),
+                          ("--self-collision", "self_collision"),
+                          ("--collision-margin", "collision_margin"), ("--ground", "ground")):
             value = getattr(self, key)
             if value is not None and self.kind != "qp":
                 raise ConfigError(f"{flag} {value!r} applies to --controller qp only (the "
@@ -122,8 +133,10 @@ class ControllerOptions:
                     raise ConfigError(f"{flag} {value!r}: {e}") from None
 
     def qp_given(self) -> dict[str, Any]:
-        """The QP options this run sets (``weights``, ``norm``, ``solver`` where given)."""
-        return {k: getattr(self, k) for k in ("weights", "norm", "solver")
+        """The QP options this run sets (``weights``, ``norm``, ``solver``, the collision
+        options, where given)."""
+        return {k: getattr(self, k) for k in ("weights", "norm", "solver", "self_collision",
+                                              "collision_margin", "ground")
                 if getattr(self, k) is not None}
 
 
