@@ -27,6 +27,7 @@ BENCHMARKS: dict[str, list[str]] = {
     "control-step": ["tools/bench_control_step.py", "--steps", "2000"],
     "qp-solvers": ["tools/bench_qp_solvers.py"],
     "retarget": ["tools/bench_retarget.py", "--repeat", "9"],
+    "effects": ["tools/bench_effects.py", "--repeat", "5"],
 }
 
 
