@@ -81,6 +81,16 @@ class HeldFeet:
         self._anchor_p[i] = p
         self._anchor_R[i] = R
 
+    def turn(self, i: int, angle: float) -> None:
+        """Turn held foot ``i``'s anchor about the vertical through it by ``angle`` [rad] (a
+        flat foot pivoting on the spot; a point foot's orientation is free anyway)."""
+        R = self._anchor_R[i]
+        if R is None or angle == 0.0:
+            return
+        c, s = math.cos(angle), math.sin(angle)
+        self._anchor_R[i] = np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]]) @ R
+        self._drifting = True
+
     def configure(self, held: tuple[int, ...]) -> None:
         """The feet held from now on (after a change of phases; anchors already set)."""
         c = self._layouts.get(held)

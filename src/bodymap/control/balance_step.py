@@ -85,6 +85,15 @@ class BalanceStep:
         self._may_lift = False  # the subgoal may lift some foot (set at the first step)
         self._labels: tuple[int, ...] = ()  # the contact label each foot follows (-1: none)
 
+    def pivot(self, angle: float) -> None:
+        """The held feet that follow a contact label turn on the spot by ``angle`` [rad]
+        about the vertical (the demonstrator turned by that much while standing on them)."""
+        if self._held is None or self.decision is None:
+            return
+        for i in self.decision.held:
+            if self._labels and self._labels[i] >= 0:
+                self._held.turn(i, angle)
+
     def follow(self, labels: tuple[int, ...]) -> None:
         """Which of the demonstrator's contact labels each foot follows (n_feet,), -1 for
         none (:meth:`bodymap.balance.gait.GaitPlanner.follow`); from the next run on."""

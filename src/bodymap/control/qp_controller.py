@@ -316,6 +316,7 @@ class QPController:
                 self.absolute_matrix, self.absolute_offset, self._kin.v_of_dof, self._box,
                 self._eps_idx, self._rest_idx, self._feet, self._effects).build)
         self.base_pose = self.base_command = self.start_base = None
+        self._heading: float | None = None
         self._last_layout = None
         self._ready = False
         self.info = _NO_STEP
@@ -360,7 +361,8 @@ class QPController:
     def command(self, state: np.ndarray, subgoal: np.ndarray, target_action: np.ndarray,
                 absolute_target: np.ndarray | None = None, *,
                 base: np.ndarray | None = None, effect_target: np.ndarray | None = None,
-                contact: np.ndarray | None = None) -> np.ndarray:
+                contact: np.ndarray | None = None,
+                heading: float | None = None) -> np.ndarray:
         """The next joint state (m,): one QP step from ``state`` towards ``subgoal``.
 
         Args:
@@ -375,6 +377,9 @@ class QPController:
                 None: the frames hold where they are).
             contact: (F,) bool the demonstrator's contact labels of the subgoal's step (the
                 feet that follow them), or None.
+            heading: The effect targets' heading yaw [rad] of that step: the held feet that
+                follow labels pivot by its change since the last step (the demonstrator
+                turning on a foot), or None.
 
         After the call, :attr:`info` is the step's record and :attr:`base_command` (7,) the
         base pose this step reaches (a free-standing rig in the kinematic world, which
@@ -397,6 +402,10 @@ class QPController:
         com_xy = ctx.com[:2].copy() if self.floating_base else _NAN2
         if self._effects is None:
             contact = None  # (without the effect term no foot follows the labels)
+        elif heading is not None and feet is not None:
+            if self._heading is not None:
+                feet.pivot(float(heading) - self._heading)
+            self._heading = float(heading)
         rec = None if feet is None else feet.step(ctx, state, subgoal, com_xy, contact)
         if self.balance:
             held, quiet = feet.decision.key if feet is not None else ((), ())

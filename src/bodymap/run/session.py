@@ -188,6 +188,7 @@ def run_imitation(
     steer = effects is not None and getattr(controller, "accepts_effects", False)
     if steer:
         effect_targets, contact_labels = effects.absolute, effects.contact
+        headings = effects.heading.tolist()
     controller_s = world_s = 0.0
     # bound once: the loop below is the framework's own per-step cost beside the world's
     observe, current, finished = subgoals.observe, subgoals.current, subgoals.finished
@@ -210,7 +211,8 @@ def run_imitation(
         j = subgoals.subgoal_step
         if steer:
             cmd = command(s, goal, action, absolute_target=absolute_targets[j], base=obs.base,
-                          effect_target=effect_targets[j], contact=contact_labels[j])
+                          effect_target=effect_targets[j], contact=contact_labels[j],
+                          heading=headings[j])
         else:
             cmd = command(s, goal, action, absolute_target=absolute_targets[j], base=obs.base)
         t2 = clock()
