@@ -140,8 +140,23 @@ def _summary(job: Any, r: Retargeting, loop_time: float, T: int) -> dict[str, An
         bal["fall_rule"] = (f"tilt > {math.degrees(FALL_TILT):.0f} deg or the root below "
                             f"{FALL_HEIGHT:g} of its standing height above the ground "
                             f"({FALL_HEIGHT * standing_z:.3f} m)")
+    out["quality"], out["timing"]["quality_s"] = _quality(job, r)
     return out
 
+
+def _quality(job: Any, r: Retargeting) -> tuple[dict[str, Any], float]:
+    """The run's :mod:`bodymap.quality` figures (``bodymap evaluate`` gives the same from
+    the run folder) and the time they took [s]."""
+    from bodymap.quality.trace import run_quality
+    from bodymap.robot import Robot
+
+    im = job.imitator
+    if not isinstance(im.model, Robot):
+        return {"skipped": "a built-in paper body: no URDF robot model to measure"}, 0.0
+    root = r.base[:, [0, 1, 2, 4, 5, 6, 3]] if im.floating_base else None  # xyzw
+    q, took = run_quality(im.model, root, r.joints, float(r.run.summary["dt"]), r.run.arrays,
+                          getattr(job.C, "effects", None), job.start.feet or None)
+    return q.to_dict(), took
 
 
 __all__ = ["FALL_HEIGHT", "FALL_TILT", "fall"]
