@@ -481,9 +481,11 @@ def build_parser() -> argparse.ArgumentParser:
     ins.add_argument("--no-pybullet", action="store_true", help="skip the PyBullet check")
     ins.add_argument("--json", action="store_true", help="the report as JSON")
     ins.set_defaults(func=_cmd_inspect)
+    from bodymap.evaluate import add_evaluate_parser
     from bodymap.map_command import add_map_parser
 
     add_map_parser(sub)
+    add_evaluate_parser(sub)
     e = sub.add_parser("export-urdf", help="write a built-in body as URDF")
     e.add_argument("body", help="body name (see `bodymap bodies`)")
     e.add_argument("-o", "--output", required=True, help="URDF file to write")
