@@ -5,6 +5,7 @@ another way (Pinocchio frame by frame, PyBullet's AABBs, closed formulas)."""
 from __future__ import annotations
 
 import math
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -52,13 +53,19 @@ def test_batched_kinematics_equals_pinocchio_frame_by_frame(name):
         if r.floating_base else None
     K = MotionKinematics(r)
     assert K.vectorised
-    poses, com = K.poses(root, S)
+    mp = K.poses(root, S)
+    poses, com = mp.links, mp.com
     for t in range(T):
         r.update(S[t], None if root is None else root[t])
         np.testing.assert_allclose(poses.position[t], r.link_positions(), atol=1e-12)
         np.testing.assert_allclose(com[t], r.com(), atol=1e-12)
         for k, ln in enumerate(r.link_names):
             np.testing.assert_allclose(poses.rotation[t, k], r.frame_rotation(ln), atol=1e-12)
+        for j in range(r.model.njoints):
+            np.testing.assert_allclose(mp.joint_rotation[t, j], r.data.oMi[j].rotation,
+                                       atol=1e-12)
+            np.testing.assert_allclose(mp.joint_position[t, j], r.data.oMi[j].translation,
+                                       atol=1e-12)
 
 
 @pytest.mark.parametrize("robot", ["a1", "g1"])
@@ -94,22 +101,9 @@ def test_without_labels_contact_is_near_the_ground_and_slow(a1):
 
 def _pybullet_lowest(im, root, state):
     """Lowest AABB corner [m] of any link of the robot in PyBullet at one pose."""
-    import pybullet as p
-
-    from bodymap.native_output import quiet_native_output
-
-    with quiet_native_output():
-        cid = p.connect(p.DIRECT)
-        p.setAdditionalSearchPath(str(im.urdf.parent), physicsClientId=cid)
-        body = p.loadURDF(str(im.urdf), root[:3], root[3:], physicsClientId=cid)
+    p, cid, body, links = _pybullet(im, root, state)
     try:
-        for j in range(p.getNumJoints(body, physicsClientId=cid)):
-            info = p.getJointInfo(body, j, physicsClientId=cid)
-            if info[2] != p.JOINT_FIXED:
-                p.resetJointState(body, j, state[im.model.dof_index(info[1].decode())],
-                                  physicsClientId=cid)
-        return min(p.getAABB(body, k, physicsClientId=cid)[0][2]
-                   for k in range(-1, p.getNumJoints(body, physicsClientId=cid)))
+        return min(p.getAABB(body, k, physicsClientId=cid)[0][2] for k in links.values())
     finally:
         p.disconnect(cid)
 
@@ -274,3 +268,83 @@ def test_bad_inputs_are_refused_with_what_was_expected(a1):
     q2 = motion_quality(im.model, root, S[:, perm], 0.02,
                         joint_names=[im.joint_names[i] for i in perm])
     assert q1.to_dict() == q2.to_dict()
+
+
+def _pybullet(im, root, state):
+    """A PyBullet DIRECT client with the robot at one pose: ``(p, client, body, links)``,
+    links by name (-1: the root)."""
+    import pybullet as p
+
+    from bodymap.native_output import quiet_native_output
+
+    with quiet_native_output():
+        cid = p.connect(p.DIRECT)
+        p.setAdditionalSearchPath(str(im.urdf.parent), physicsClientId=cid)
+        body = p.loadURDF(str(im.urdf), root[:3], root[3:], physicsClientId=cid)
+    # PyBullet places a base by its inertial frame: the link frame at ``root`` puts it here
+    local = p.getDynamicsInfo(body, -1, physicsClientId=cid)[3:5]
+    pos, orn = p.multiplyTransforms(root[:3], root[3:], *local)
+    p.resetBasePositionAndOrientation(body, pos, orn, physicsClientId=cid)
+    links = {p.getBodyInfo(body, physicsClientId=cid)[0].decode(): -1}
+    for j in range(p.getNumJoints(body, physicsClientId=cid)):
+        info = p.getJointInfo(body, j, physicsClientId=cid)
+        links[info[12].decode()] = j
+        if info[2] != p.JOINT_FIXED:
+            p.resetJointState(body, j, state[im.model.dof_index(info[1].decode())],
+                              physicsClientId=cid)
+    return p, cid, body, links
+
+
+def test_the_g1_with_its_arms_through_its_torso_self_collides_in_every_frame(g1):
+    im, base = g1
+    r = im.model
+    s = r.state({"left_shoulder_roll_joint": -1.2, "right_shoulder_roll_joint": 1.2},
+                base=im.standing)
+    T = 5
+    q = motion_quality(r, np.tile(base, (T, 1)), np.tile(s, (T, 1)), 0.02,
+                       standing=im.standing)
+    sc = q.self_collision
+    assert sc.frames_share == 1.0 and sc.frames == T
+    assert sc.candidate_pairs > 100
+    a, b = sc.worst_pair
+    assert "torso_link" in (a, b) and any("shoulder" in n for n in (a, b))
+    # PyBullet sees that pair interpenetrate too
+    p, cid, body, links = _pybullet(im, base, s)
+    try:
+        pts = p.getClosestPoints(body, body, 0.0, links[a], links[b], physicsClientId=cid)
+        assert pts and min(c[8] for c in pts) < -0.01
+    finally:
+        p.disconnect(cid)
+    # standing: none
+    q = motion_quality(r, np.tile(base, (T, 1)), np.tile(im.standing, (T, 1)), 0.02,
+                       standing=im.standing)
+    assert q.self_collision.frames == 0 and q.self_collision.max_depth_m < 1e-3
+    np.testing.assert_array_equal(q.series.collision_depth < 1e-3, True)
+
+
+def test_a_lying_g1_reaches_lowest_where_pybullet_finds_its_meshes(g1):
+    import pybullet_data
+
+    im, base = g1
+    r = im.model
+    root = base.copy()
+    root[3:] = [0.0, math.sin(math.pi / 4), 0.0, math.cos(math.pi / 4)]  # on its face
+    root[2] = 0.1
+    q = motion_quality(r, root[None], im.standing[None], 0.02, standing=im.standing)
+    p, cid, body, links = _pybullet(im, root, im.standing)
+    try:
+        plane = p.loadURDF(str(Path(pybullet_data.getDataPath()) / "plane.urdf"),
+                           physicsClientId=cid)
+        # each link's signed distance to the ground plane (PyBullet: hulls of the meshes)
+        ground = {}
+        for c in p.getClosestPoints(body, plane, 1.0, physicsClientId=cid):
+            ground[c[3]] = min(ground.get(c[3], math.inf), c[8])
+    finally:
+        p.disconnect(cid)
+    name = {k: n for n, k in links.items()}
+    lowest = min(ground, key=ground.get)
+    assert name[lowest] not in r.feet  # a mesh link: a hip's shell
+    assert q.series.lowest[0] < -0.02
+    # PyBullet keeps a 1 mm collision margin around a convex mesh
+    assert q.series.lowest[0] == pytest.approx(ground[lowest], abs=1.5e-3)
+    assert q.penetration.max_depth_m == pytest.approx(-q.series.lowest[0])

@@ -111,8 +111,10 @@ def evaluate_run(folder: str | os.PathLike[str], options: QualityOptions | None 
         arrays = {k: f[k] for k in f.files}
     joints = motion.reordered(robot.joint_names).dof_pos
     root = np.column_stack([motion.root_pos, motion.root_rot]) if floating else None
+    pose = robot_info.get("standing") or {}
+    standing = robot.state({n: float(v) for n, v in pose.items()}) if pose else None
     q, _ = run_quality(robot, root, joints, float(summary["dt"]), arrays,
-                       _effect_pairs(folder), feet, options)
+                       _effect_pairs(folder), feet, standing, options)
     standing = ret.get("balance", {}).get("standing_base_height_m")
     return Evaluation(q, {"run": str(folder), "urdf": str(urdf)},
                       _fall(q, standing), folder)
@@ -141,7 +143,7 @@ def evaluate_file(path: str | os.PathLike[str], robot: str | os.PathLike[str],
                           "or a URDF file")
     root = np.column_stack([motion.root_pos, motion.root_rot])
     q = motion_quality(model, root, motion.dof_pos, 1.0 / motion.fps,
-                       joint_names=motion.joint_names, options=options)
+                       joint_names=motion.joint_names, standing=im.standing, options=options)
     return Evaluation(q, {"motion": str(path), "robot": str(robot), "urdf": str(im.urdf)},
                       _fall(q, None), path.parent)
 

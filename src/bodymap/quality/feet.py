@@ -17,11 +17,13 @@ reaches, and the vertices of its collision meshes (:func:`bodymap.balance.contac
 from __future__ import annotations
 
 from collections.abc import Sequence
+from pathlib import Path
 from typing import Any, NamedTuple
 
 import numpy as np
 
 from bodymap.balance.contacts import foot_contact_candidates, mesh_vertices
+from bodymap.fileio import parsed
 from bodymap.quality.kinematics import LinkPoses
 
 __all__ = ["FootGeometry", "FootTracks"]
@@ -34,6 +36,17 @@ class FootTracks(NamedTuple):
     centre: np.ndarray  # (T, F, 2) [m]
     points: np.ndarray  # (T, K, 3) [m]
     owner: np.ndarray  # (K,) foot index of each point
+
+
+def _foot_shapes(path: Path, foot: str) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """A foot link's contact candidates (k, 3), their reach (k,) and its mesh vertices
+    (n, 3), in the link frame [m] (read once per file version)."""
+    pts, reach = foot_contact_candidates(path, foot)
+    out = (np.asarray(pts, dtype=float), np.asarray(reach, dtype=float),
+           np.asarray(mesh_vertices(path, foot), dtype=float))
+    for a in out:
+        a.setflags(write=False)
+    return out
 
 
 class FootGeometry:
@@ -51,10 +64,10 @@ class FootGeometry:
         self._mesh: list[np.ndarray] = []
         for foot in self.feet:
             robot.frame_id(foot)  # an unknown link: UnknownNameError listing the links
-            pts, reach = foot_contact_candidates(robot.path, foot)
-            self._pts.append(np.asarray(pts, dtype=float))
-            self._reach.append(np.asarray(reach, dtype=float))
-            self._mesh.append(np.asarray(mesh_vertices(robot.path, foot), dtype=float))
+            pts, reach, mesh = parsed(robot.path, _foot_shapes, foot)
+            self._pts.append(pts)
+            self._reach.append(reach)
+            self._mesh.append(mesh)
         self.owner = np.array([i for i, p in enumerate(self._pts) for _ in range(len(p))],
                               dtype=np.intp)
 

@@ -14,6 +14,9 @@ The definitions (also in the records' docstrings):
 * **joint limits**: the largest excess [rad] (or [m]) of a joint past its range and the
   share of frames with any; **saturation**: the share of joint-frames within a band
   (1 % of the range) of a limit or past it (bounded joints only).
+* **self-collision**: the share of frames in which a candidate pair of links (adjacent and
+  always-touching ones left out) penetrates by more than ``tol`` (1 mm), and the deepest
+  penetration [m].
 * **jitter**: the mean absolute second difference of the joint positions [rad/step^2], of
   the root position (the norm, [m/step^2]) and of the root's rotation (the norm of the
   change of the per-step rotation vector, [rad/step^2]).
@@ -44,6 +47,7 @@ __all__ = [
     "Jitter",
     "JointLimits",
     "Penetration",
+    "SelfCollision",
     "Skating",
     "Steps",
     "com_margin",
@@ -54,6 +58,7 @@ __all__ = [
     "lift_offs",
     "penetration",
     "rotation_increments",
+    "self_collision",
     "skating",
     "steps",
 ]
@@ -258,6 +263,44 @@ def jitter(state: np.ndarray, root: np.ndarray | None) -> tuple[Jitter, np.ndarr
 
 
 @dataclass(frozen=True)
+class SelfCollision:
+    """Self-collision: frames in which a candidate link pair penetrates.
+
+    Attributes:
+        frames_share: Share of frames with a pair closer than ``-tol_m`` (penetrating).
+        frames: How many.
+        max_depth_m: The deepest penetration [m] (0 if none).
+        worst_pair: The pair of ``max_depth_m`` (None if none penetrates).
+        candidate_pairs: How many link pairs were checked (adjacent and always-touching
+            ones left out).
+        tol_m: The depth that counts a frame.
+    """
+
+    frames_share: float
+    frames: int
+    max_depth_m: float
+    worst_pair: list[str] | None
+    candidate_pairs: int
+    tol_m: float
+
+
+def self_collision(distance: np.ndarray, pair: np.ndarray,
+                   pairs: tuple[tuple[str, str], ...], tol: float
+                   ) -> tuple[SelfCollision, np.ndarray]:
+    """From the smallest signed distance (T,) [m] of each frame and its pair (T,) (an
+    index into ``pairs``); also the (T,) penetration depth (0 where apart)."""
+    depth = np.maximum(0.0, -distance)
+    hit = distance < -tol
+    worst = None
+    if len(distance) and depth.max() > 0:
+        k = int(pair[int(np.argmax(depth))])
+        worst = list(pairs[k]) if k >= 0 else None
+    T = len(distance)
+    return (SelfCollision(float(hit.mean()) if T else 0.0, int(hit.sum()),
+                          float(depth.max()) if T else 0.0, worst, len(pairs), tol), depth)
+
+
+@dataclass(frozen=True)
 class EffectError:
     """Distance [m] of the mapped robot points from their effect targets.
 
@@ -305,16 +348,12 @@ def com_margin(com: np.ndarray, points: np.ndarray, owner: np.ndarray, contact: 
     out = np.full(T, np.nan)
     if points.shape[1] == 0:
         return ComMargin(None, None, T), out
-    for t in range(T):
-        feet = np.flatnonzero(contact[t])
-        if not feet.size:
-            continue
-        z = points[t, :, 2]
-        keep = np.zeros(len(owner), dtype=bool)
-        for i in feet:
-            mine = owner == i
-            keep |= mine & (z <= z[mine].min() + sole)
-        xy = points[t, keep, :2]
+    z = points[..., 2]  # (T, K); a foot's points are contiguous (owner sorted)
+    starts = np.flatnonzero(np.r_[True, owner[1:] != owner[:-1]])
+    foot_low = np.minimum.reduceat(z, starts, axis=1)  # (T, F)
+    keep = contact[:, owner] & (z <= foot_low[:, owner] + sole)
+    for t in np.flatnonzero(keep.any(axis=1)):
+        xy = points[t, keep[t], :2]
         hull = xy[convex_hull(xy, tol=1e-12)] if len(xy) > 1 else xy
         out[t] = signed_distance(com[t, :2], hull)
     ok = out[np.isfinite(out)]

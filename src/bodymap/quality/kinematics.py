@@ -22,7 +22,7 @@ import pinocchio as pin
 
 from bodymap.errors import ShapeError
 
-__all__ = ["LinkPoses", "MotionKinematics", "quat_xyzw_to_matrix"]
+__all__ = ["LinkPoses", "MotionKinematics", "MotionPoses", "quat_xyzw_to_matrix"]
 
 _AXES = {"X": np.array([1.0, 0.0, 0.0]), "Y": np.array([0.0, 1.0, 0.0]),
          "Z": np.array([0.0, 0.0, 1.0])}
@@ -38,6 +38,22 @@ class LinkPoses(NamedTuple):
 
     rotation: np.ndarray
     position: np.ndarray
+
+
+class MotionPoses(NamedTuple):
+    """What :meth:`MotionKinematics.poses` gives over T frames.
+
+    Attributes:
+        links: The poses of the links asked for.
+        com: (T, 3) the centre of mass [m].
+        joint_rotation: (T, nj, 3, 3) every Pinocchio joint's placement (world from joint).
+        joint_position: (T, nj, 3) [m].
+    """
+
+    links: LinkPoses
+    com: np.ndarray
+    joint_rotation: np.ndarray
+    joint_position: np.ndarray
 
 
 def quat_xyzw_to_matrix(q: np.ndarray) -> np.ndarray:
@@ -101,10 +117,10 @@ class MotionKinematics:
         model = robot.model
         self.links = tuple(robot.link_names if links is None else links)
         self._fids = [robot.frame_id(ln) for ln in self.links]
-        self._frame_joint = np.array([model.frames[f].parentJoint for f in self._fids],
-                                     dtype=np.intp)
-        self._frame_R = np.array([model.frames[f].placement.rotation for f in self._fids])
-        self._frame_p = np.array([model.frames[f].placement.translation for f in self._fids])
+        frames = [model.frames[f] for f in self._fids]
+        self._frame_joint = np.array([f.parentJoint for f in frames], dtype=np.intp)
+        self._frame_R = np.array([f.placement.rotation for f in frames])
+        self._frame_p = np.array([f.placement.translation for f in frames])
         dof_of_joint = {model.getJointId(jn): k for k, jn in enumerate(robot.joint_names)}
         self._plan: list[tuple[int, int, str, np.ndarray | None, int]] = []
         self.vectorised = True
@@ -168,13 +184,14 @@ class MotionKinematics:
             R[:, i], p[:, i] = Rj, pj
         return R, p
 
-    def _pinocchio_frames(self, root: np.ndarray | None, state: np.ndarray
-                          ) -> tuple[LinkPoses, np.ndarray]:
+    def _pinocchio_frames(self, root: np.ndarray | None, state: np.ndarray) -> MotionPoses:
         robot = self.robot
         model, data = robot.model, robot.model.createData()
-        T = len(state)
+        T, nj = len(state), model.njoints
         R = np.empty((T, len(self._fids), 3, 3))
         p = np.empty((T, len(self._fids), 3))
+        Rj = np.empty((T, nj, 3, 3))
+        pj = np.empty((T, nj, 3))
         com = np.empty((T, 3))
         for t in range(T):
             q = robot.to_q(state[t], None if root is None else root[t])
@@ -182,12 +199,16 @@ class MotionKinematics:
             for k, f in enumerate(self._fids):
                 R[t, k] = data.oMf[f].rotation
                 p[t, k] = data.oMf[f].translation
+            for i in range(nj):
+                Rj[t, i] = data.oMi[i].rotation
+                pj[t, i] = data.oMi[i].translation
             robot.update(state[t], None if root is None else root[t])
             com[t] = robot.com()
-        return LinkPoses(R, p), com
+        return MotionPoses(LinkPoses(R, p), com, Rj, pj)
 
-    def poses(self, root: np.ndarray | None, state: np.ndarray) -> tuple[LinkPoses, np.ndarray]:
-        """``(link poses of :attr:`links`, centre of mass (T, 3) [m])`` over the frames.
+    def poses(self, root: np.ndarray | None, state: np.ndarray) -> MotionPoses:
+        """The link poses of :attr:`links`, the centre of mass (T, 3) [m] and the joint
+        placements over the frames (:class:`MotionPoses`).
 
         The centre of mass is the whole robot's (for a fixed base with the mass welded to
         the world, as :meth:`bodymap.robot.Robot.com`).
@@ -204,4 +225,4 @@ class MotionKinematics:
             com = np.einsum("k,tki->ti", self._mass, x) / self._total
         else:
             com = np.zeros((len(s), 3))
-        return LinkPoses(Rf, pf), com
+        return MotionPoses(LinkPoses(Rf, pf), com, Rj, pj)

@@ -16,9 +16,9 @@ so (:class:`SourceContacts`); without labels, when its lowest point is within
 ``contact_height`` (1 cm) of the ground and its sole centre moves slower than
 ``contact_speed`` over the step ending there.
 
-**Lowest points** of the links (penetration): the feet's contact geometry
-(:mod:`bodymap.quality.feet`) and, for every other link, its origin. (A stand-in until the
-links' collision geometry is measured.)
+**Lowest points** of the links (penetration) and **self-collision** come from the robot's
+collision geometry (:mod:`bodymap.quality.collisions`); a robot whose geometry cannot be
+read gets its link origins and feet instead, and no self-collision figure (a note says so).
 """
 
 from __future__ import annotations
@@ -51,6 +51,7 @@ class QualityOptions:
         saturation_band: Share of a joint's range from a limit that counts as saturated.
         limit_tol: A joint past its limit by more than this counts [rad] or [m].
         sole: A foot's sole points are those within this of its lowest point [m].
+        collision_tol: A pair of links collides when it penetrates deeper than this [m].
     """
 
     contact_height: float = 0.01
@@ -60,6 +61,7 @@ class QualityOptions:
     saturation_band: float = 0.01
     limit_tol: float = 1e-6
     sole: float = 0.01
+    collision_tol: float = 0.001
 
     def __post_init__(self) -> None:
         for k, v in asdict(self).items():
@@ -156,7 +158,7 @@ class MotionQuality:
     com_margin: fig.ComMargin | None
     steps: fig.Steps | None
     effect_error: fig.EffectError | None
-    self_collision: dict[str, Any] | None
+    self_collision: fig.SelfCollision | None
     series: QualitySeries
     notes: list[str] = field(default_factory=list)
     options: QualityOptions = field(default_factory=QualityOptions)
@@ -168,7 +170,7 @@ class MotionQuality:
         for key in ("skating", "penetration", "floating", "joint_limits", "self_collision",
                     "jitter", "effect_error", "com_margin", "steps"):
             v = getattr(self, key)
-            out[key] = v if v is None or isinstance(v, dict) else asdict(v)
+            out[key] = None if v is None else asdict(v)
         out["options"] = asdict(self.options)
         out["notes"] = list(self.notes)
         return out
@@ -209,6 +211,7 @@ def _tilt(quat_xyzw: np.ndarray) -> np.ndarray:
 def motion_quality(robot: Any, root: np.ndarray | None, joints: np.ndarray, dt: float, *,
                    joint_names: Sequence[str] | None = None, feet: Sequence[str] | None = None,
                    contacts: SourceContacts | None = None, effects: EffectData | None = None,
+                   standing: np.ndarray | None = None, collisions: bool = True,
                    options: QualityOptions | None = None) -> MotionQuality:
     """The quality figures of a robot motion (module doc).
 
@@ -221,6 +224,10 @@ def motion_quality(robot: Any, root: np.ndarray | None, joints: np.ndarray, dt: 
         feet: Foot links (default ``robot.feet``).
         contacts: The source's contact labels (T rows).
         effects: Effect targets (T rows).
+        standing: (m,) the robot's standing pose, DOF order (the pose in which the
+            always-touching link pairs are found; default its rest state).
+        collisions: Measure self-collision and the links' lowest points on the collision
+            geometry (False: link origins and feet only, no self-collision figure).
         options: Thresholds.
 
     Raises:
@@ -248,7 +255,8 @@ def motion_quality(robot: Any, root: np.ndarray | None, joints: np.ndarray, dt: 
     feet_t = tuple(robot.feet if feet is None else feet)
     eff_frames = effects.frames if effects is not None and effects.position is None else ()
     links = tuple(dict.fromkeys([*robot.link_names, *feet_t, *eff_frames]))
-    poses, com = MotionKinematics(robot, links).poses(root, state)
+    mp = MotionKinematics(robot, links).poses(root, state)
+    poses, com = mp.links, mp.com
     index = {ln: k for k, ln in enumerate(links)}
 
     geo = FootGeometry(robot, feet_t)
@@ -276,11 +284,11 @@ def motion_quality(robot: Any, root: np.ndarray | None, joints: np.ndarray, dt: 
         should_touch = contacts.labels.any(axis=1)
         rule = "frames where the source has a foot in contact"
 
-    # lowest points: the feet's geometry, the other links' origins (module doc)
-    lowest = poses.position[:, [index[ln] for ln in robot.link_names], 2].copy()
+    lowest, low_links, collide = _lowest_and_collisions(robot, root, state, mp, standing,
+                                                        collisions, notes, opt)
     for k, f in enumerate(feet_t):
-        if f in robot.link_names:
-            j = robot.link_names.index(f)
+        if f in low_links:
+            j = low_links.index(f)
             lowest[:, j] = np.minimum(lowest[:, j], tracks.bottom[:, k])
 
     has_feet = bool(feet_t)
@@ -307,7 +315,6 @@ def motion_quality(robot: Any, root: np.ndarray | None, joints: np.ndarray, dt: 
     else:
         notes.append("effect error: no effect targets (a map with an [[effects]] table and "
                      "the source motion are needed)")
-    notes.append("self-collision: not measured yet (no collision model)")
     if not has_feet:
         notes.append("no feet: skating, CoM margin and steps not measured")
     series = QualitySeries(
@@ -315,10 +322,42 @@ def motion_quality(robot: Any, root: np.ndarray | None, joints: np.ndarray, dt: 
         contact=contact, lowest=lowest.min(axis=1) if lowest.size else np.zeros(T),
         floating=flo_flags, limit_excess=excess, jitter=jit_per, com_margin=margin_per,
         tilt=_tilt(root[:, 3:]) if root is not None else np.zeros(T), root=root,
-        effect_error=eff_per)
+        effect_error=eff_per, collision_depth=None if collide is None else collide[1])
     return MotionQuality(
         robot=robot.name, frames=T, dt=float(dt), skating=skate,
-        penetration=fig.penetration(lowest, tuple(robot.link_names), opt.penetration_tol),
+        penetration=fig.penetration(lowest, low_links, opt.penetration_tol),
         floating=flo if has_feet else None, joint_limits=lim, jitter=jit,
         com_margin=margin if has_feet else None, steps=stp, effect_error=eff,
-        self_collision=None, series=series, notes=notes, options=opt)
+        self_collision=None if collide is None else collide[0], series=series, notes=notes,
+        options=opt)
+
+
+def _lowest_and_collisions(robot: Any, root: np.ndarray | None, state: np.ndarray, mp: Any,
+                           standing: np.ndarray | None, collisions: bool, notes: list[str],
+                           opt: QualityOptions) -> tuple[np.ndarray, tuple[str, ...], Any]:
+    """``(lowest (T, L) [m], the L links, (SelfCollision, depth (T,)) or None)``: on the
+    collision geometry, else (no geometry, or not asked) the link origins."""
+    from bodymap.errors import RobotLoadError
+
+    if collisions:
+        from bodymap.quality.collisions import MotionCollisions
+
+        try:
+            mc = MotionCollisions(robot, standing)
+        except RobotLoadError as e:
+            notes.append(f"self-collision: not measured, the collision geometry cannot be read "
+                         f"({e}); lowest points: the link origins")
+        else:
+            Rj, pj = mp.joint_rotation, mp.joint_position
+            centres = mc.centres(Rj, pj)
+            lowest = mc.lowest(Rj, pj, centres)
+            sc = mc.self_collisions(
+                lambda t: robot.to_q(state[t], None if root is None else root[t]), Rj, pj,
+                centres)
+            return lowest, mc.links, fig.self_collision(sc.distance, sc.pair, sc.pairs,
+                                                        opt.collision_tol)
+    else:
+        notes.append("self-collision: not measured (off); lowest points: the link origins")
+    # the robot's links come first in the posed links (motion_quality)
+    L = len(robot.link_names)
+    return mp.links.position[:, :L, 2].copy(), tuple(robot.link_names), None

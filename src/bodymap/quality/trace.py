@@ -90,10 +90,11 @@ def _rows(a: np.ndarray | None, T: int) -> np.ndarray | None:
 
 def run_quality(robot: Any, root: np.ndarray | None, joints: np.ndarray, dt: float,
                 arrays: Mapping[str, np.ndarray], pairs: Sequence[Any] | None = None,
-                feet: Sequence[str] | None = None,
+                feet: Sequence[str] | None = None, standing: np.ndarray | None = None,
                 options: QualityOptions | None = None) -> tuple[MotionQuality, float]:
     """The quality of a run (root poses (T, 7) xyzw, joints (T, m) in the robot's DOF
-    order) with the labels and targets its trace holds; also the time it took [s]."""
+    order, its standing pose (m,)) with the labels and targets its trace holds; also the
+    time it took [s]."""
     t0 = time.perf_counter()
     feet_t = tuple(robot.feet if feet is None else feet)
     T = len(joints)
@@ -104,5 +105,5 @@ def run_quality(robot: Any, root: np.ndarray | None, joints: np.ndarray, dt: flo
         rec["contact_source"] = np.asarray(rec["contact_source"]).astype(bool)
     q = motion_quality(robot, root, joints, dt, feet=feet_t,
                        contacts=source_contacts_from_trace(robot, feet_t, rec, pairs),
-                       effects=effects_from_trace(rec), options=options)
+                       effects=effects_from_trace(rec), standing=standing, options=options)
     return q, time.perf_counter() - t0

@@ -155,7 +155,8 @@ def _quality(job: Any, r: Retargeting) -> tuple[dict[str, Any], float]:
         return {"skipped": "a built-in paper body: no URDF robot model to measure"}, 0.0
     root = r.base[:, [0, 1, 2, 4, 5, 6, 3]] if im.floating_base else None  # xyzw
     q, took = run_quality(im.model, root, r.joints, float(r.run.summary["dt"]), r.run.arrays,
-                          getattr(job.C, "effects", None), job.start.feet or None)
+                          getattr(job.C, "effects", None), job.start.feet or None,
+                          im.standing)
     return q.to_dict(), took
 
 

@@ -1,0 +1,147 @@
+"""A motion's self-collisions and the lowest point of every link, frame by frame, from the
+robot's collision geometry (:class:`bodymap.collision.CollisionModel`: the URDF's shapes,
+meshes as convex hulls; the candidate link pairs, adjacent and always-touching ones left
+out).
+
+The broad phase runs on all frames at once, from the joint placements of
+:class:`bodymap.quality.kinematics.MotionKinematics`: each shape's bounding sphere
+(:attr:`bodymap.collision.geometry.CollisionGeometry.center`, ``bound``). Only where it
+cannot rule a case out does the exact geometry come in:
+
+* **lowest points** (T, L): a link's lowest point is exact (its shapes' points, as
+  :meth:`CollisionModel.lowest_points`) in the frames where one of its bounding spheres
+  reaches below :data:`EXACT_BELOW`; above it, the spheres' bottom (a lower bound, itself
+  above :data:`EXACT_BELOW`);
+* **self-collision** (T,): the smallest signed distance [m] over the candidate pairs whose
+  bounding spheres overlap in that frame (coal's distance on the hulls, Pinocchio's
+  ``computeDistance`` on the model's geometry), ``inf`` in a frame without any.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable
+from typing import Any, NamedTuple
+
+import numpy as np
+import pinocchio as pin
+
+__all__ = ["EXACT_BELOW", "MotionCollisions", "SelfCollisions"]
+
+#: Height [m] under which a link's lowest point is computed exactly (module doc).
+EXACT_BELOW = 0.05
+
+_MODELS: dict[tuple[Any, ...], Any] = {}  # CollisionModel per URDF version and standing pose
+
+
+class SelfCollisions(NamedTuple):
+    """Self-collision over T frames.
+
+    Attributes:
+        distance: (T,) the smallest signed distance of a candidate pair [m] (inf: none near).
+        pair: (T,) index into ``pairs`` of that pair (-1: none near).
+        pairs: The candidate link pairs.
+    """
+
+    distance: np.ndarray
+    pair: np.ndarray
+    pairs: tuple[tuple[str, str], ...]
+
+
+def _model(robot: Any, standing: np.ndarray) -> Any:
+    from bodymap.collision import CollisionModel
+
+    st = robot.path.stat()
+    key = (str(robot.path.resolve()), st.st_mtime_ns, st.st_size, robot.floating_base,
+           np.asarray(standing, dtype=float).tobytes())
+    cm = _MODELS.get(key)
+    if cm is None:
+        if len(_MODELS) >= 8:
+            _MODELS.pop(next(iter(_MODELS)))
+        cm = _MODELS[key] = CollisionModel(robot, standing)
+    return cm
+
+
+class MotionCollisions:
+    """The collision queries of one robot over whole motions (module doc).
+
+    Args:
+        robot: A :class:`bodymap.robot.Robot`.
+        standing: (m,) its standing pose (the pose the always-touching pairs are found
+            in); default its rest state.
+
+    Raises:
+        RobotLoadError: the collision geometry cannot be read.
+    """
+
+    def __init__(self, robot: Any, standing: np.ndarray | None = None) -> None:
+        self.robot = robot
+        s = robot.rest_state() if standing is None else np.asarray(standing, dtype=float)
+        self.cm = _model(robot, s)
+        geo = self.cm.geometry
+        self.links: tuple[str, ...] = self.cm.links
+        self._joint = np.asarray(geo.joint, dtype=np.intp)
+        self._center = np.asarray(geo.center, dtype=float)
+        self._bound = np.asarray(geo.bound, dtype=float)
+        self._start = np.asarray(geo.start, dtype=np.intp)
+        link_index = {ln: i for i, ln in enumerate(self.links)}
+        self._shape_link = np.array([link_index[ln] for ln in geo.link], dtype=np.intp)
+        pairs = self.cm.geometry_model.collisionPairs
+        self._ga = np.array([p.first for p in pairs], dtype=np.intp)
+        self._gb = np.array([p.second for p in pairs], dtype=np.intp)
+        pair_index = {p: k for k, p in enumerate(self.cm.pairs)}
+        self._owner = np.array([pair_index.get((geo.link[a], geo.link[b]),
+                                               pair_index.get((geo.link[b], geo.link[a]), -1))
+                                for a, b in zip(self._ga, self._gb)], dtype=np.intp)
+        self.pairs: tuple[tuple[str, str], ...] = tuple(self.cm.pairs)
+
+    def centres(self, Rj: np.ndarray, pj: np.ndarray) -> np.ndarray:
+        """(T, G, 3) the shapes' bounding sphere centres in the world."""
+        return pj[:, self._joint] + np.einsum("tgij,gj->tgi", Rj[:, self._joint], self._center)
+
+    def lowest(self, Rj: np.ndarray, pj: np.ndarray, centres: np.ndarray | None = None
+               ) -> np.ndarray:
+        """(T, L) each link's lowest point [m] (module doc), from the joint placements
+        ``Rj`` (T, nj, 3, 3), ``pj`` (T, nj, 3) of :meth:`MotionKinematics.joint_poses`."""
+        geo = self.cm.geometry
+        c = self.centres(Rj, pj) if centres is None else centres
+        z = c[..., 2] - self._bound  # (T, G) the spheres' bottoms
+        for g in range(len(self._bound)):
+            rows = np.flatnonzero(z[:, g] < EXACT_BELOW)
+            if not rows.size:
+                continue
+            a, b = self._start[g], self._start[g + 1]
+            pts, rad = geo.points[a:b], geo.radius[a:b]
+            j = self._joint[g]
+            zz = pts @ Rj[rows, j, 2].T + pj[rows, j, 2][None] - rad[:, None]  # (n, rows)
+            z[rows, g] = zz.min(axis=0)
+        out = np.full((len(z), len(self.links)), math.inf)
+        for g, link in enumerate(self._shape_link):
+            np.minimum(out[:, link], z[:, g], out=out[:, link])
+        return out
+
+    def self_collisions(self, q_of: Callable[[int], np.ndarray], Rj: np.ndarray,
+                        pj: np.ndarray, centres: np.ndarray | None = None) -> SelfCollisions:
+        """The smallest signed distance per frame (module doc); ``q_of(t)`` Pinocchio's
+        configuration (nq,) of frame t, ``Rj``, ``pj`` the joint placements."""
+        c = self.centres(Rj, pj) if centres is None else centres
+        T = len(c)
+        dist = np.full(T, math.inf)
+        which = np.full(T, -1, dtype=np.intp)
+        if not len(self._ga):
+            return SelfCollisions(dist, which, self.pairs)
+        gap = np.linalg.norm(c[:, self._ga] - c[:, self._gb], axis=-1) \
+            - self._bound[self._ga] - self._bound[self._gb]  # (T, K) lower bounds
+        near = gap < 0.0
+        cm = self.cm
+        gm, gd = cm.geometry_model, cm.geometry_data
+        results = gd.distanceResults
+        for t in np.flatnonzero(near.any(axis=1)):
+            cm.update(q_of(int(t)))
+            for k in np.flatnonzero(near[t]).tolist():
+                pin.computeDistance(gm, gd, k)
+                d = results[k].min_distance
+                if d < dist[t]:
+                    dist[t] = d
+                    which[t] = self._owner[k]
+        return SelfCollisions(dist, which, self.pairs)
