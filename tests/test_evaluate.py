@@ -105,3 +105,21 @@ def test_evaluate_command_on_a_motion_file_and_its_errors(tmp_path, capsys):
     with pytest.raises(ConfigError, match="run folder names its robot"):
         evaluate_command(str(tmp_path), "a1", None, False)
     assert main(["evaluate", str(path)]) != 0  # the command line reports the error
+
+
+def test_a_motion_file_with_its_source_clip_measures_what_the_run_folder_does(tmp_path):
+    """The G1 walk exported to CSV, evaluated with the clip and the map: the source's labels
+    and the effect targets are those the run recorded (the same figures as the folder's)."""
+    out = tmp_path / "g1walk"
+    retarget(WALK, "g1", "humanoid-g1", RunOptions(WorldOptions(free_base=True), "qp"),
+             out=out, figures=False)
+    path = write_robot_motion(RobotMotion.from_run(out), tmp_path / "g1walk.csv")
+    want = evaluate_run(out).quality.to_dict()
+    assert want["effect_error"] is not None and want["skating"]["contact"] == "source labels"
+    got = evaluate_file(path, "g1", source=WALK, mapping="humanoid-g1").quality.to_dict()
+    _close(got, want)
+    # without the clip: contact from geometry, no effect error
+    bare = evaluate_file(path, "g1").quality.to_dict()
+    assert bare["skating"]["contact"] == "geometry" and bare["effect_error"] is None
+    with pytest.raises(ConfigError, match="source clip"):
+        evaluate_file(path, "g1", mapping="humanoid-g1")

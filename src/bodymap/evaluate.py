@@ -7,7 +7,9 @@ robot motion file, printed as a table and written as ``quality.json`` and ``qual
   the ones the run's ``summary.json`` holds (``retarget.quality``).
 * ``bodymap evaluate MOTION_FILE --robot ROBOT_OR_URDF``: a robot motion file
   (:func:`bodymap.exports.read_robot_motion`: ``.csv``, ``.npz``, GMR's ``.pkl``) on a named
-  robot or a URDF (its feet: the named robot's, else the lowest leaf links).
+  robot or a URDF (its feet: the named robot's, else the lowest leaf links); with
+  ``--motion SOURCE_CLIP [--map MAP]`` the source's contact labels and the map's effect
+  targets as a retarget of that clip would have them (:func:`source_effects`).
 
 The fall rule is a retarget's (:func:`bodymap.retarget.summary.fall`: the root tilted over
 60 degrees or below 0.4 of its height at the first frame).
@@ -27,8 +29,8 @@ from bodymap.errors import ConfigError, MotionFileError
 if TYPE_CHECKING:  # the command line imports this module to register the command: kept light
     from bodymap.quality.motion import MotionQuality, QualityOptions
 
-__all__ = ["Evaluation", "add_evaluate_parser", "evaluate_command", "evaluate_file", "evaluate_run",
-           "write_evaluation"]
+__all__ = ["Evaluation", "add_evaluate_parser", "evaluate_command", "evaluate_file",
+           "evaluate_run", "source_effects", "write_evaluation"]
 
 
 @dataclass
@@ -121,8 +123,15 @@ def evaluate_run(folder: str | os.PathLike[str], options: QualityOptions | None 
 
 
 def evaluate_file(path: str | os.PathLike[str], robot: str | os.PathLike[str],
-                  options: QualityOptions | None = None) -> Evaluation:
+                  options: QualityOptions | None = None, *,
+                  source: str | os.PathLike[str] | None = None,
+                  mapping: str | os.PathLike[str] | None = None) -> Evaluation:
     """The quality of a robot motion file on ``robot`` (a named robot or a URDF path).
+
+    With ``source`` (the human clip the motion was made from: DeepMimic or BVH), the
+    source's contact labels and, with a map that has an ``[[effects]]`` table (``mapping``,
+    default the robot's own ready-made map), the effect targets come from it
+    (:func:`source_effects`).
 
     Raises:
         MotionFileError, ConfigError, RobotLoadError, UnknownNameError: unreadable inputs,
@@ -136,16 +145,69 @@ def evaluate_file(path: str | os.PathLike[str], robot: str | os.PathLike[str],
 
     path = Path(path)
     motion = read_robot_motion(path)
-    im = load_imitator(robot, free_base=True)
-    model = im.model
-    if not hasattr(model, "link_names"):
-        raise ConfigError(f"--robot {robot!r} is a built-in paper body; expected a named robot "
-                          "or a URDF file")
+    if source is None and mapping is not None:
+        raise ConfigError(f"--map {mapping!r}: the effect targets need the source clip "
+                          "(--motion CLIP) too")
+    if source is not None:
+        model, standing, contacts, effects = source_effects(robot, mapping, source,
+                                                            motion.times)
+    else:
+        im = load_imitator(robot, free_base=True)
+        model, standing, contacts, effects = im.model, im.standing, None, None
+        if not hasattr(model, "link_names"):
+            raise ConfigError(f"--robot {robot!r} is a built-in paper body; expected a named "
+                              "robot or a URDF file")
+    feet = tuple(model.feet)
     root = np.column_stack([motion.root_pos, motion.root_rot])
     q = motion_quality(model, root, motion.dof_pos, 1.0 / motion.fps,
-                       joint_names=motion.joint_names, standing=im.standing, options=options)
-    return Evaluation(q, {"motion": str(path), "robot": str(robot), "urdf": str(im.urdf)},
-                      _fall(q, None), path.parent)
+                       joint_names=motion.joint_names, feet=feet, contacts=contacts,
+                       effects=effects, standing=standing, options=options)
+    info = {"motion": str(path), "robot": str(robot), "urdf": str(model.path)}
+    if source is not None:
+        info.update(source=str(source), map=str(mapping) if mapping else None)
+    return Evaluation(q, info, _fall(q, None), path.parent)
+
+
+def source_effects(robot: str | os.PathLike[str], mapping: str | os.PathLike[str] | None,
+                   clip: str | os.PathLike[str], times: Any) -> tuple[Any, Any, Any, Any]:
+    """``(robot model, standing pose, SourceContacts or None, EffectData or None)`` of a
+    source clip as a retarget onto ``robot`` with ``mapping`` would see it: the clip
+    perceived, the map's effect targets and the clip's contact labels
+    (:func:`bodymap.effects.targets.effect_targets`), each robot frame at time
+    ``times[k]`` [s] taking the clip's step nearest in time. The targets place the robot
+    where a retarget starts it (standing at the origin, heading +x): a motion that starts
+    elsewhere has that offset in its effect error."""
+    import numpy as np
+
+    from bodymap.effects.targets import effect_targets
+    from bodymap.quality.motion import EffectData, SourceContacts
+    from bodymap.quality.trace import foot_drives
+    from bodymap.retarget.runner import Retargeter
+    from bodymap.run.options import RunOptions, WorldOptions
+
+    rt = Retargeter(robot, mapping, RunOptions(WorldOptions(free_base=True)))
+    job = rt.prepare(clip)
+    im, C = rt.imitator, rt.correspondence
+    model = im.model
+    if not hasattr(model, "link_names"):
+        raise ConfigError(f"--robot {robot!r} is a built-in paper body; expected a named "
+                          "robot or a URDF file")
+    pairs = tuple(getattr(C, "effects", ()) or ())
+    if not pairs:
+        return model, im.standing, None, None
+    demo = job.seen.demonstration
+    targets = effect_targets(pairs, demo, model, job.start.pose,
+                             job.start.base if im.floating_base else None, job.seen.placement)
+    idx = np.clip(np.rint(np.asarray(times) / demo.dt), 0, len(targets.absolute) - 1
+                  ).astype(np.intp)
+    effects = EffectData(targets.names, targets.absolute[idx])
+    contacts = None
+    names = tuple(targets.contact_names)
+    drives = foot_drives(model, model.feet, names,
+                         [(p.point, p.frame, p.contact) for p in pairs])
+    if names and drives:
+        contacts = SourceContacts(names, np.asarray(targets.contact)[idx], drives)
+    return model, im.standing, contacts, effects
 
 
 def _add_to_manifest(folder: Path, names: list[str]) -> None:
@@ -187,19 +249,23 @@ def write_evaluation(ev: Evaluation, out: str | os.PathLike[str] | None = None,
 
 
 def evaluate_command(target: str, robot: str | None, out: str | None, as_json: bool,
-                     figures: bool = True) -> int:
+                     figures: bool = True, source: str | None = None,
+                     mapping: str | None = None) -> int:
     """``bodymap evaluate``: print the table (or the JSON), write the files; exit 0."""
     t = Path(target)
     if t.is_dir():
         if robot is not None:
             raise ConfigError(f"--robot {robot!r}: a run folder names its robot; give --robot "
                               "with a motion file only")
+        if source is not None or mapping is not None:
+            raise ConfigError("--motion and --map: a run folder holds its source's labels and "
+                              "targets; give them with a motion file only")
         ev = evaluate_run(t)
     else:
         if robot is None:
             raise ConfigError(f"{target}: a motion file needs --robot (a named robot or a URDF "
                               "file); a run folder does not")
-        ev = evaluate_file(t, robot)
+        ev = evaluate_file(t, robot, source=source, mapping=mapping)
     written = write_evaluation(ev, out, figures)
     if as_json:
         from bodymap.fileio import strict_json
@@ -222,10 +288,16 @@ def add_evaluate_parser(sub: Any) -> None:
                          ".npz, .pkl) with --robot")
     ev.add_argument("--robot", default=None, metavar="ROBOT_OR_URDF",
                     help="for a motion file: a named robot (a1, g1, go2, ...) or a URDF file")
+    ev.add_argument("--motion", default=None, metavar="SOURCE_CLIP",
+                    help="for a motion file: the human clip it was made from (DeepMimic or "
+                         "BVH): its contact labels and, with the map's effects, the targets")
+    ev.add_argument("--map", default=None, metavar="MAP",
+                    help="with --motion: the map whose [[effects]] give the targets (default "
+                         "the robot's ready-made map)")
     ev.add_argument("--out", default=None, metavar="DIR",
                     help="where quality.json and quality.png go (default: the run folder, or "
                          "beside the motion file)")
     ev.add_argument("--json", action="store_true", help="print the figures as JSON")
     ev.add_argument("--no-figures", action="store_true", help="skip quality.png")
     ev.set_defaults(func=lambda a: evaluate_command(a.target, a.robot, a.out, a.json,
-                                                    not a.no_figures))
+                                                    not a.no_figures, a.motion, a.map))

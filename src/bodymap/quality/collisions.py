@@ -12,9 +12,11 @@ cannot rule a case out does the exact geometry come in:
   :meth:`CollisionModel.lowest_points`) in the frames where one of its bounding spheres
   reaches below :data:`EXACT_BELOW`; above it, the spheres' bottom (a lower bound, itself
   above :data:`EXACT_BELOW`);
-* **self-collision** (T,): the smallest signed distance [m] over the candidate pairs whose
-  bounding spheres overlap in that frame (coal's distance on the hulls, Pinocchio's
-  ``computeDistance`` on the model's geometry), ``inf`` in a frame without any.
+* **self-collision** (T,): the smallest signed distance [m] over the candidate pairs that
+  penetrate deeper than a tolerance in that frame (``inf`` in a frame without any): the
+  pairs whose bounding spheres overlap by more than it are tested (coal's collision test
+  on the hulls, through Pinocchio's ``computeCollision``; the signed distance of those that
+  collide with ``computeDistance``).
 """
 
 from __future__ import annotations
@@ -26,12 +28,12 @@ from typing import Any, NamedTuple
 import numpy as np
 import pinocchio as pin
 
-__all__ = ["EXACT_BELOW", "MotionCollisions", "SelfCollisions"]
+__all__ = ["EXACT_BELOW", "MotionCollisions", "SelfCollisions", "motion_collisions"]
 
 #: Height [m] under which a link's lowest point is computed exactly (module doc).
 EXACT_BELOW = 0.05
 
-_MODELS: dict[tuple[Any, ...], Any] = {}  # CollisionModel per URDF version and standing pose
+_MODELS: dict[tuple[Any, ...], Any] = {}  # MotionCollisions per URDF version and standing pose
 
 
 class SelfCollisions(NamedTuple):
@@ -48,18 +50,19 @@ class SelfCollisions(NamedTuple):
     pairs: tuple[tuple[str, str], ...]
 
 
-def _model(robot: Any, standing: np.ndarray) -> Any:
-    from bodymap.collision import CollisionModel
-
+def motion_collisions(robot: Any, standing: np.ndarray | None = None) -> MotionCollisions:
+    """The :class:`MotionCollisions` of a robot (its URDF version, base and standing pose),
+    built once and kept (eight at most)."""
+    s = robot.rest_state() if standing is None else np.asarray(standing, dtype=float)
     st = robot.path.stat()
     key = (str(robot.path.resolve()), st.st_mtime_ns, st.st_size, robot.floating_base,
-           np.asarray(standing, dtype=float).tobytes())
-    cm = _MODELS.get(key)
-    if cm is None:
+           s.tobytes())
+    mc = _MODELS.get(key)
+    if mc is None:
         if len(_MODELS) >= 8:
             _MODELS.pop(next(iter(_MODELS)))
-        cm = _MODELS[key] = CollisionModel(robot, standing)
-    return cm
+        mc = _MODELS[key] = MotionCollisions(robot, s)
+    return mc
 
 
 class MotionCollisions:
@@ -75,9 +78,11 @@ class MotionCollisions:
     """
 
     def __init__(self, robot: Any, standing: np.ndarray | None = None) -> None:
+        from bodymap.collision import CollisionModel
+
         self.robot = robot
         s = robot.rest_state() if standing is None else np.asarray(standing, dtype=float)
-        self.cm = _model(robot, s)
+        self.cm = CollisionModel(robot, s)
         geo = self.cm.geometry
         self.links: tuple[str, ...] = self.cm.links
         self._joint = np.asarray(geo.joint, dtype=np.intp)
@@ -94,6 +99,8 @@ class MotionCollisions:
                                                pair_index.get((geo.link[b], geo.link[a]), -1))
                                 for a, b in zip(self._ga, self._gb)], dtype=np.intp)
         self.pairs: tuple[tuple[str, str], ...] = tuple(self.cm.pairs)
+        self._margin = math.nan
+        self._data = self.cm.model.createData()
 
     def centres(self, Rj: np.ndarray, pj: np.ndarray) -> np.ndarray:
         """(T, G, 3) the shapes' bounding sphere centres in the world."""
@@ -121,8 +128,10 @@ class MotionCollisions:
         return out
 
     def self_collisions(self, q_of: Callable[[int], np.ndarray], Rj: np.ndarray,
-                        pj: np.ndarray, centres: np.ndarray | None = None) -> SelfCollisions:
-        """The smallest signed distance per frame (module doc); ``q_of(t)`` Pinocchio's
+                        pj: np.ndarray, centres: np.ndarray | None = None, tol: float = 0.0
+                        ) -> SelfCollisions:
+        """The smallest signed distance per frame of the pairs penetrating deeper than
+        ``tol`` [m] (module doc; ``inf`` in a frame without any); ``q_of(t)`` Pinocchio's
         configuration (nq,) of frame t, ``Rj``, ``pj`` the joint placements."""
         c = self.centres(Rj, pj) if centres is None else centres
         T = len(c)
@@ -132,14 +141,23 @@ class MotionCollisions:
             return SelfCollisions(dist, which, self.pairs)
         gap = np.linalg.norm(c[:, self._ga] - c[:, self._gb], axis=-1) \
             - self._bound[self._ga] - self._bound[self._gb]  # (T, K) lower bounds
-        near = gap < 0.0
+        near = gap < -tol
         cm = self.cm
         gm, gd = cm.geometry_model, cm.geometry_data
+        if self._margin != -tol:  # coal reports a collision only when deeper than tol
+            for req in gd.collisionRequests:
+                req.security_margin = -tol
+                req.enable_contact = False
+            self._margin = -tol
         results = gd.distanceResults
+        collide, distance = pin.computeCollision, pin.computeDistance
+        model, data, place = cm.model, self._data, pin.updateGeometryPlacements
         for t in np.flatnonzero(near.any(axis=1)):
-            cm.update(q_of(int(t)))
+            place(model, data, gm, gd, q_of(int(t)))  # forward kinematics and the shapes
             for k in np.flatnonzero(near[t]).tolist():
-                pin.computeDistance(gm, gd, k)
+                if not collide(gm, gd, k):
+                    continue
+                distance(gm, gd, k)
                 d = results[k].min_distance
                 if d < dist[t]:
                     dist[t] = d

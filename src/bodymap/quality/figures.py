@@ -269,7 +269,7 @@ class SelfCollision:
     Attributes:
         frames_share: Share of frames with a pair closer than ``-tol_m`` (penetrating).
         frames: How many.
-        max_depth_m: The deepest penetration [m] (0 if none).
+        max_depth_m: The deepest penetration [m] of a colliding pair (0 if none).
         worst_pair: The pair of ``max_depth_m`` (None if none penetrates).
         candidate_pairs: How many link pairs were checked (adjacent and always-touching
             ones left out).

@@ -14,6 +14,7 @@ link, positions (…, 3) [m] in the world.
 
 from __future__ import annotations
 
+import weakref
 from collections.abc import Sequence
 from typing import Any, NamedTuple
 
@@ -22,7 +23,11 @@ import pinocchio as pin
 
 from bodymap.errors import ShapeError
 
-__all__ = ["LinkPoses", "MotionKinematics", "MotionPoses", "quat_xyzw_to_matrix"]
+__all__ = ["LinkPoses", "MotionKinematics", "MotionPoses", "motion_kinematics",
+           "quat_xyzw_to_matrix"]
+
+_KINEMATICS: weakref.WeakKeyDictionary[Any, dict[tuple[str, ...], MotionKinematics]] = (
+    weakref.WeakKeyDictionary())
 
 _AXES = {"X": np.array([1.0, 0.0, 0.0]), "Y": np.array([0.0, 1.0, 0.0]),
          "Z": np.array([0.0, 0.0, 1.0])}
@@ -226,3 +231,16 @@ class MotionKinematics:
         else:
             com = np.zeros((len(s), 3))
         return MotionPoses(LinkPoses(Rf, pf), com, Rj, pj)
+
+
+def motion_kinematics(robot: Any, links: Sequence[str]) -> MotionKinematics:
+    """The :class:`MotionKinematics` of ``robot`` for ``links``, built once per robot object
+    (its model is not changed after loading)."""
+    per = _KINEMATICS.setdefault(robot, {})
+    key = tuple(links)
+    kin = per.get(key)
+    if kin is None:
+        if len(per) >= 8:
+            per.pop(next(iter(per)))
+        kin = per[key] = MotionKinematics(robot, key)
+    return kin

@@ -33,7 +33,7 @@ import numpy as np
 from bodymap.errors import ConfigError, ShapeError, UnknownNameError
 from bodymap.quality import figures as fig
 from bodymap.quality.feet import FootGeometry
-from bodymap.quality.kinematics import MotionKinematics
+from bodymap.quality.kinematics import motion_kinematics
 
 __all__ = ["EffectData", "MotionQuality", "QualityOptions", "QualitySeries", "SourceContacts",
            "motion_quality"]
@@ -255,7 +255,7 @@ def motion_quality(robot: Any, root: np.ndarray | None, joints: np.ndarray, dt: 
     feet_t = tuple(robot.feet if feet is None else feet)
     eff_frames = effects.frames if effects is not None and effects.position is None else ()
     links = tuple(dict.fromkeys([*robot.link_names, *feet_t, *eff_frames]))
-    mp = MotionKinematics(robot, links).poses(root, state)
+    mp = motion_kinematics(robot, links).poses(root, state)
     poses, com = mp.links, mp.com
     index = {ln: k for k, ln in enumerate(links)}
 
@@ -340,10 +340,10 @@ def _lowest_and_collisions(robot: Any, root: np.ndarray | None, state: np.ndarra
     from bodymap.errors import RobotLoadError
 
     if collisions:
-        from bodymap.quality.collisions import MotionCollisions
+        from bodymap.quality.collisions import motion_collisions
 
         try:
-            mc = MotionCollisions(robot, standing)
+            mc = motion_collisions(robot, standing)
         except RobotLoadError as e:
             notes.append(f"self-collision: not measured, the collision geometry cannot be read "
                          f"({e}); lowest points: the link origins")
@@ -353,7 +353,7 @@ def _lowest_and_collisions(robot: Any, root: np.ndarray | None, state: np.ndarra
             lowest = mc.lowest(Rj, pj, centres)
             sc = mc.self_collisions(
                 lambda t: robot.to_q(state[t], None if root is None else root[t]), Rj, pj,
-                centres)
+                centres, opt.collision_tol)
             return lowest, mc.links, fig.self_collision(sc.distance, sc.pair, sc.pairs,
                                                         opt.collision_tol)
     else:
