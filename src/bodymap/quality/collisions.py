@@ -101,6 +101,7 @@ class MotionCollisions:
         self.pairs: tuple[tuple[str, str], ...] = tuple(self.cm.pairs)
         self._margin = math.nan
         self._data = self.cm.model.createData()
+        self._active = np.ones(len(self._ga), dtype=bool)  # the pairs Pinocchio tests
 
     def centres(self, Rj: np.ndarray, pj: np.ndarray) -> np.ndarray:
         """(T, G, 3) the shapes' bounding sphere centres in the world."""
@@ -139,9 +140,10 @@ class MotionCollisions:
         which = np.full(T, -1, dtype=np.intp)
         if not len(self._ga):
             return SelfCollisions(dist, which, self.pairs)
-        gap = np.linalg.norm(c[:, self._ga] - c[:, self._gb], axis=-1) \
-            - self._bound[self._ga] - self._bound[self._gb]  # (T, K) lower bounds
-        near = gap < -tol
+        # the spheres overlap by more than tol: |c_a - c_b| < r_a + r_b - tol (squared)
+        reach = self._bound[self._ga] + self._bound[self._gb] - tol
+        d = c[:, self._ga] - c[:, self._gb]
+        near = (np.einsum("tki,tki->tk", d, d) < np.where(reach > 0, reach * reach, -1.0))
         cm = self.cm
         gm, gd = cm.geometry_model, cm.geometry_data
         if self._margin != -tol:  # coal reports a collision only when deeper than tol
@@ -149,13 +151,21 @@ class MotionCollisions:
                 req.security_margin = -tol
                 req.enable_contact = False
             self._margin = -tol
-        results = gd.distanceResults
-        collide, distance = pin.computeCollision, pin.computeDistance
-        model, data, place = cm.model, self._data, pin.updateGeometryPlacements
-        for t in np.flatnonzero(near.any(axis=1)):
-            place(model, data, gm, gd, q_of(int(t)))  # forward kinematics and the shapes
+        # only the pairs near in some frame are tested (Pinocchio's loop over active pairs)
+        active = np.flatnonzero(near.any(axis=0))
+        want = np.zeros(len(self._ga), dtype=bool)
+        want[active] = True
+        for k in np.flatnonzero(want != self._active).tolist():
+            (gd.activateCollisionPair if want[k] else gd.deactivateCollisionPair)(k)
+        self._active = want
+        hits, results = gd.collisionResults, gd.distanceResults
+        model, data = cm.model, self._data
+        collide_all, distance = pin.computeCollisions, pin.computeDistance
+        for t in np.flatnonzero(near.any(axis=1)).tolist():
+            if not collide_all(model, data, gm, gd, q_of(t), False):
+                continue
             for k in np.flatnonzero(near[t]).tolist():
-                if not collide(gm, gd, k):
+                if not hits[k].isCollision():
                     continue
                 distance(gm, gd, k)
                 d = results[k].min_distance
