@@ -330,8 +330,9 @@ def test_a_lying_g1_reaches_lowest_where_pybullet_finds_its_meshes(g1):
     root = base.copy()
     root[3:] = [0.0, math.sin(math.pi / 4), 0.0, math.cos(math.pi / 4)]  # on its face
     root[2] = 0.1
-    q = motion_quality(r, root[None], im.standing[None], 0.02, standing=im.standing)
-    p, cid, body, links = _pybullet(im, root, im.standing)
+    pose = r.rest_state()  # arms down, legs straight: a hand's shell reaches lowest
+    q = motion_quality(r, root[None], pose[None], 0.02, standing=im.standing)
+    p, cid, body, links = _pybullet(im, root, pose)
     try:
         plane = p.loadURDF(str(Path(pybullet_data.getDataPath()) / "plane.urdf"),
                            physicsClientId=cid)
@@ -343,7 +344,7 @@ def test_a_lying_g1_reaches_lowest_where_pybullet_finds_its_meshes(g1):
         p.disconnect(cid)
     name = {k: n for n, k in links.items()}
     lowest = min(ground, key=ground.get)
-    assert name[lowest] not in r.feet  # a mesh link: a hip's shell
+    assert name[lowest] not in r.feet  # a mesh link
     assert q.series.lowest[0] < -0.02
     # PyBullet keeps a 1 mm collision margin around a convex mesh
     assert q.series.lowest[0] == pytest.approx(ground[lowest], abs=1.5e-3)
