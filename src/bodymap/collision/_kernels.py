@@ -7,7 +7,7 @@ import numpy as np
 
 from bodymap._jit import kernel
 
-__all__ = ["ground_candidates", "lowest_links", "lowest_shapes", "pair_bounds",
+__all__ = ["ground_candidates", "link_minimum", "lowest_links", "lowest_shapes", "pair_bounds",
            "place_bounds"]
 
 
@@ -196,3 +196,18 @@ def ground_candidates(H: np.ndarray, slot: np.ndarray, joint: np.ndarray,
         for i in range(first, n):
             j_out[i] = joint[g]
     return n
+
+
+@kernel
+def link_minimum(todo: np.ndarray, d: np.ndarray, owner: np.ndarray, dist: np.ndarray,
+                 best: np.ndarray) -> None:
+    """Per link pair the smallest distance ``dist`` of its evaluated shape pairs (``todo``
+    (k,) their indices, ``d`` (k,) their distances, ``owner`` each shape pair's link pair)
+    and the position in ``todo`` it comes from (``best``; -1: none evaluated)."""
+    dist[:] = np.inf
+    best[:] = -1
+    for i in range(todo.shape[0]):
+        p = owner[todo[i]]
+        if d[i] < dist[p]:
+            dist[p] = d[i]
+            best[p] = i

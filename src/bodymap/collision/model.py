@@ -168,7 +168,8 @@ class CollisionModel:
         self._shape_p = np.zeros((len(geo.link), 3))
         self._shape_exact = np.zeros(len(geo.link), dtype=bool)
         self._placed = False
-        self._results: dict[int, Any] = {}  # the last query's results by shape pair
+        self._results: list[Any] = []  # the last query's results, in the order of _todo
+        self._todo = np.zeros(0, dtype=np.int64)
         m = len(geo.ground)
         self._gz, self._gp, self._gj = np.zeros(m), np.zeros((m, 3)), np.zeros(m, dtype=np.int64)
 
@@ -250,21 +251,18 @@ class CollisionModel:
         gm, gd = self.geometry_model, self.geometry_data
         if math.isinf(bound):
             pin.computeDistances(gm, gd)
-            todo = np.arange(len(self._ga))
+            todo = np.arange(len(self._ga), dtype=np.int64)
             results = list(gd.distanceResults)
         else:
             todo = np.flatnonzero(self.shape_bounds() < bound)
             compute = pin.computeDistance
             results = [compute(gm, gd, k) for k in todo.tolist()]
-        self._results = dict(zip(todo.tolist(), results))
+        self._results = results
         d = np.array([r.min_distance for r in results])
-        dist = np.full(len(self.pairs), math.inf)
-        best = np.full(len(self.pairs), -1, dtype=np.int64)
-        if len(todo):
-            owner = self._owner[todo]
-            np.minimum.at(dist, owner, d)
-            hit = d == dist[owner]  # the shape pair each link pair's minimum comes from
-            best[owner[hit]] = todo[hit]
+        dist = np.empty(len(self.pairs))
+        best = np.empty(len(self.pairs), dtype=np.int64)
+        _kernels.link_minimum(todo, d, self._owner, dist, best)
+        self._todo = todo
         return dist, best
 
     def _witnessed(self, dist: np.ndarray, best: np.ndarray, index: np.ndarray
@@ -276,13 +274,14 @@ class CollisionModel:
         nrm = np.full((n, 3), np.nan)
         ja = np.zeros(n, dtype=np.int64)
         jb = np.zeros(n, dtype=np.int64)
-        results = self._results
+        results, todo = self._results, self._todo
         joint = self.geometry.joint
         for i, p in enumerate(index.tolist()):
-            k = int(best[p])
-            if k < 0:
+            b = int(best[p])
+            if b < 0:
                 continue
-            r = results[k]
+            r = results[b]
+            k = todo[b]
             pa[i] = r.getNearestPoint1()
             pb[i] = r.getNearestPoint2()
             nrm[i] = r.normal

@@ -73,7 +73,7 @@ class CollisionStep:
     """
 
     def __init__(self, robot: Any, *, self_collision: bool, ground: bool, margin: float,
-                 pair_rows: int = 16, ground_rows: int = 24, activation: float = 0.08,
+                 pair_rows: int = 16, ground_rows: int = 24, activation: float = 0.05,
                  ground_height: float = 0.0, clearance: float = 0.003,
                  foot_frames: tuple[int, ...] = ()) -> None:
         if ground and not robot.floating_base:
