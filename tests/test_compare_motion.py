@@ -16,7 +16,7 @@ from bodymap.errors import ConfigError
 from bodymap.point_paths import PointPaths, default_pairs, stand_in_frames
 from bodymap.retarget import read_motion
 from bodymap.robots import load_imitator
-from bodymap.run.options import ControllerOptions, RunOptions
+from bodymap.run.options import ControllerOptions, RunOptions, SubgoalOptions
 
 # the reactive rule removes the whole error each step (gain 1): what is left is the
 # velocity limit alone (the paper's gain 0.5 adds a first-order lag of its own)
@@ -113,10 +113,13 @@ def test_in_pybullet_with_balance_the_memory_does_not_fall_where_the_reactive_ru
     clip = read_motion("humanoid3d_walk.txt")
     cut = dataclasses.replace(clip, positions=clip.positions[:16], times=clip.times[:16])
     # balance on (the default for a free robot with the QP); the memory pursues its subgoals
-    # past the clip, here up to 100 steps (3.3 s)
+    # past the clip, here up to 100 steps (3.3 s), giving up those it comes no closer to
+    # for 10 steps (the balance holds the feet where some frames would lift them)
     opt = RunOptions(world="pybullet", controller="qp", max_steps=100)
-    c = compare_motion(cut, "a1", options=opt, log=None)
+    c = compare_motion(cut, "a1", options=opt, memory=SubgoalOptions(give_up=10), log=None)
     v = c.summary["variants"]
+    src = v["memory-every"]["subgoal_source"]
+    assert src["patience"] == 10 and src["subgoals_given_up"] >= 3  # it went on along the clip
     assert c.summary["points_source"]["source"] == "effects"  # the a1 map's own table
     assert v["reactive"]["fell"] is False
     assert v["memory-every"]["fell"] is False

@@ -146,10 +146,39 @@ def test_the_pursued_and_newest_are_never_dropped():
 
 @pytest.mark.parametrize("kwargs", [{"granularity": "coarse"}, {"every": 0}, {"max_size": 1},
                                     {"reach_tol": 0}, {"threshold": -1}, {"turn_deg": 180},
-                                    {"reach_tol": math.inf}])
+                                    {"reach_tol": math.inf}, {"patience": 0},
+                                    {"patience": True}])
 def test_bad_settings_are_refused(kwargs):
     with pytest.raises(ConfigError):
         SubgoalMemory(**kwargs)
+
+
+def test_a_subgoal_out_of_reach_is_given_up_after_patience_steps():
+    # subgoals at x = 0, 1, 2, 3; the imitator stuck at x = -1 (1 away from the first)
+    m = feed(SubgoalMemory("every", reach_tol=0.1, patience=3), [(x, 0) for x in range(4)])
+    stuck = np.array([-1.0, 0.0])
+    goals = [m.current(stuck)[0] for _ in range(9)]
+    # 1 step to start watching, 3 without progress: given up on the 4th call, then the next
+    assert goals == [0, 0, 0, 1, 1, 1, 2, 2, 2]
+    assert m.stats.given_up_steps == [0, 1] and m.stats.reached_steps == []
+    # the final subgoal is never given up
+    assert [m.current(stuck)[0] for _ in range(10)] == [3] * 10
+    assert m.stats.given_up_steps == [0, 1, 2]
+    s = m.summary()
+    assert s["patience"] == 3 and s["subgoals_given_up"] == 3 and s["subgoals_reached"] == 0
+
+
+def test_a_subgoal_being_approached_is_not_given_up():
+    m = feed(SubgoalMemory("every", reach_tol=0.1, patience=2), [(0, 0), (5, 0), (9, 0)])
+    # 0.05 closer each step: more than reach_tol / 10, progress every time
+    x = -2.0
+    for _ in range(30):
+        assert m.current(np.array([x, 0.0]))[0] == 0
+        x += 0.05
+    assert m.stats.given_up_steps == []
+    # without patience (the default) nothing is ever given up
+    m = feed(SubgoalMemory("every", reach_tol=0.1), [(0, 0), (5, 0), (9, 0)])
+    assert all(m.current(np.array([-1.0, 0.0]))[0] == 0 for _ in range(100))
 
 
 def long_loops(loops=10):

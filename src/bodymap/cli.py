@@ -87,6 +87,7 @@ def options_from_args(args: argparse.Namespace) -> _Chosen:
                                       threshold=getattr(args, "threshold", None),
                                       reach_tol=getattr(args, "reach_tol", None),
                                       memory_size=getattr(args, "memory_size", None),
+                                      give_up=getattr(args, "give_up", None),
                                       deferred=getattr(args, "deferred", None)))
     output = OutputOptions(args.out, figures=not getattr(args, "no_figures", False))
     return _Chosen(run, subgoals, output)
@@ -381,6 +382,10 @@ def _add_memory_options(p: argparse.ArgumentParser, source: bool = True,
                         f"least from the demonstrated path is dropped (default {sub.memory_size})")
     g.add_argument("--deferred", action="store_true",
                    help="deferred imitation: start once the demonstration is over")
+    g.add_argument("--give-up", type=_positive_int, default=None, metavar="STEPS",
+                   help="give a subgoal up after this many steps without coming closer to it "
+                        "(default: never; e.g. physics with balance, where some are out of "
+                        "reach)")
 
 
 class _Parser(argparse.ArgumentParser):

@@ -126,6 +126,7 @@ class MemoryStats:
             from the demonstrated targets between the dropped subgoal's neighbours
             [rad, induced L1].
         peak_pending: Most subgoals held at once.
+        given_up_steps: Subgoals given up (``patience``), in the order given up.
     """
 
     stored_steps: list[int] = field(default_factory=list)
@@ -133,6 +134,7 @@ class MemoryStats:
     dropped_steps: list[int] = field(default_factory=list)
     dropped_deviation: list[float] = field(default_factory=list)
     peak_pending: int = 0
+    given_up_steps: list[int] = field(default_factory=list)
 
     @property
     def stored(self) -> int:
@@ -169,13 +171,20 @@ class SubgoalMemory(SubgoalSource):
             the demonstrated one is dropped (see :data:`DROP_POLICY`) and recorded in
             :attr:`stats`.
         deferred: Deferred imitation: hold still until the demonstration is over.
+        patience: Give a pursued subgoal up (pop it as not reached, recorded in
+            :attr:`stats`) once the imitator has come no closer to it, by a tenth of
+            ``reach_tol``, for this many steps: a subgoal the controller cannot reach (a
+            balance that holds the feet, physics that never settles within ``reach_tol``)
+            then does not stop the memory. None (default): never; the newest subgoal and
+            the final one are never given up.
     """
 
     name = "memory"
 
     def __init__(self, granularity: Granularity = "every", every: int = 1,
                  threshold: float = 0.1, turn_deg: float = 30.0, reach_tol: float = 0.02,
-                 max_size: int = 10_000, deferred: bool = False) -> None:
+                 max_size: int = 10_000, deferred: bool = False,
+                 patience: int | None = None) -> None:
         super().__init__()
         if granularity not in ("every", "keypoints", "end"):
             raise ConfigError(f"granularity {granularity!r}; expected 'every', 'keypoints' or 'end'")
@@ -189,6 +198,9 @@ class SubgoalMemory(SubgoalSource):
         if int(max_size) < 2:
             raise ConfigError(f"max_size={max_size!r}; expected an integer >= 2 (the pursued "
                               "subgoal and the newest are always kept)")
+        if patience is not None and (isinstance(patience, bool) or int(patience) < 1):
+            raise ConfigError(f"patience={patience!r}; expected an integer >= 1 (steps) or None")
+        self.patience = None if patience is None else int(patience)
         self.granularity = granularity
         self.every = int(every)
         self.threshold = float(threshold)
@@ -217,6 +229,7 @@ class SubgoalMemory(SubgoalSource):
         self._last_kept: np.ndarray | None = None
         self._prev: tuple[int, np.ndarray] | None = None
         self._last_stored_step = -1
+        self._watch, self._best, self._stale = -1, math.inf, 0
 
     def _update_cost(self, i: int) -> None:
         """Recompute the drop cost of pending row ``i`` (relative to the head)."""
@@ -274,8 +287,9 @@ class SubgoalMemory(SubgoalSource):
         self._update_cost(i - 1)
         self._update_cost(i)
 
-    def _popleft(self) -> None:
-        self.stats.reached_steps.append(int(self._steps[self._head]))
+    def _popleft(self, reached: bool = True) -> None:
+        (self.stats.reached_steps if reached else self.stats.given_up_steps).append(
+            int(self._steps[self._head]))
         self._head += 1
         self._n -= 1
         if self._n:
@@ -317,7 +331,11 @@ class SubgoalMemory(SubgoalSource):
         g = self._goals
         while self._n > 1:
             goal = g[self._head]
-            if _distance(self.eps, goal, state) > self.reach_tol:
+            d = _distance(self.eps, goal, state)
+            if d > self.reach_tol:
+                if self.patience is not None and self._stalled(d):
+                    self._popleft(reached=False)
+                    continue
                 self.subgoal_step = int(self._steps[self._head])
                 return goal.copy()
             self._popleft()
@@ -327,6 +345,16 @@ class SubgoalMemory(SubgoalSource):
         if self.demonstration_over and self.latest is not None:
             return self.latest  # the final subgoal, already reached
         return state  # nothing stored yet: hold still
+
+    def _stalled(self, d: float) -> bool:
+        """One more step at distance ``d`` from the pursued subgoal: True once it has come no
+        closer (by ``reach_tol / 10``) for ``patience`` steps."""
+        step = int(self._steps[self._head])
+        if step != self._watch or d < self._best - 0.1 * self.reach_tol:
+            self._watch, self._best, self._stale = step, d, 0
+            return False
+        self._stale += 1
+        return self._stale >= self.patience  # type: ignore[operator]
 
     def finished(self, state: np.ndarray) -> bool:
         done = super().finished(state) and self._n <= 1
@@ -359,9 +387,11 @@ class SubgoalMemory(SubgoalSource):
             "reach_tol": self.reach_tol,
             "max_size": self.max_size,
             "deferred": self.deferred,
+            "patience": self.patience,
             "subgoals_stored": st.stored,
             "subgoals_reached": st.reached,
             "subgoals_dropped": len(st.dropped_steps),
+            "subgoals_given_up": len(st.given_up_steps),
             "subgoals_pending": self._n,
             "peak_pending": st.peak_pending,
             "drop_policy": DROP_POLICY,

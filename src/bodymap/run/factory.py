@@ -96,7 +96,8 @@ def make_subgoals(options: SubgoalOptions | None) -> SubgoalSource | None:
 
     return SubgoalMemory(options.granularity, every=options.every,
                          threshold=options.threshold, reach_tol=options.reach_tol,
-                         max_size=options.memory_size, deferred=options.deferred)
+                         max_size=options.memory_size, deferred=options.deferred,
+                    patience=options.give_up)
 
 
 def balance_for(balance: BalanceOptions, **changes: Any) -> BalanceOptions:

@@ -224,6 +224,8 @@ class SubgoalOptions:
             ``--reach-tol``
         memory_size: Most subgoals held at once (>= 2). ``--memory-size``
         deferred: Deferred imitation: start once the demonstration is over. ``--deferred``
+        give_up: Give a subgoal up after this many steps without coming closer to it
+            (None: never). ``--give-up``
     """
 
     kind: str = "reactive"
@@ -233,6 +235,7 @@ class SubgoalOptions:
     reach_tol: float = 0.02
     memory_size: int = 10_000
     deferred: bool = False
+    give_up: int | None = None
 
     def __post_init__(self) -> None:
         if self.kind not in ("reactive", "memory"):
@@ -246,6 +249,8 @@ class SubgoalOptions:
                 raise _bad(flag, v, "a finite distance > 0 [rad]")
         if int(self.memory_size) < 2:
             raise _bad("--memory-size", self.memory_size, "an integer >= 2")
+        if self.give_up is not None and int(self.give_up) < 1:
+            raise _bad("--give-up", self.give_up, "an integer >= 1 (steps)")
 
 
 @dataclass(frozen=True)
