@@ -100,7 +100,7 @@ def write_clip_compare_png(cmp: Any, path: str | Path) -> None:
                  f"({cmp.summary['world']}, {cmp.summary['controller']}): effect-point paths "
                  "in the root frame",
                  fontsize=10)
-    fig.tight_layout()
+    fig.tight_layout(rect=(0, 0, 1, 1 - 0.35 / (3.1 * (n + 1))))  # 0.35 in for the title
     buf = io.BytesIO()
     fig.savefig(buf, format="png", dpi=100)
     plt.close(fig)
