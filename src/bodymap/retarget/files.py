@@ -6,7 +6,7 @@ from __future__ import annotations
 
 import json
 import os
-from collections.abc import Sequence
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -90,17 +90,20 @@ class Retargeting:
         return lines + ",\n".join(rows) + "\n ]\n}\n"
 
     def write(self, out: str | os.PathLike[str], figures: bool = True,
-              formats: Sequence[str] = (), links: Sequence[str] = ()) -> Path:
+              formats: Sequence[str] = (), links: Sequence[str] = (),
+              files: Mapping[str, str] | None = None) -> Path:
         """Write the run folder (module doc) as a whole: staged beside ``out``, moved into
         place at the end, a previous run's files replaced as a set. ``formats``: the export
         formats to add (:mod:`bodymap.exports`: ``csv``, ``npz``, ``pkl``), with the world
-        positions of ``links``."""
+        positions of ``links``; ``files``: more text files by name (a batch's record)."""
         with run_folder(out) as tmp:
             self.write_into(tmp, figures=figures)
             if formats:
                 from bodymap.exports import RobotMotion, write_exports
 
                 write_exports(RobotMotion.from_retargeting(self, links), tmp, formats)
+            for name, text in (files or {}).items():
+                write_text(tmp / name, text)
         return Path(out)
 
     def write_into(self, folder: str | os.PathLike[str], figures: bool = True) -> Path:
