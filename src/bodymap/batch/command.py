@@ -64,7 +64,8 @@ def batch_command(args: argparse.Namespace) -> int:
                      bvh_up=args.bvh_up, bvh_forward=args.bvh_forward, figures=args.figures,
                      formats=parse_formats(args.format), links=_names(args.links))
     res = run_batch(args.motions, spec, args.out, workers=args.workers, engine=args.engine,
-                    timeout=args.timeout, address=args.address, quiet=args.quiet)
+                    timeout=args.timeout, address=args.address, quiet=args.quiet,
+                    redo=args.redo)
     done = len(res.rows) - len(res.failed)
     frames = sum(int(r.get("frames") or 0) for r in res.rows if r["status"] == "done")
     again = f" ({res.skipped} complete before)" if res.skipped else ""
