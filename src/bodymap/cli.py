@@ -474,7 +474,8 @@ def build_parser() -> argparse.ArgumentParser:
     from bodymap.batch.command import add_batch_parser
 
     add_batch_parser(sub, _add_run_options, _add_memory_options, add_export_options,
-                     {"positive_int": _positive_int, "finite": _finite, "axis": _axis})
+                     {"positive_int": _positive_int, "finite": _finite, "axis": _axis,
+                      "options": options_from_args, "names": _names})
     ins = sub.add_parser("inspect", help="a robot's joints, limits, mass, feet and standing "
                          "pose, checked (on the ground and in PyBullet)")
     ins.add_argument("robot", help="built-in rig, named robot (a1, panda, dual-panda, g1, go2) "

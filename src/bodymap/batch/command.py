@@ -9,7 +9,8 @@ from typing import Any
 
 def add_batch_parser(sub: Any, add_run_options: Any, add_memory_options: Any,
                      add_export_options: Any, types: dict[str, Any]) -> None:
-    """The ``batch`` sub-command (cli.py passes its shared option groups and types)."""
+    """The ``batch`` sub-command (cli.py passes its shared option groups, its argument types
+and, as ``types["options"]`` and ``types["names"]``, how it turns arguments into options)."""
     b = sub.add_parser("batch", help="retarget many clips (files, folders, globs) onto one "
                        "robot: a run folder each and an index, on all cores or a Ray cluster")
     b.add_argument("motions", nargs="+", metavar="MOTIONS",
@@ -48,21 +49,21 @@ def add_batch_parser(sub: Any, add_run_options: Any, add_memory_options: Any,
     add_run_options(b)
     add_memory_options(b)
     add_export_options(b)
-    b.set_defaults(func=batch_command)
+    b.set_defaults(func=lambda args: batch_command(args, types["options"], types["names"]))
 
 
-def batch_command(args: argparse.Namespace) -> int:
+def batch_command(args: argparse.Namespace, options_from_args: Any, names: Any) -> int:
+    """``bodymap batch``: run, print one line; exit 0, or 1 if any clip failed."""
     import sys
 
     from bodymap.batch.runner import run_batch
     from bodymap.batch.worker import BatchSpec
-    from bodymap.cli import _names, options_from_args
     from bodymap.exports import parse_formats
 
     chosen = options_from_args(argparse.Namespace(**{**vars(args), "no_figures": True}))
     spec = BatchSpec(args.robot, args.map, chosen.run, chosen.subgoals, settle=args.settle,
                      bvh_up=args.bvh_up, bvh_forward=args.bvh_forward, figures=args.figures,
-                     formats=parse_formats(args.format), links=_names(args.links))
+                     formats=parse_formats(args.format), links=names(args.links))
     res = run_batch(args.motions, spec, args.out, workers=args.workers, engine=args.engine,
                     timeout=args.timeout, address=args.address, quiet=args.quiet,
                     redo=args.redo)
