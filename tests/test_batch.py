@@ -110,7 +110,8 @@ def test_parquet_index_holds_the_csv_rows(full_batch):
 
 def _complete(out: Path) -> dict[str, int]:
     """Run folder -> its record's modification time, for the folders written whole."""
-    return {p.parent.name: p.stat().st_mtime_ns for p in out.glob(f"*/{RECORD}")}
+    return {p.parent.name: p.stat().st_mtime_ns for p in out.glob(f"*/{RECORD}")
+            if not p.parent.name.startswith(".")}  # not a staging folder
 
 
 @pytest.mark.slow
@@ -137,6 +138,7 @@ def test_killed_half_way_then_rerun_gives_the_same_index(full_batch, motions, tm
     after = _complete(out)
     assert all(after[k] == t for k, t in before.items())  # finished clips were not redone
     assert len(after) == 15
+    assert not list(out.glob(".*.partial-*"))  # the killed run's staging folder removed
     assert _figures(read_index(out / "index.csv")) == _figures(read_index(ref / "index.csv"))
 
 

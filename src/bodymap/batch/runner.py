@@ -10,6 +10,7 @@ import sys
 import time
 from collections.abc import Sequence
 from dataclasses import dataclass
+from glob import escape as glob_escape
 from pathlib import Path
 from typing import Any
 
@@ -140,6 +141,7 @@ def run_batch(motions: Sequence[str | os.PathLike[str]], spec: BatchSpec,
         row = None if redo else read_record(folder / name, task.key)
         if row is None:
             tasks.append(task)
+            _remove_staging(folder, name)
         else:
             rows[i] = row
     skipped = len(clips) - len(tasks)
@@ -163,6 +165,16 @@ def run_batch(motions: Sequence[str | os.PathLike[str]], spec: BatchSpec,
     index = write_index(folder, rows)  # type: ignore[arg-type]
     return BatchResult(rows, skipped, eng.replaced, time.perf_counter() - t0,  # type: ignore[arg-type]
                        index)
+
+
+def _remove_staging(folder: Path, name: str) -> None:
+    """Remove what a killed batch left of a run folder it was staging (``.NAME.partial-*``,
+    :func:`bodymap.fileio.run_folder`): the clip is run again."""
+    import shutil
+
+    for p in folder.glob(f".{glob_escape(name)}.partial-*"):
+        if p.is_dir() and not p.is_symlink():
+            shutil.rmtree(p, ignore_errors=True)
 
 
 def _so_far(rows: list[dict[str, Any] | None], clips: Sequence[Path]) -> list[dict[str, Any]]:
