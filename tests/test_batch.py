@@ -89,6 +89,9 @@ def test_index_figures_are_the_single_run_figures(full_batch):
             assert float(row[f"tracking.{k}"]) == s["retarget"]["tracking"][k]
         assert float(row["metrics.relative_state.max"]) == s["metrics"]["relative_state"]["max"]
         assert float(row["balance.max_tilt_deg"]) == s["retarget"]["balance"]["max_tilt_deg"]
+        q = s["retarget"]["quality"]
+        assert float(row["quality.jitter.joints_rad"]) == q["jitter"]["joints_rad"]
+        assert float(row["quality.skating.median_mps"]) == q["skating"]["median_mps"]
         # and the folder holds the run: its joints are the bare run's
         trace = np.load(out / clip.stem / "trace.npz")
         assert np.array_equal(trace["imitator_state"], R.run(clip).joints)
@@ -231,9 +234,10 @@ def test_index_takes_every_numeric_figure_of_the_quality_section():
     s = {"steps": 9, "metrics": {"relative_state": {"final": 0.5, "max": float("nan")}},
          "retarget": {"clip_frames": 8, "finished_clip": True,
                       "tracking": {"metric": "text", "rms_error_rad": 0.25},
-                      "balance": {"fell": False, "max_tilt_deg": 3.0}},
-         "quality": {"foot_skate_m": 0.01, "contacts": {"match": 0.9, "names": ["LK"]},
-                     "note": "words", "self_collisions": 2}}
+                      "balance": {"fell": False, "max_tilt_deg": 3.0},
+                      "quality": {"foot_skate_m": 0.01, "note": "words",
+                                  "contacts": {"match": 0.9, "names": ["LK"]}}},
+         "quality": {"self_collisions": 2}}
     row = summary_row(task, s, 1.5)
     assert row["fell"] is False and row["frames"] == 8 and row["steps"] == 9
     assert row["metrics.relative_state.max"] is None  # not finite: not measured

@@ -5,7 +5,8 @@ return the row. Any error of the clip is a failed row, never an exception.
 
 The row's figures are the summary's numeric values, by dotted name: ``metrics.*`` (the
 induced metrics, the effect metrics where the map has effects), ``tracking.*``,
-``joint_limits.*``, ``balance.*`` and whatever the summary's ``quality`` section holds.
+``joint_limits.*``, ``balance.*`` and whatever the run's ``quality`` section holds
+(:mod:`bodymap.quality`: skating, penetration, floating feet, self-collision, jitter, ...).
 """
 
 from __future__ import annotations
@@ -31,7 +32,8 @@ CORE_COLUMNS = ("clip", "run", "status", "error", "frames", "steps", "wall_s",
 #: The summary sections whose numeric values become figures: (column prefix, path).
 FIGURE_SECTIONS = (("metrics", ("metrics",)), ("tracking", ("retarget", "tracking")),
                    ("joint_limits", ("retarget", "joint_limits")),
-                   ("balance", ("retarget", "balance")), ("quality", ("quality",)))
+                   ("balance", ("retarget", "balance")),
+                   ("quality", ("retarget", "quality")), ("quality", ("quality",)))
 
 
 @dataclass(frozen=True)
