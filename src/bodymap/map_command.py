@@ -61,7 +61,7 @@ def _cmd_compare(args: argparse.Namespace) -> int:
     if args.out:
         check_output_folder(args.out)
     results = compare_maps(args.robot, args.maps, args.motions, _options(args),
-                           seconds=args.seconds, progress=_say)
+                           seconds=args.seconds, effects_from=args.effects_from, progress=_say)
     print(metrics_table(results))
     if args.out:
         folder = make_folder(args.out)
@@ -161,4 +161,7 @@ def add_map_parser(sub: Any) -> None:
     co.add_argument("maps", nargs="+", metavar="MAP", help="map files or ready-made map names")
     common(co, None)
     co.add_argument("--out", default=None, help="folder for compare.json, .txt and .png")
+    co.add_argument("--effects-from", default=None, metavar="MAP",
+                    help="measure every map without an [[effects]] table with this map's "
+                         "(default: the first map that has one; '' for none)")
     co.set_defaults(func=_cmd_compare)

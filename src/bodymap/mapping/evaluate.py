@@ -40,13 +40,18 @@ def _flatten(prefix: str, d: Any, out: dict[str, float]) -> None:
             _flatten(f"{prefix}.{k}" if prefix else str(k), v, out)
 
 
-def run_metrics(summary: Mapping[str, Any]) -> dict[str, float]:
+def run_metrics(summary: Mapping[str, Any], arrays: Mapping[str, Any] | None = None
+                ) -> dict[str, float]:
     """The numbers of one run's ``summary.json`` worth comparing (module doc), flat:
     ``metric.relative_state.final``, ``quality.skating...``, ``tracking.rms_error_rad``,
-    ``limits.violations``, ``balance.max_tilt_deg``, ``balance.fell``, ``finished``."""
+    ``limits.violations``, ``balance.max_tilt_deg``, ``balance.fell``, ``finished``; with
+    the run's trace ``arrays``, also ``metric.NAME.mean`` of every ``metric_NAME`` series."""
     out: dict[str, float] = {}
     for name, v in (summary.get("metrics") or {}).items():
         _flatten(f"metric.{name}", v, out)
+        series = None if arrays is None else arrays.get(f"metric_{name}")
+        if series is not None and np.size(series):
+            out[f"metric.{name}.mean"] = float(np.mean(series))
     if isinstance(summary.get("quality"), Mapping):
         _flatten("quality", summary["quality"], out)
     r = summary.get("retarget") or {}
@@ -104,8 +109,14 @@ class MapRuns:
         return {k: float(np.mean([r[k] for r in self.runs.values() if k in r])) for k in keys}
 
 
+def _effects_of(spec: str) -> tuple[Any, ...]:
+    from bodymap.retarget.maps import _map_file, _read_map_file
+
+    return tuple(_read_map_file(_map_file(spec), None, None).effects)
+
+
 def compare_maps(robot: str, maps: Sequence[str], motions: Sequence[str], options: Any = None,
-                 *, seconds: float | None = None,
+                 *, seconds: float | None = None, effects_from: str | None = None,
                  progress: Callable[[str], None] | None = None) -> list[MapRuns]:
     """Retarget every clip with every map onto ``robot`` (module doc).
 
@@ -116,6 +127,9 @@ def compare_maps(robot: str, maps: Sequence[str], motions: Sequence[str], option
         options: :class:`~bodymap.run.options.RunOptions` (default: the kinematic world, the
             QP, balance on for a free robot).
         seconds: Use only the first ``seconds`` of each clip.
+        effects_from: A map whose ``[[effects]]`` table every map without one is measured
+            with, so that their effect errors compare (default: the first map that has one;
+            ``""``: none lent).
         progress: Called with a line per finished run.
     """
     from bodymap.retarget import Retargeter
@@ -124,16 +138,36 @@ def compare_maps(robot: str, maps: Sequence[str], motions: Sequence[str], option
     clips = [(Path(str(m)).name, short_clip(load_clip(m), seconds)) for m in motions]
     out = []
     labels = _labels(maps)
+    lent: tuple[Any, ...] = ()
+    if effects_from is None:
+        lent = next((e for e in map(_effects_of, maps) if e), ())
+    elif effects_from:
+        lent = _effects_of(effects_from)
     for spec, label in zip(maps, labels):
-        rt = Retargeter(robot, spec, opt)
+        mapping: Any = spec
+        if lent and not _effects_of(spec):
+            mapping = _lend(robot, spec, lent, opt)
+            if progress is not None:
+                progress(f"{label}: measured with the effect pairs of another map (it has none)")
+        rt = Retargeter(robot, mapping, opt)
         runs = {}
         for name, clip in clips:
             r = rt.run(clip)
-            runs[name] = run_metrics(r.summary)
+            runs[name] = run_metrics(r.summary, r.run.arrays)
             if progress is not None:
                 progress(f"{label} on {name}: " + _brief(runs[name]))
         out.append(MapRuns(label, str(rt.map_source), runs))
     return out
+
+
+def _lend(robot: str, spec: str, effects: tuple[Any, ...], opt: Any) -> Any:
+    """Map ``spec`` with ``effects`` (its own ``[robot]`` table then does not apply)."""
+    from bodymap.correspondence import Correspondence
+    from bodymap.retarget.maps import _map_file, _read_map_file
+
+    C = _read_map_file(_map_file(spec), None, None)
+    return Correspondence(C.matrix, C.rows, C.columns, C.demonstrator, C.imitator, C.name,
+                          C.offset, effects)
 
 
 def default_options(world: str = "kinematic") -> Any:

@@ -14,8 +14,12 @@ scored (:func:`score`, lower is better) by retargeting the first seconds of each
 clip in the kinematic world with the QP and balance: the effect error when the run records
 one, the numbers of a ``quality`` section when it has one, the tracking error of its own
 targets, a pull back to the start map (without an effect metric, nothing else tells a map
-that moves the robot from one that holds it still), and penalties for a fall (by how early)
-and for targets and joints outside the limits.
+that moves the robot from one that holds it still), a balance term (the largest tilt, the
+CoM outside the support polygon) and penalties for a fall (by how early) and for targets
+and joints outside the limits. ``world="pybullet"`` scores in physics, where a fall is one.
+
+Effect scales are not searched: the effect error is measured against targets the scale
+itself sets, so a smaller scale would always score better.
 
 The robot, the clips' perception and the controller are set up once per worker process
 (:class:`_Evaluator`); candidates go to ``jobs`` processes (``concurrent.futures``) in a
@@ -50,7 +54,10 @@ MAX_SEARCH_WEIGHT = 2.0
 #: The score's terms (module doc).
 FALL_PENALTY = 10.0
 LIMIT_PENALTY = 5.0
-PULL = 0.05
+PULL = 0.5
+#: Weight of the balance term: the largest tilt over 60 deg, plus how far the CoM left the
+#: support polygon (its least margin below 0) over 5 cm.
+BALANCE = 0.5
 
 
 @dataclass(frozen=True)
@@ -152,6 +159,10 @@ def score(summary: dict[str, Any], arrays: dict[str, np.ndarray], frames: int,
     t["tracking"] = float(rms) if rms is not None else 0.0
     t["pull"] = pull
     bal = r.get("balance", {})
+    margin = (bal.get("com_margin_m") or {}).get("min")
+    if "max_tilt_deg" in bal or margin is not None:
+        t["balance"] = BALANCE * (float(bal.get("max_tilt_deg") or 0.0) / 60.0
+                                  + max(0.0, -float(margin or 0.0)) / 0.05)
     if bal.get("fell"):
         end = max(float(arrays["t"][-1]), 1e-9)
         t["fall"] = FALL_PENALTY * (2.0 - float(bal.get("fall_time_s") or 0.0) / end)
