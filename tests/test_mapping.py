@@ -11,7 +11,6 @@ import pytest
 
 from bodymap.bodies import get_body
 from bodymap.correspondence import Correspondence
-from bodymap.errors import CorrespondenceError
 from bodymap.mapping import agreement, proposal_toml, propose_map
 from bodymap.mapping.writer import effects_supported
 from bodymap.retarget import load_map
@@ -207,13 +206,14 @@ def test_written_file_is_commented_and_loads_as_the_proposal(tmp_path):
     # the diagonal leg's contacts (a trot)
     fronts = {e.frame: e.contact for e in P.effects if e.contact}
     assert fronts == {"FL_toe": "RK", "FR_toe": "LK"}
-    with_table = tmp_path / "with-effects.toml"
-    with_table.write_text(proposal_toml(P, effects_table=True))
-    if effects_supported():
-        assert load_map(with_table, body, load_imitator("a1").model)[0].effects
-    else:
-        with pytest.raises(CorrespondenceError, match="effects"):
-            Correspondence.load(with_table)
+    assert effects_supported()  # the map loader reads [[effects]]: the table is written
+    assert D.effects == P.correspondence.effects and len(D.effects) == 4
+    assert {e.frame: e.point for e in D.effects} == {"FL_toe": "LE", "FR_toe": "RE",
+                                                     "RL_toe": "LK", "RR_toe": "RK"}
+    commented = tmp_path / "commented.toml"
+    commented.write_text(proposal_toml(P, effects_table=False))
+    assert "# [[effects]]" in commented.read_text()
+    assert load_map(commented, body, load_imitator("a1").model)[0].effects == ()
 
 
 def test_cli_propose_writes_a_map_that_retargets(tmp_path, capsys):
@@ -254,8 +254,15 @@ def test_compare_maps_on_the_same_clip(tmp_path):
     for r in res:
         m = r.runs["humanoid3d_walk.txt"]
         assert m["finished"] == 1.0 and m["balance.fell"] == 0.0
-        assert {"metric.relative_state.final", "metric.action.max",
-                "tracking.rms_error_rad"} <= set(m)
+        # the hand-written map has no [[effects]]: it is measured with the proposal's pairs
+        assert {"metric.relative_state.final", "metric.action.max", "metric.effect.final",
+                "metric.effect.mean", "tracking.rms_error_rad"} <= set(m)
+    none = compare_maps("a1", ["humanoid-a1"], ["humanoid3d_walk.txt"], seconds=0.4,
+                        effects_from="")
+    assert "metric.effect.final" not in none[0].runs["humanoid3d_walk.txt"]
+    # the same map, run alone, gives the same numbers
+    assert none[0].runs["humanoid3d_walk.txt"]["metric.relative_state.final"] == \
+        res[0].runs["humanoid3d_walk.txt"]["metric.relative_state.final"]
     table = metrics_table(res)
     assert table.splitlines()[0].split() == ["metric", "humanoid-a1", "proposed"]
     assert "metric.relative_state.final" in table
@@ -281,6 +288,19 @@ def test_search_is_deterministic_with_a_seed(tmp_path):
     a.best.save(out)
     assert Correspondence.load(out).shape == a.best.shape
     assert math.isfinite(a.seconds) and a.history[-1][1] == a.best_score
+
+
+def test_cli_search_from_the_proposal(tmp_path, capsys):
+    from bodymap.cli import main
+
+    out = tmp_path / "searched.toml"
+    assert main(["map", "search", "a1", "--motions", "humanoid3d_walk.txt", "--seconds",
+                 "0.2", "--budget", "2", "--popsize", "2", "--jobs", "1", "-o", str(out)]) == 0
+    assert "2 candidates" in capsys.readouterr().out
+    text = out.read_text()
+    assert text.startswith("# Searched by `bodymap map search` (CMA-ES, seed 1")
+    C, _ = load_map(out, get_body("humanoid"), load_imitator("a1").model)
+    assert len(C.effects) == 4 and C.has_offset
 
 
 def test_agreement_of_a_map_with_itself_and_a_flipped_sign():

@@ -71,7 +71,6 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--world", default="pybullet", help="where candidates are scored")
     args = ap.parse_args(argv)
     tmp = Path(tempfile.mkdtemp(prefix="bodymap-survey-"))
-    pb = default_options("pybullet")
     print("| robot | search s | candidates | effect error [m] | skating | fell | max tilt "
           "[deg] | tracking rms [rad] | note |")
     print("|---|---|---|---|---|---|---|---|---|")
@@ -83,12 +82,13 @@ def main(argv: list[str] | None = None) -> int:
             t0 = time.perf_counter()
             r = search_map(spec, str(prop), CALIBRATION, seconds=args.seconds,
                            budget=args.budget, popsize=args.popsize, seed=args.seed,
-                           jobs=args.jobs, options=default_options(args.world))
+                           jobs=args.jobs, options=default_options(args.world, True))
             took = time.perf_counter() - t0
             best = tmp / f"{name}-searched.toml"
             r.best.save(best)
             maps = [str(best)] + (["humanoid-a1"] if name == "a1" else [])
-            res = compare_maps(spec, maps, ["humanoid3d_walk.txt"], pb,
+            res = compare_maps(spec, maps, ["humanoid3d_walk.txt"],
+                               default_options("pybullet", True),
                                effects_from=str(prop))
             m = res[0].runs["humanoid3d_walk.txt"]
             print(_row(name, m, took, r.evaluations,

@@ -23,9 +23,9 @@ def _say(line: str) -> None:
 
 
 def _options(args: argparse.Namespace) -> Any:
-    from bodymap.run.options import RunOptions
+    from bodymap.mapping.evaluate import default_options
 
-    return RunOptions(world=args.world, controller="qp")
+    return default_options(args.world, args.free_base)
 
 
 def _cmd_propose(args: argparse.Namespace) -> int:
@@ -139,6 +139,12 @@ def add_map_parser(sub: Any) -> None:
                        help="motion files, or names of clips shipped with pybullet_data")
         p.add_argument("--world", choices=("kinematic", "pybullet"), default="kinematic",
                        help="where the maps are retargeted (default kinematic)")
+        base = p.add_mutually_exclusive_group()
+        base.add_argument("--free-base", dest="free_base", action="store_true", default=None,
+                          help="stand the robot free on its feet (a URDF path: fixed unless "
+                               "given; a named robot: its own)")
+        base.add_argument("--fixed-base", dest="free_base", action="store_false",
+                          help="fix its root")
         p.add_argument("--seconds", type=_positive, default=seconds, metavar="S",
                        help="use the first S seconds of each clip" + (
                            f" (default {seconds:g})" if seconds else " (default: whole)"))

@@ -170,11 +170,12 @@ def _lend(robot: str, spec: str, effects: tuple[Any, ...], opt: Any) -> Any:
                           C.offset, effects)
 
 
-def default_options(world: str = "kinematic") -> Any:
-    """The QP with balance (on for a free robot) in ``world``."""
-    from bodymap.run.options import RunOptions
+def default_options(world: str = "kinematic", free_base: bool | None = None) -> Any:
+    """The QP with balance (on for a free robot) in ``world``; ``free_base`` stands the robot
+    free (default: a named robot's own; a robot given by its URDF path is fixed)."""
+    from bodymap.run.options import RunOptions, WorldOptions
 
-    return RunOptions(world=world, controller="qp")
+    return RunOptions(world=WorldOptions(world, free_base=free_base), controller="qp")
 
 
 def _labels(maps: Sequence[str]) -> list[str]:

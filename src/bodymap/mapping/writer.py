@@ -5,9 +5,9 @@ reads it) with comments: which robot chain went to which demonstrator limb and w
 assignment's cost terms), for each weight the two DOFs' similarity, where its sign came from
 and its finite-difference check, and every joint left unmapped with the reason.
 
-The ``[[effects]]`` table (EFFECTS.md) is written only when ``effects_table`` is true; by
-default it is written commented out, because a loader without the effects interface refuses
-the table (every line is there: uncomment it once ``bodymap.effects`` is installed).
+The ``[[effects]]`` table (EFFECTS.md) is written as a table when the installed map loader
+reads it (:func:`effects_supported`), else, or with ``effects_table=False``, commented out
+(every line is there, to uncomment).
 """
 
 from __future__ import annotations
