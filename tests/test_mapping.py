@@ -145,6 +145,51 @@ def test_a1_knees_fold_when_the_human_knees_fold():
         assert np.sign(d1 - d0) == np.sign(h1 - h0) != 0, (row, col, w)
 
 
+def test_a1_knee_weight_lifts_the_foot_15_percent_of_the_leg():
+    """The quadruped knee weight (bodymap.mapping.crouch.knee_weight) is the hand-written
+    map's 0.3 on the a1; the lift it gives, computed here: the walk's knee flexion (1.36 rad)
+    times the weight brings the toe 15 % of the thigh + calf length nearer the hip."""
+    P = propose_map("a1")
+    im = load_imitator("a1")
+    r = im.model
+    for row, col, w in P.correspondence.nonzero():
+        if not col.endswith("_lower_joint"):
+            continue
+        assert abs(w) == pytest.approx(0.3, abs=0.02)
+        leg = col.split("_")[0]
+        q = im.standing.copy()
+
+        def reach(q, leg=leg):
+            r.update(q)
+            return np.linalg.norm(r.frame_position(f"{leg}_toe")
+                                  - r.frame_position(f"{leg}_upper_joint"))
+
+        before = reach(q)
+        flex = 1.36 if row.startswith("L") else -1.36  # LK.theta > 0, RK.theta < 0 flex
+        q[r.dof_index(col)] += w * flex
+        lift = before - reach(q)
+        assert lift == pytest.approx(0.15 * 0.4, abs=0.01)  # a1: thigh and calf 0.2 m
+
+
+def test_a_straight_legged_quadruped_stands_on_bent_legs():
+    from bodymap.balance.geometry import SupportPolygon
+    from bodymap.standing import foot_bottoms
+
+    P = propose_map(DATA / "aliengo/aliengo.urdf")
+    assert "bent legs" in P.standing_source
+    im = load_imitator(DATA / "aliengo/aliengo.urdf", free_base=True)
+    r = im.model
+    pose = P.correspondence.offset
+    for leg in ("FR", "FL", "RR", "RL"):
+        assert pose[r.dof_index(f"{leg}_lower_joint")] < -1.2  # the knee bent
+    assert r.within_limits(pose)
+    z = foot_bottoms(r, pose)
+    assert np.ptp(z) < 1e-3  # level feet
+    r.update(pose)
+    xy = r.foot_positions()[:, :2]
+    assert SupportPolygon(xy).signed_distance(r.com()[:2]) > 0.02
+
+
 # ------------------------------------------------------------------------- other robots
 def _sides_ok(P) -> None:
     for cp in P.chains:

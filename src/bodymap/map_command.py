@@ -34,7 +34,7 @@ def _cmd_propose(args: argparse.Namespace) -> int:
     from bodymap.mapping.writer import effects_supported, proposal_toml
 
     out = check_file_target(args.output, "-o")
-    p = propose_map(args.robot, args.demonstrator, name=args.name)
+    p = propose_map(args.robot, args.demonstrator, name=args.name, free_base=args.free_base)
     table = effects_supported() if args.effects is None else args.effects
     cmd = "bodymap map propose " + " ".join(sys.argv[3:]) if sys.argv[1:3] == ["map", "propose"] \
         else f"bodymap map propose {args.robot} -o {args.output}"
@@ -129,6 +129,12 @@ def add_map_parser(sub: Any) -> None:
     pr.add_argument("--demonstrator", default="humanoid", help="demonstrator body (default "
                     "humanoid)")
     pr.add_argument("--name", default=None, help="the map's name (default DEMONSTRATOR-ROBOT)")
+    pbase = pr.add_mutually_exclusive_group()
+    pbase.add_argument("--free-base", dest="free_base", action="store_true", default=None,
+                       help="stand it free (default: a named robot's own; a URDF path free if "
+                            "its lowest links hang below its root)")
+    pbase.add_argument("--fixed-base", dest="free_base", action="store_false",
+                       help="fix its root (an arm)")
     pr.add_argument("--effects-table", dest="effects", action=argparse.BooleanOptionalAction,
                     default=None, help="write [[effects]] as a table (default: if the map "
                     "loader reads it; else commented out)")

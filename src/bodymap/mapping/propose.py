@@ -19,8 +19,10 @@
    that drives a leg gives it only its swing (its first segment's fore-aft DOF; its
    abduction is the arm hanging clear of the body, not a step), and the leg's knee follows
    the knee of the demonstrator's leg on the other side, the one that swings with that arm
-   in a walk (a trot's diagonal pairs). A knee of a foot chain is scaled by the ratio of the
-   two legs' lengths.
+   in a walk (a trot's diagonal pairs). A quadruped's knee weight is the share of a walk's
+   knee flexion that lifts its foot 15 % of its leg (:func:`bodymap.mapping.crouch.knee_weight`;
+   on the a1 the hand-written 0.3). A quadruped given by its URDF whose legs are straight
+   stands on bent legs (:mod:`bodymap.mapping.crouch`).
 5. **Offset**: the robot's standing pose (a named robot's; a free URDF's found by
    :func:`bodymap.standing.find_standing`), so that the demonstrator at rest lands on it.
 6. **Effects**: each mapped chain's end paired with the demonstrator point of its limb
@@ -290,15 +292,26 @@ def _pair_joints(dm: list[DofMotion], rm: list[DofMotion]
 
 
 # ---------------------------------------------------------------------------- the proposal
+def _stands(path: str) -> bool:
+    """A robot given by its path stands free if its lowest leaf links hang below its root
+    (``bodymap inspect``'s guess: legs, not an arm's fingers)."""
+    from bodymap.inspect_robot import _hang_axis
+    from bodymap.robot import Robot
+
+    probe = Robot.from_urdf(path, floating_base=True)
+    return bool(probe.feet) and _hang_axis(probe) is not None
+
+
 def propose_map(robot: str | Any, demonstrator: str | Body = "humanoid",
-                name: str | None = None) -> Proposal:
+                name: str | None = None, free_base: bool | None = None) -> Proposal:
     """Propose a correspondence from ``demonstrator`` to ``robot`` (module doc).
 
     Args:
-        robot: A named robot, a URDF path (stood free), or an
-            :class:`~bodymap.robots.Imitator`.
+        robot: A named robot, a URDF path, or an :class:`~bodymap.robots.Imitator`.
         demonstrator: A built-in body name or a :class:`~bodymap.body.Body`.
         name: The map's name (default ``DEMONSTRATOR-ROBOT``).
+        free_base: Stand the robot free (default: a named robot's own; a URDF path free if
+            its lowest leaf links hang below its root, as ``bodymap inspect`` guesses).
 
     Raises:
         CorrespondenceError: the robot is a paper body, or nothing could be paired.
@@ -307,8 +320,13 @@ def propose_map(robot: str | Any, demonstrator: str | Body = "humanoid",
     from bodymap.robot import Robot
     from bodymap.robots import Imitator, load_imitator
 
-    im = robot if isinstance(robot, Imitator) else load_imitator(
-        robot, free_base=None if str(robot) in _named() else True)
+    if isinstance(robot, Imitator):
+        im = robot
+    else:
+        text = str(robot)
+        if free_base is None and text not in _named():
+            free_base = _stands(text)
+        im = load_imitator(robot, free_base=free_base)
     if not isinstance(im.model, Robot):
         raise CorrespondenceError(f"robot {im.name!r} is a built-in paper body; it has its "
                                   f"ready-made map {im.default_map!r} (propose works on URDFs)")
@@ -316,6 +334,8 @@ def propose_map(robot: str | Any, demonstrator: str | Body = "humanoid",
     model = im.model
     pose, source = _standing_pose(im)
     rcs = robot_chains(model, pose)
+    if im.kind == "urdf" and im.floating_base and sum(c.foot for c in rcs) >= 4:
+        pose, source, rcs = _crouched(model, pose, source, rcs)
     dcs = demonstrator_chains(body)
     if not rcs:
         raise CorrespondenceError(f"robot {im.name!r} has no revolute joint chain to map")
@@ -332,8 +352,7 @@ def propose_map(robot: str | Any, demonstrator: str | Body = "humanoid",
         gait = more_feet and rc.foot and not dc.foot
         knee_scale = 1.0
         if rc.foot and more_feet:
-            legs = [c.length for c in dcs if c.foot]
-            knee_scale = round(float(np.clip(rc.length / float(np.mean(legs)), 0.2, 1.0)), 2)
+            knee_scale = _knee_scale(model, pose, rc, dcs, p.demo)
         if gait:
             matched = _gait_rule(matched, dc, dcs, dmotions, model, pose, rc, rm, joints,
                                  knee_scale, dropped)
@@ -377,6 +396,37 @@ def _standing_pose(im: Any) -> tuple[np.ndarray, str]:
         if report["converged"]:
             return pose, FOUND_SOURCE
     return im.standing.copy(), "the zero pose within the limits"
+
+
+def _knee_scale(model: Any, pose: np.ndarray, rc: Chain, dcs: list[Chain], demo: int) -> float:
+    """A quadruped knee's |weight| (:func:`bodymap.mapping.crouch.knee_weight`), rounded."""
+    from bodymap.mapping.crouch import knee_weight
+
+    leg = next((j for j, c in enumerate(dcs) if c.foot), demo)
+    motions = _robot_motions(model, pose, rc, dcs[leg])
+    folds = [(k, m) for k, m in enumerate(motions) if k > 0 and abs(m.fold) >= FOLD and m.moves]
+    if not folds:
+        return 1.0
+    k, m = max(folds, key=lambda km: abs(km[1].fold))
+    return round(knee_weight(model, pose, rc.dofs[k - 1], rc.dofs[k], rc.end_frame,
+                             m.fold < 0), 2)
+
+
+def _crouched(model: Any, pose: np.ndarray, source: str, rcs: list[Chain]
+              ) -> tuple[np.ndarray, str, list[Chain]]:
+    """A quadruped's standing pose on bent legs (:mod:`bodymap.mapping.crouch`), if its legs
+    are straight and the crouch stands."""
+    from bodymap.mapping.crouch import crouched_reference
+    from bodymap.standing import find_standing
+
+    ref = crouched_reference(model, pose, rcs)
+    if ref is None:
+        return pose, source, rcs
+    found, report = find_standing(model, model.feet, ref)
+    if not report["converged"]:
+        return pose, source, rcs
+    return (found, source + ", from a reference on bent legs (bodymap.mapping.crouch)",
+            robot_chains(model, found))
 
 
 def _gait_rule(matched: list[tuple[DofMotion, DofMotion, float]], dc: Chain, dcs: list[Chain],

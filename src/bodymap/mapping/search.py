@@ -57,7 +57,7 @@ LIMIT_PENALTY = 5.0
 PULL = 0.5
 #: Weight of the balance term: the largest tilt over 60 deg, plus how far the CoM left the
 #: support polygon (its least margin below 0) over 5 cm.
-BALANCE = 0.5
+BALANCE = 2.0
 
 
 @dataclass(frozen=True)
@@ -177,7 +177,7 @@ class _Evaluator:
     """One robot, one start map, the clips perceived and the controller built: once."""
 
     def __init__(self, robot: str, start: str, motions: Sequence[str], seconds: float,
-                 options: Any) -> None:
+                 options: Any, settle: float = 0.5) -> None:
         from bodymap.mapping.evaluate import load_clip, short_clip
         from bodymap.retarget import Retargeter
 
@@ -187,6 +187,7 @@ class _Evaluator:
         im = self.rt.imitator
         self.space = SearchSpace.of(self.rt.correspondence, im.lower, im.upper)
         self.x0 = self.space.x0()
+        self.settle = float(settle)
 
     def __call__(self, x: np.ndarray) -> tuple[float, dict[str, float]]:
         from bodymap.retarget import run_prepared
@@ -201,7 +202,7 @@ class _Evaluator:
             counts = target_limit_counts(C, targets, im.lower, im.upper)
             j = _with_map(job, C)
             try:
-                r = run_prepared(j, settle=0.0,
+                r = run_prepared(j, settle=self.settle,
                                  controller=self.rt.controller(job.seen.demonstration.dt))
             except BodymapError:
                 t = {"failed": FALL_PENALTY * 3}
@@ -236,7 +237,8 @@ def _evaluate(x: np.ndarray) -> tuple[float, dict[str, float]]:
 
 # ---------------------------------------------------------------------------- the search
 def search_map(robot: str, start: str, motions: Sequence[str], *, seconds: float = 1.0,
-               budget: int = 64, popsize: int | None = None, sigma: float = 0.3,
+               settle: float = 0.5, budget: int = 64, popsize: int | None = None,
+               sigma: float = 0.3,
                seed: int = 1, jobs: int | None = None, options: Any = None,
                progress: Callable[[str], None] | None = None) -> SearchResult:
     """Improve the map ``start`` for ``robot`` on calibration ``motions`` (module doc).
@@ -246,6 +248,8 @@ def search_map(robot: str, start: str, motions: Sequence[str], *, seconds: float
         start: The start map (a file or a ready-made map's name).
         motions: Calibration clips (files or names of clips shipped with pybullet_data).
         seconds: The first this many seconds of each clip are retargeted [s].
+        settle: How long [s] each run goes on after its clip (with physics, a robot that
+            tips over once the clip has ended is seen to fall).
         budget: Candidates to score at most (the start map not counted).
         popsize: CMA-ES population (default ``cma``'s, 4 + 3 ln n).
         sigma: CMA-ES initial step (weights: absolute; offsets: units of
@@ -275,7 +279,10 @@ def search_map(robot: str, start: str, motions: Sequence[str], *, seconds: float
     from bodymap.mapping.evaluate import default_options
 
     opt = options if options is not None else default_options()
-    args = (str(robot), str(start), [str(m) for m in motions], float(seconds), opt)
+    if not (math.isfinite(settle) and settle >= 0):
+        raise ConfigError(f"settle={settle!r}; expected a time >= 0 [s]")
+    args = (str(robot), str(start), [str(m) for m in motions], float(seconds), opt,
+            float(settle))
     t0 = time.perf_counter()
     local = _Evaluator(*args)
     x0 = local.x0
