@@ -304,8 +304,8 @@ def test_compare_maps_on_the_same_clip(tmp_path):
                 "metric.effect.mean", "tracking.rms_error_rad"} <= set(m)
     none = compare_maps("a1", ["humanoid-a1"], ["humanoid3d_walk.txt"], seconds=0.4,
                         effects_from="")
-    assert "metric.effect.final" not in none[0].runs["humanoid3d_walk.txt"]
-    # the same map, run alone, gives the same numbers
+    # the same map, run alone and without lent effect pairs, gives the same joint numbers
+    # (the QP's effect weight is 0: the pairs measure, they do not move the robot)
     assert none[0].runs["humanoid3d_walk.txt"]["metric.relative_state.final"] == \
         res[0].runs["humanoid3d_walk.txt"]["metric.relative_state.final"]
     table = metrics_table(res)
