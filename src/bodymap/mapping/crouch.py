@@ -7,8 +7,9 @@ quadruped map of bodymap stands its robot on bent knees instead (the a1: thighs 
 -1.5 rad). :func:`crouched_reference` builds such a reference: on each leg the knee (the
 last joint of the leg whose bend brings the foot nearer the joint before it) is bent until
 the foot is :data:`CROUCH` of the leg's length from the hip, and the joint before it turned
-so that the foot comes back under where it was (fore-aft); ``find_standing`` then levels the
-feet and puts the CoM over them from there.
+so that the foot comes back under where it was (fore-aft; a rear foot :data:`REAR_BACK` of
+its leg behind it: a longer support polygon); ``find_standing`` then levels the feet and
+puts the CoM over them from there.
 """
 
 from __future__ import annotations
@@ -25,6 +26,10 @@ __all__ = ["KNEE_BEND", "crouched_reference"]
 #: A leg is bent until its foot is this share of the thigh's and shank's length from its hip
 #: (the a1's hand-written stance: 0.73).
 CROUCH = 0.75
+
+#: A rear foot is put this share of its leg's length behind where it was (the a1's
+#: hand-written stance: its rear feet 7 cm behind their hips, its front ones under them).
+REAR_BACK = 0.15
 
 #: The knee is bent by at most this much [rad].
 KNEE_BEND = 1.6
@@ -70,6 +75,8 @@ def crouched_reference(model: Any, pose: np.ndarray, chains: Sequence[Chain]) ->
         knee, hip = model.dof_index(c.dofs[k]), model.dof_index(c.dofs[k - 1])
         model.update(q)
         x0 = float(model.frame_position(c.end_frame)[0])
+        if c.base[0] < 0:  # a rear foot behind its hip: a longer support polygon
+            x0 -= REAR_BACK * c.length
         step = float(np.sign(s)) * _STEP
         bent = 0.0
         while (_ratio(model, q, *names) > CROUCH and abs(bent) < KNEE_BEND
