@@ -42,6 +42,8 @@ class DofMotion:
         pattern: (2K,) unit vector of sideways and sagittal speeds.
         fold: d|end - base|/dq over |d end/dq| (0 when the end does not move).
         speed: The largest landmark speed [1/rad].
+        probed: ``fold`` was found by bending a limb that is nearly straight at the pose (a
+            guess of which way it folds, not a measurement).
     """
 
     name: str
@@ -49,6 +51,7 @@ class DofMotion:
     pattern: np.ndarray
     fold: float
     speed: float
+    probed: bool = False
 
     @property
     def moves(self) -> bool:

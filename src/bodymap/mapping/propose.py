@@ -252,7 +252,7 @@ def _robot_motions(robot: Any, pose: np.ndarray, rc: Chain, dc: Chain) -> list[D
             shrink = {s: reach(s) - reach(0.0) for s in ways}
             s = min(shrink, key=lambda w: shrink[w])
             if shrink[s] < -1e-4 * rc.length:  # it folds that way from here
-                out[i] = dataclasses.replace(m, fold=-math.copysign(FOLD, s))
+                out[i] = dataclasses.replace(m, fold=-math.copysign(FOLD, s), probed=True)
     return out
 
 
@@ -262,9 +262,12 @@ def _fold_landmark(dc: Chain) -> int:
 
 
 def _sign(a: DofMotion, b: DofMotion) -> tuple[float, str]:
-    if abs(a.fold) >= FOLD and abs(b.fold) >= FOLD:
+    """Folding to folding for two bent joints; else the landmarks' directions (a nearly
+    straight robot joint's folding is a guess: it decides only when the directions do not)."""
+    dot = direction_dot(a, b)
+    if abs(a.fold) >= FOLD and abs(b.fold) >= FOLD and (not b.probed or abs(dot) < 0.5):
         return math.copysign(1.0, a.fold * b.fold), "fold"
-    return math.copysign(1.0, direction_dot(a, b) or 1.0), "direction"
+    return math.copysign(1.0, dot or 1.0), "direction"
 
 
 def _check(a: DofMotion, b: DofMotion, w: float, how: str) -> float:
@@ -450,9 +453,10 @@ def _gait_rule(matched: list[tuple[DofMotion, DofMotion, float]], dc: Chain, dcs
         if knees and folds:
             k = max(knees, key=lambda m: m.speed)  # the knee, not the ankle
             b = max(folds, key=lambda m: abs(m.fold))
-            w = math.copysign(knee_scale, k.fold * b.fold)
-            joints.append(JointPair(k.name, b.name, w, similarity(k, b), "fold",
-                                    _check(k, b, w, "fold"),
+            sign, how = _sign(k, b)
+            w = sign * knee_scale
+            joints.append(JointPair(k.name, b.name, w, similarity(k, b), how,
+                                    _check(k, b, w, how),
                                     f"gait: follows the knee of the leg that swings with "
                                     f"{dc.name} in a walk"))
     return swing
