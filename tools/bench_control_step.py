@@ -18,7 +18,10 @@ solving, integration):
   balance hard frame tasks on the feet and ``add_com_polygon_constraint``;
   ``robot.update_kinematics()`` + ``solver.solve(True)``.
 
-Robots: the a1 (``pybullet_data``, 12 joints), bodymap's humanoid (28) and Talos (44, from
+With ``--zmp`` the balanced rows add ours with the dynamic balance model (ZMP and capture
+point rows, joint accelerations bounded: ``BalanceOptions(model="zmp")``) beside the
+quasi-static step. Robots: the a1 (``pybullet_data``, 12 joints), bodymap's humanoid (28),
+the G1 (29, ``--robots g1``) and Talos (44, from
 ``example-robot-data``'s data, when installed). Peers and Talos are optional (``pip install
 bodymap[bench]``; they live in a separate venv here, since PlaCo pins an older Pinocchio).
 
@@ -84,6 +87,13 @@ def robot_case(name: str) -> dict[str, Any] | None:
         r = Robot.from_urdf(path, floating_base=True, dof_names=b.dof_names)
         return {"path": path, "dofs": b.dof_names, "start": b.rest_state(), "robot": r,
                 "model": b}
+    if name == "g1":
+        from bodymap.robots import load_imitator
+
+        im = load_imitator("g1")
+        r = Robot.from_urdf(im.urdf, floating_base=True, feet=im.model.feet)
+        return {"path": str(im.urdf), "dofs": r.dof_names, "start": im.standing.copy(),
+                "robot": r, "model": im.model}
     if name == "talos":
         path = _talos_urdf()
         if path is None:
@@ -95,7 +105,7 @@ def robot_case(name: str) -> dict[str, Any] | None:
             for j, v in ((3, -0.4), (4, 0.8), (5, -0.4)):
                 start[r.dof_index(f"leg_{side}_{j}_joint")] = v
         return {"path": path, "dofs": r.dof_names, "start": start, "robot": r, "model": None}
-    raise SystemExit(f"unknown robot {name!r}; choose from a1, humanoid, talos")
+    raise SystemExit(f"unknown robot {name!r}; choose from a1, humanoid, g1, talos")
 
 
 def targets(case: dict[str, Any], steps: int, seed: int = 0) -> np.ndarray:
@@ -112,10 +122,11 @@ def targets(case: dict[str, Any], steps: int, seed: int = 0) -> np.ndarray:
 
 
 # ---------------------------------------------------------------------------- ours
-def make_ours(case: dict[str, Any], balance: bool, solver: str) -> QPController:
+def make_ours(case: dict[str, Any], balance: bool, solver: str, model: str = "static"
+              ) -> QPController:
     ctl = QPController(case["path"], case["dofs"],
                        QPOptions(gain=0.5, rate_limit=np.inf, solver=solver),
-                       BalanceOptions(enabled=balance, lift_feet=False),
+                       BalanceOptions(enabled=balance, lift_feet=False, model=model),
                        floating_base=True, absolute_model=case["model"])
     ctl.reset(case["dofs"], np.ones(len(case["dofs"])), dt=DT, start=case["start"])
     return ctl
@@ -138,9 +149,9 @@ def best_of(fn: Any, rounds: int) -> Any:
     return best
 
 
-def run_ours(case: dict[str, Any], balance: bool, solver: str, goals: np.ndarray
-             ) -> tuple[np.ndarray, dict[str, int]]:
-    ctl = make_ours(case, balance, solver)
+def run_ours(case: dict[str, Any], balance: bool, solver: str, goals: np.ndarray,
+             model: str = "static") -> tuple[np.ndarray, dict[str, int]]:
+    ctl = make_ours(case, balance, solver, model)
     s = case["start"].copy()
     zero = np.zeros(len(s))
     times = np.empty(len(goals))
@@ -389,6 +400,9 @@ def main(argv: list[str] | None = None) -> int:
                     help="runs per row; the one with the lowest median is shown (default 3)")
     ap.add_argument("--no-peers", action="store_true")
     ap.add_argument("--no-accuracy", action="store_true")
+    ap.add_argument("--zmp", action="store_true",
+                    help="with balance: also ours (daqp) with the dynamic balance model "
+                         "(BalanceOptions.model='zmp'), its ratio to the quasi-static step")
     args = ap.parse_args(argv)
     solvers = args.solvers or (["daqp", "daqp-kkt", "osqp"]
                                + [s for s in available_solvers() if s.startswith("qpsolvers:")])
@@ -412,6 +426,12 @@ def main(argv: list[str] | None = None) -> int:
                     ref = float(np.median(t[100:])) * 1e6
                 bad = {k: v for k, v in st.items() if k != "solved"}
                 print(_row(f"bodymap {sname}", t, ref) + (f"   not solved: {bad}" if bad else ""))
+            if balance and args.zmp:
+                t, st = best_of(partial(run_ours, case, balance, "daqp", goals, "zmp"),
+                                args.rounds)
+                bad = {k: v for k, v in st.items() if k != "solved"}
+                print(_row("bodymap daqp, balance model zmp", t, ref)
+                      + (f"   not solved: {bad}" if bad else ""))
             if not args.no_peers:
                 if not balance:
                     t = best_of(partial(run_pink, case, goals), args.rounds)

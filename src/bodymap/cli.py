@@ -53,10 +53,11 @@ def options_from_args(args: argparse.Namespace) -> _Chosen:
     def given(**kw: Any) -> dict[str, Any]:
         return {k: v for k, v in kw.items() if v is not None}
 
-    balance = given(margin=getattr(args, "margin", None), enabled=getattr(args, "balance", None))
+    balance = given(margin=getattr(args, "margin", None), enabled=getattr(args, "balance", None),
+                    model=getattr(args, "balance_model", None))
     if getattr(args, "controller", "paper") != "qp":
         flags = {"margin": "--margin", "enabled": "--balance" if balance.get("enabled")
-                 else "--no-balance"}
+                 else "--no-balance", "model": "--balance-model"}
         odd = [f"{flags[k]}{'' if k == 'enabled' else ' ' + repr(v)}" for k, v in balance.items()]
         if odd:
             raise ConfigError(f"{' and '.join(odd)} applies to --controller qp only (the "
@@ -337,6 +338,9 @@ def _add_run_options(p: argparse.ArgumentParser) -> None:
                         "0.005)")
     c.add_argument("--ground", action="store_true", default=None,
                    help="qp: keep every link of a free-standing robot above the ground")
+    c.add_argument("--balance-model", choices=("static", "zmp"), default=None,
+                   help="qp: static (the CoM over the polygon, default) or zmp (also the "
+                        "inverted pendulum's ZMP of each step, the CoM's vertical acceleration)")
 
 
 def _granularities(text: str) -> list[str]:

@@ -15,7 +15,10 @@ from dataclasses import dataclass
 
 from bodymap.errors import ConfigError
 
-__all__ = ["BalanceOptions"]
+__all__ = ["BALANCE_MODELS", "BalanceOptions"]
+
+#: The balance models (:attr:`BalanceOptions.model`).
+BALANCE_MODELS = ("static", "zmp")
 
 
 @dataclass(frozen=True)
@@ -68,6 +71,17 @@ class BalanceOptions:
             False: the stance feet are held and the feet in the air kept above the ground,
             but the CoM is free (a motion retargeted with the demonstrator's contact timing
             in the kinematic world, where the CoM margin is recorded, not imposed).
+        model: ``"static"`` (the CoM's projection in the polygon, the default) or ``"zmp"``
+            (also the linear inverted pendulum's ZMP of each step in the polygon and the
+            CoM's vertical acceleration bounded, :mod:`bodymap.control.zmp`; the step
+            records the ZMP margin). ``--balance-model``
+        com_accel_z: With ``model="zmp"``, the largest vertical acceleration of the CoM
+            [m/s^2] (> 0).
+        joint_accel: With ``model="zmp"``, the largest joint acceleration [rad/s^2] (> 0;
+            ``inf``: unbounded), which keeps the motors within their effort.
+        yaw_moment: With ``model="zmp"``, the largest rate of the centroidal angular
+            momentum about the vertical, as a lever [m] times the robot's weight (> 0):
+            what friction under the feet can hold.
 
     Raises:
         ConfigError: a bad value (the message names the option and the range expected).
@@ -91,6 +105,10 @@ class BalanceOptions:
     lift_feet: bool = True
     held_weight: float = 0.0
     com_support: bool = True
+    model: str = "static"
+    com_accel_z: float = 2.0
+    yaw_moment: float = 0.05
+    joint_accel: float = 50.0
 
     def __post_init__(self) -> None:
         for label in ("margin", "lift_height", "line_margin", "contact_tol", "swing_posture",
@@ -117,11 +135,19 @@ class BalanceOptions:
                               "[0, 1)")
         if not (0 <= self.held_weight <= 1):
             raise ConfigError(f"held_weight={self.held_weight!r}; expected a factor in [0, 1]")
+        if self.model not in BALANCE_MODELS:
+            raise ConfigError(f"model={self.model!r}; expected one of {', '.join(BALANCE_MODELS)}")
+        for label in ("com_accel_z", "yaw_moment"):
+            v = getattr(self, label)
+            if not (math.isfinite(v) and v > 0):
+                raise ConfigError(f"{label}={v!r}; expected a finite number > 0")
+        if not (self.joint_accel > 0):
+            raise ConfigError(f"joint_accel={self.joint_accel!r}; expected > 0 [rad/s^2] or inf")
         if isinstance(self.feet, str):
             raise ConfigError(f"feet={self.feet!r}; expected a sequence of link names")
         for name in ("margin", "com_speed", "lift_height", "move_threshold", "swing_posture",
                      "line_margin", "contact_tol", "release_tol", "foot_gain", "level",
-                     "land_tol", "unload_depth", "held_weight"):
+                     "land_tol", "unload_depth", "held_weight", "com_accel_z", "yaw_moment", "joint_accel"):
             object.__setattr__(self, name, float(getattr(self, name)))
         object.__setattr__(self, "com_accel", None if a is None else float(a))
         object.__setattr__(self, "lift_feet", bool(self.lift_feet))

@@ -71,6 +71,10 @@ class BalanceStep:
         self.legs: FootLegs | None = None
         self.gait: GaitPlanner | None = None
         self.polygon = SupportPolygon()
+        # balance model "zmp": the support of every held foot (an unloading one too), which
+        # the pendulum's ZMP stays in (the CoM is brought into ``polygon``)
+        self.zmp_polygon = SupportPolygon() if options.model == "zmp" else None
+        self._zmp_rows = np.zeros(0, dtype=np.intp)
         self.decision: GaitDecision | None = None
         self.com_accel = 1.0  # set at the first step
         self._pose: Any = None  # the pose the contacts were selected in
@@ -166,6 +170,10 @@ class BalanceStep:
         self._held.configure(decision.held)
         self.polygon.line_width = decision.line_width
         self.polygon.set_points(pts, decision.polygon_rows)
+        if self.zmp_polygon is not None:
+            self._zmp_rows = np.flatnonzero(decision.held_mask[self.contacts.owner])
+            self.zmp_polygon.line_width = decision.line_width
+            self.zmp_polygon.set_points(pts, self._zmp_rows)
 
     # ------------------------------------------------------------------ every step
     def step(self, ctx: StepKinematics, state: np.ndarray, subgoal: np.ndarray,
@@ -195,6 +203,8 @@ class BalanceStep:
             _geometry_kernels.polygon_move(pts, decision.polygon_rows, poly.index,
                                            poly.line_width, poly.vertices, poly.normals,
                                            poly.offsets)
+            if self.zmp_polygon is not None:
+                self.zmp_polygon.move_points(pts, self._zmp_rows)
         d, dmin, support = _support(poly, com_xy)
         gait = self.gait
         if self._may_lift and gait.advance(state, subgoal, support, com_xy, pts, lift,

@@ -38,6 +38,7 @@ from bodymap.control.tasks import (
     RelativeStateTask,
     TaskContext,
 )
+from bodymap.control.zmp import CoMHistory, JointAccelBox, ZMPRows
 
 if TYPE_CHECKING:
     from bodymap.control.balance_step import BalanceStep
@@ -69,7 +70,8 @@ class Layout:
                  feet: StanceFeet | None, polygon: CoMPolygon | None,
                  clearance: GroundClearance | None = None,
                  constant_hessian: np.ndarray | None = None,
-                 extra: Sequence[Any] = ()) -> None:
+                 extra: Sequence[Any] = (), zmp: ZMPRows | None = None,
+                 accel: JointAccelBox | None = None) -> None:
         self.problem = problem
         self.varying = [t for t in tasks if getattr(t, "varying", False)]
         tasks = [t for t in tasks if not getattr(t, "varying", False)]
@@ -78,6 +80,8 @@ class Layout:
         self.feet = feet
         self.polygon = polygon
         self.clearance = clearance
+        self.zmp = zmp
+        self.accel = accel
         n = problem.n
         self.P_constant = (problem.P[:n, :n].copy() if constant_hessian is None
                            else constant_hessian)
@@ -98,7 +102,7 @@ class Layout:
                 b = problem.block(t.name)
                 self.l1.append((t, problem.u[b.rows], problem.l[b.rows2]))
         self.rows: list[tuple[str, Any, np.ndarray, np.ndarray, Any, Any]] = []
-        for con in (feet, polygon, clearance, *extra):
+        for con in (feet, polygon, clearance, *extra, zmp):
             if con is None:
                 continue
             b = problem.block(con.name)
@@ -120,7 +124,8 @@ class Layout:
         self.lbx[:box.first] = -np.inf
         self.ubx[:box.first] = np.inf
         self.lbj, self.ubj = self.lbx[box.first:], self.ubx[box.first:]
-        self.soft = [problem.block(c.name) for c in (feet, polygon) if c is not None and c.soft]
+        self.soft = [problem.block(c.name) for c in (feet, polygon, zmp)
+                     if c is not None and c.soft]
         self.slack_cols = np.arange(n, problem.n_var)
         self.n_eq = int(problem.equality.sum())
 
@@ -139,6 +144,8 @@ class Layout:
             lo[...] = t.t
         box = self.box  # JointBox.fill without its per-call checks (the views are fixed)
         _kernels.joint_box(box.lower, box.upper, box.cap, ctx.joint_q, self.lbj, self.ubj)
+        if self.accel is not None:
+            self.accel.clamp(self.lbj, self.ubj)
         for kind, con, A, u, A2, l2 in self.rows:
             con.fill(A, u, ctx)
             if kind == "eq":
@@ -176,14 +183,19 @@ class LayoutBuilder:
             are chosen at the first step), None for a rig without feet.
         effects: ``(frame ids (P,), weights (P,), model, data)`` of the effect pairs (the
             effect term, with the effect weight > 0), or None.
+        com_history: The CoM's motion the ZMP rows read (balance model ``"zmp"``), else None.
+        accel: The joints' acceleration bounds (balance model ``"zmp"``), else None.
     """
 
     def __init__(self, options: QPOptions, balance_options: BalanceOptions, balance: bool,
                  posture: float, nv: int, absolute_matrix: np.ndarray,
                  absolute_offset: np.ndarray, v_of_dof: np.ndarray, box: JointBox,
                  eps_idx: np.ndarray, rest_idx: np.ndarray,
-                 feet: BalanceStep | None, effects: tuple[Any, ...] | None = None) -> None:
+                 feet: BalanceStep | None, effects: tuple[Any, ...] | None = None,
+                 com_history: CoMHistory | None = None,
+                 accel: JointAccelBox | None = None) -> None:
         self.options, self.balance_options, self.balance = options, balance_options, balance
+        self.com_history, self.accel = com_history, accel
         self.posture, self.nv = posture, nv
         self.absolute_matrix, self.absolute_offset = absolute_matrix, absolute_offset
         self.v_of_dof, self.box = v_of_dof, box
@@ -242,6 +254,13 @@ class LayoutBuilder:
             polygon = CoMPolygon(rows, soft=relaxed > 0, penalty=opt.penalty,
                                  name="com_polygon")
             constraints.append(polygon)
+        zmp = None
+        if self.balance and self.com_history is not None:
+            bal = self.balance_options
+            n_points = 0 if feet_part is None else len(feet_part.contacts.frames)
+            zmp = ZMPRows(max(n_points, 4), self.com_history, bal.com_accel_z, bal.yaw_moment,
+                          penalty=opt.penalty, name="zmp")
+            constraints.append(zmp)
         air = (tuple(i for i, f in enumerate(feet_part.contacts.owner) if f not in held)
                if feet_list else ())
         if self.balance and air:
@@ -264,7 +283,8 @@ class LayoutBuilder:
         constant = problem.P[:self.nv, :self.nv].copy()
         for t in varying:
             t.enabled = True
-        return Layout(problem, tasks, self.box, feet, polygon, clearance, constant, extra)
+        return Layout(problem, tasks, self.box, feet, polygon, clearance, constant, extra, zmp,
+                      self.accel)
 
 
 def _collision_constraints(opt: QPOptions, ctx: StepKinematics) -> list[Any]:

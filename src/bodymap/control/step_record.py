@@ -52,6 +52,9 @@ class StepRecord(Mapping):
         qp_active: Number of active bounds and rows.
         qp_solve_time: Wall time of the solver [s].
         qp_step_time: Wall time of the whole step [s].
+        zmp_margin: Signed distance of the step's ZMP (linear inverted pendulum, from the
+            CoM's planned motion) to the polygon of the held feet [m] (balance model
+            ``"zmp"``), else None.
     """
 
     support_margin: float | None
@@ -67,6 +70,7 @@ class StepRecord(Mapping):
     qp_active: int
     qp_solve_time: float
     qp_step_time: float
+    zmp_margin: float | None = None
 
     def __getitem__(self, name: str) -> Any:
         try:

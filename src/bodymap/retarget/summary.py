@@ -140,6 +140,12 @@ def _summary(job: Any, r: Retargeting, loop_time: float, T: int) -> dict[str, An
         bal["fall_rule"] = (f"tilt > {math.degrees(FALL_TILT):.0f} deg or the root below "
                             f"{FALL_HEIGHT:g} of its standing height above the ground "
                             f"({FALL_HEIGHT * standing_z:.3f} m)")
+        if "zmp_margin" in a:  # balance model "zmp": the kinematic world's prediction
+            from bodymap.control.zmp import would_stand
+
+            bal["zmp_margin_m"] = _stats(a["zmp_margin"][1:])
+            out["prediction"] = would_stand(a["zmp_margin"][1:], float(tilt.max()),
+                                            t_fall is not None)
     out["quality"], out["timing"]["quality_s"] = _quality(job, r)
     return out
 
