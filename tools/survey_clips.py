@@ -102,10 +102,11 @@ def table(rows: list[dict]) -> str:
     out.append("")
     groups: dict[tuple, list[bool]] = {}
     for r in rows:
-        groups.setdefault((r["robot"], r["balance"], r["model"]), []).append(r["fell"])
-    for (robot, balance, model), fell in groups.items():
-        out.append(f"- {robot}, balance {'on' if balance else 'off'} ({model}): fell on "
-                   f"{sum(fell)}/{len(fell)} clips")
+        groups.setdefault((r["robot"], r["world"], r["balance"], r["model"]), []).append(
+            r["fell"])
+    for (robot, world, balance, model), fell in groups.items():
+        out.append(f"- {robot}, {world}, balance {'on' if balance else 'off'} ({model}): fell "
+                   f"on {sum(fell)}/{len(fell)} clips")
     return "\n".join(out)
 
 
