@@ -38,7 +38,7 @@ from bodymap.control.tasks import (
     RelativeStateTask,
     TaskContext,
 )
-from bodymap.control.zmp import CoMHistory, JointAccelBox, ZMPRows
+from bodymap.control.zmp import DynamicBalance, JointAccelBox, ZMPRows
 
 if TYPE_CHECKING:
     from bodymap.control.balance_step import BalanceStep
@@ -183,8 +183,8 @@ class LayoutBuilder:
             are chosen at the first step), None for a rig without feet.
         effects: ``(frame ids (P,), weights (P,), model, data)`` of the effect pairs (the
             effect term, with the effect weight > 0), or None.
-        com_history: The CoM's motion the ZMP rows read (balance model ``"zmp"``), else None.
-        accel: The joints' acceleration bounds (balance model ``"zmp"``), else None.
+        dynamic: The dynamic balance (balance model ``"zmp"``: the CoM's motion the ZMP
+            rows read, the joints' acceleration bounds), else None.
     """
 
     def __init__(self, options: QPOptions, balance_options: BalanceOptions, balance: bool,
@@ -192,10 +192,10 @@ class LayoutBuilder:
                  absolute_offset: np.ndarray, v_of_dof: np.ndarray, box: JointBox,
                  eps_idx: np.ndarray, rest_idx: np.ndarray,
                  feet: BalanceStep | None, effects: tuple[Any, ...] | None = None,
-                 com_history: CoMHistory | None = None,
-                 accel: JointAccelBox | None = None) -> None:
+                 dynamic: DynamicBalance | None = None) -> None:
         self.options, self.balance_options, self.balance = options, balance_options, balance
-        self.com_history, self.accel = com_history, accel
+        self.com_history = None if dynamic is None else dynamic.history
+        self.accel = None if dynamic is None else dynamic.accel
         self.posture, self.nv = posture, nv
         self.absolute_matrix, self.absolute_offset = absolute_matrix, absolute_offset
         self.v_of_dof, self.box = v_of_dof, box

@@ -114,7 +114,7 @@ from bodymap.control.solvers import (
 from bodymap.control.step_kinematics import RigKinematics
 from bodymap.control.step_record import STATUS_CODES, StepRecord
 from bodymap.control.tasks import TaskContext
-from bodymap.control.zmp import GRAVITY, CoMHistory, JointAccelBox, zmp_point
+from bodymap.control.zmp import DynamicBalance
 from bodymap.errors import ConfigError, UnknownNameError
 from bodymap.robot import match_dofs
 
@@ -254,9 +254,8 @@ class QPController:
         self._levels = on and bal.level > 0  # a LevelTask reads the base's rotation
         self._solver: DAQPLayoutSolver | KKTLayoutSolver | None = None
         # the CoM's motion the ZMP rows read (balance model "zmp"; dt and ground set per run)
-        self._accel: JointAccelBox | None = None
-        self._com_history = (CoMHistory(0.05, 0.0)
-                             if on and bal.model == "zmp" and self._feet is not None else None)
+        self._dyn = (DynamicBalance(m, bal.joint_accel)
+                     if on and bal.model == "zmp" and self._feet is not None else None)
         # -- a run's (set by reset and the first step)
         self.dt = 0.05
         self.cap = np.zeros(m)
@@ -323,13 +322,13 @@ class QPController:
             lm = np.minimum(opt.limit_margin, 0.5 * (self.upper - self.lower))
             self._box = JointBox(self.nv, (self.lower + lm)[o], (self.upper - lm)[o],
                                  self.cap[o], first=6 if self.floating_base else 0)
-            self._accel = (None if self._com_history is None else JointAccelBox(
-                np.full(self.n_dofs, self.balance_options.joint_accel), dt))
+            if self._dyn is not None:
+                self._dyn.set_dt(dt)
             self._layouts.rebuild(LayoutBuilder(
                 opt, self.balance_options, self.balance, self.posture, self.nv,
                 self.absolute_matrix, self.absolute_offset, self._kin.v_of_dof, self._box,
                 self._eps_idx, self._rest_idx, self._feet, self._effects,
-                self._com_history, self._accel).build)
+                self._dyn).build)
         self.base_pose = self.base_command = self.start_base = None
         self._heading: float | None = None
         self._last_layout = None
@@ -371,11 +370,9 @@ class QPController:
         if feet is not None:
             feet.start(self._ctx, state, base, self._base_from_world, self.dt, self._eps_idx,
                        self._lower_eps, self._upper_eps, self._rest_idx, self._hold_state)
-        if self._com_history is not None:
-            self._com_history.reset(self.dt, self._ctx.ground)
-            self._accel.reset()
-            self._com_history.polygon = feet.zmp_polygon
-            self._com_history.mass = float(pin.computeTotalMass(self._kin.model))
+        if self._dyn is not None:
+            self._dyn.start(self.dt, self._ctx.ground, feet.zmp_polygon,
+                            pin.computeTotalMass(self._kin.model))
         self._ready = True
 
     def command(self, state: np.ndarray, subgoal: np.ndarray, target_action: np.ndarray,
@@ -418,9 +415,6 @@ class QPController:
             raise ConfigError("command() needs the world's base pose (base=) in a physics "
                               "world")
         ctx = kin.compute(self._ctx, state, base)
-        hist = self._com_history
-        if hist is not None:
-            hist.update(ctx.com)
         # 2. the feet and the gait's decision
         com_xy = ctx.com[:2].copy() if self.floating_base else _NAN2
         if self._effects is None:
@@ -430,8 +424,9 @@ class QPController:
                 feet.pivot(float(heading) - self._heading)
             self._heading = float(heading)
         rec = None if feet is None else feet.step(ctx, state, subgoal, com_xy, contact)
-        if hist is not None:  # the centroidal map of this step (Pinocchio), angular rows
-            hist.angular_map = pin.computeCentroidalMap(kin.model, kin.data, kin.q)[3:]
+        dyn = self._dyn
+        if dyn is not None:  # the CoM's height, Pinocchio's centroidal map of this step
+            dyn.begin(ctx.com, pin.computeCentroidalMap(kin.model, kin.data, kin.q))
         if self.balance:
             held, quiet = feet.decision.key if feet is not None else ((), ())
             level = 0 if ctx.com_step == math.inf else 1
@@ -463,7 +458,7 @@ class QPController:
             self.base_pose = self.base_command = kin.integrate(x)
             base_p, base_o = self.base_pose[:3], self.base_pose[3:]
         self.last = result
-        zmp = None if hist is None else self._planned_zmp_margin(ctx, x)  # (then L0 = this L)
+        zmp = None if dyn is None else dyn.finish(ctx.com, ctx.com_jacobian, x, self._box.first)
         self.info = StepRecord(  # (positional: kwargs would cost a microsecond)
             None if rec is None else rec.support_margin,
             math.nan if rec is None else rec.com_margin,
@@ -472,22 +467,6 @@ class QPController:
             max(0.0, excess),  # qp_limit_excess (JointBox.excess, in the same call)
             result.active, result.solve_time, time.perf_counter() - t_start, zmp)
         return nxt
-
-    def _planned_zmp_margin(self, ctx: StepKinematics, x: np.ndarray) -> float:
-        """Signed distance [m] of the ZMP of the step ``x`` (the linear inverted pendulum's,
-        :mod:`bodymap.control.zmp`) to the support polygon of the held feet."""
-        hist = self._com_history
-        dt = hist.dt
-        d = ctx.com_jacobian @ x
-        accel = (d / dt - hist.velocity) / dt
-        L = hist.angular_map @ x / dt
-        Ld = (L - hist.angular) / dt
-        hist.advance(d, L)  # the next step continues from this one
-        self._accel.advance(x[self._box.first:])
-        p = zmp_point(ctx.com + d, accel, hist.height)
-        p[0] -= Ld[1] / (hist.mass * GRAVITY)
-        p[1] += Ld[0] / (hist.mass * GRAVITY)
-        return hist.polygon.signed_distance(p)
 
     def _solve(self, lay: Layout, ctx: StepKinematics, tasks: TaskContext) -> LayoutSolution:
         """One layout's targets and rows for this step, solved."""

@@ -51,7 +51,8 @@ from bodymap.balance.geometry import SupportPolygon
 from bodymap.control.qp import Constraint, InequalityConstraint
 from bodymap.errors import ShapeError
 
-__all__ = ["GRAVITY", "STAND_TILT", "ZMP_TOL", "CoMHistory", "JointAccelBox", "ZMPRows",
+__all__ = ["GRAVITY", "STAND_TILT", "ZMP_TOL", "CoMHistory", "DynamicBalance", "JointAccelBox",
+           "ZMPRows",
            "would_stand", "zmp_margin", "zmp_point"]
 
 GRAVITY = 9.81  # [m/s^2]
@@ -243,3 +244,53 @@ def would_stand(zmp_margins: np.ndarray, max_tilt: float, fell: bool) -> dict[st
     return {"would_stand": bool(ok), "min_zmp_margin_m": worst, "steps_zmp_outside": outside,
             "rule": f"no fall, the planned ZMP within {ZMP_TOL * 1000:.0f} mm of the support "
                     f"on every step, tilt <= {math.degrees(STAND_TILT):.0f} deg"}
+
+
+class DynamicBalance:
+    """The controller's part of the dynamic balance: the CoM's motion
+    (:attr:`history`, read by :class:`ZMPRows`) and the joints' acceleration bounds
+    (:attr:`accel`), started per run and advanced per step.
+
+    Args:
+        n_joints: Number of joints (the joint entries of ``x``).
+        joint_accel: Their largest acceleration [rad/s^2].
+    """
+
+    def __init__(self, n_joints: int, joint_accel: float) -> None:
+        self.history = CoMHistory(0.05, 0.0)
+        self.accel = JointAccelBox(np.full(n_joints, joint_accel), 0.05)
+        self._joint_accel = float(joint_accel)
+
+    def set_dt(self, dt: float) -> None:
+        """The control step [s] of the runs from now on (the acceleration box's scale)."""
+        self.accel.step = np.full(len(self.accel.step), self._joint_accel) * dt * dt
+
+    def start(self, dt: float, ground: float, polygon: SupportPolygon, mass: float) -> None:
+        """A run's first step: step ``dt`` [s], the ground's height [m], the held feet's
+        support (updated in place by the feet's part of the step), the robot's mass [kg]."""
+        self.history.reset(dt, ground)
+        self.history.polygon = polygon
+        self.history.mass = float(mass)
+        self.accel.reset()
+
+    def begin(self, com: np.ndarray, centroidal_map: np.ndarray) -> None:
+        """This step's CoM (3,) [m] and Pinocchio's centroidal map (6, n)."""
+        self.history.update(com)
+        self.history.angular_map = centroidal_map[3:]
+
+    def finish(self, com: np.ndarray, com_jacobian: np.ndarray, x: np.ndarray,
+               first: int) -> float:
+        """The step ``x`` (n,) solved (its joints from entry ``first``): the next step
+        continues from it; returns the signed distance [m] of its ZMP to the support."""
+        hist = self.history
+        dt = hist.dt
+        d = com_jacobian @ x
+        accel = (d / dt - hist.velocity) / dt
+        L = hist.angular_map @ x / dt
+        Ld = (L - hist.angular) / dt
+        hist.advance(d, L)
+        self.accel.advance(x[first:])
+        p = zmp_point(com + d, accel, hist.height)
+        p[0] -= Ld[1] / (hist.mass * GRAVITY)
+        p[1] += Ld[0] / (hist.mass * GRAVITY)
+        return hist.polygon.signed_distance(p)
