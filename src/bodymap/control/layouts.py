@@ -136,6 +136,13 @@ class Layout:
             task.target(ctx)
         _kernels.matvec(self.neg_WJT, self.t_l2, self.qx)
 
+    def update(self, ctx: StepKinematics) -> None:
+        """The generic path's refill (:meth:`QPProblem.update`), the joints' acceleration
+        bounds intersected into its box."""
+        self.problem.update(ctx)
+        if self.accel is not None:
+            self.accel.clamp(self.lbj, self.ubj)
+
     def refill(self, ctx: StepKinematics) -> None:
         """Write this step's bounds and rows (the Hessian is constant, the linear term
         written with the targets; see QPProblem.update)."""

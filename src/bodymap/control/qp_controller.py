@@ -92,7 +92,6 @@ from types import MappingProxyType
 from typing import Any
 
 import numpy as np
-import pinocchio as pin
 
 from bodymap.balance.contacts import FootContacts
 from bodymap.balance.gait import PHASE_NAMES, GaitPlanner
@@ -253,9 +252,7 @@ class QPController:
         self._task_ctx = TaskContext(m, opt.gain)
         self._levels = on and bal.level > 0  # a LevelTask reads the base's rotation
         self._solver: DAQPLayoutSolver | KKTLayoutSolver | None = None
-        # the CoM's motion the ZMP rows read (balance model "zmp"; dt and ground set per run)
-        self._dyn = (DynamicBalance(m, bal.joint_accel)
-                     if on and bal.model == "zmp" and self._feet is not None else None)
+        self._dyn = DynamicBalance.of(bal, on and self._feet is not None, m)  # model "zmp"
         # -- a run's (set by reset and the first step)
         self.dt = 0.05
         self.cap = np.zeros(m)
@@ -322,8 +319,6 @@ class QPController:
             lm = np.minimum(opt.limit_margin, 0.5 * (self.upper - self.lower))
             self._box = JointBox(self.nv, (self.lower + lm)[o], (self.upper - lm)[o],
                                  self.cap[o], first=6 if self.floating_base else 0)
-            if self._dyn is not None:
-                self._dyn.set_dt(dt)
             self._layouts.rebuild(LayoutBuilder(
                 opt, self.balance_options, self.balance, self.posture, self.nv,
                 self.absolute_matrix, self.absolute_offset, self._kin.v_of_dof, self._box,
@@ -371,8 +366,7 @@ class QPController:
             feet.start(self._ctx, state, base, self._base_from_world, self.dt, self._eps_idx,
                        self._lower_eps, self._upper_eps, self._rest_idx, self._hold_state)
         if self._dyn is not None:
-            self._dyn.start(self.dt, self._ctx.ground, feet.zmp_polygon,
-                            pin.computeTotalMass(self._kin.model))
+            self._dyn.start(self.dt, self._ctx.ground, feet.zmp_polygon, self._kin)
         self._ready = True
 
     def command(self, state: np.ndarray, subgoal: np.ndarray, target_action: np.ndarray,
@@ -424,9 +418,6 @@ class QPController:
                 feet.pivot(float(heading) - self._heading)
             self._heading = float(heading)
         rec = None if feet is None else feet.step(ctx, state, subgoal, com_xy, contact)
-        dyn = self._dyn
-        if dyn is not None:  # the CoM's height, Pinocchio's centroidal map of this step
-            dyn.begin(ctx.com, pin.computeCentroidalMap(kin.model, kin.data, kin.q))
         if self.balance:
             held, quiet = feet.decision.key if feet is not None else ((), ())
             level = 0 if ctx.com_step == math.inf else 1
@@ -458,6 +449,7 @@ class QPController:
             self.base_pose = self.base_command = kin.integrate(x)
             base_p, base_o = self.base_pose[:3], self.base_pose[3:]
         self.last = result
+        dyn = self._dyn
         zmp = None if dyn is None else dyn.finish(ctx.com, ctx.com_jacobian, x, self._box.first)
         self.info = StepRecord(  # (positional: kwargs would cost a microsecond)
             None if rec is None else rec.support_margin,
@@ -475,9 +467,7 @@ class QPController:
         if solver.refills:
             lay.refill(ctx)  # the fast path: the arrays written in place
         else:
-            lay.problem.update(ctx)
-            if lay.accel is not None:
-                lay.accel.clamp(lay.lbj, lay.ubj)
+            lay.update(ctx)
         return solver.solve(lay.problem)
 
     # ------------------------------------------------------------------ reporting

@@ -86,13 +86,19 @@ class CoMHistory:
         self.velocity = np.zeros(3)  # [m/s] the CoM's over the last step
         self.angular = np.zeros(3)  # [kg m^2/s] centroidal angular momentum of the last step
         self.angular_map: np.ndarray | None = None  # (3, n) this step's A_L
+        self.kin: Any = None  # the step's kinematics (the centroidal map's)
         self.mass = 1.0  # [kg]
         self.height = 1.0  # [m] CoM above the ground
 
     def update(self, com: np.ndarray) -> None:
-        """Take this step's CoM (3,) [m] (its height; the centroidal map
-        :attr:`angular_map` is set by the controller)."""
+        """Take this step's CoM (3,) [m]: its height, and with :attr:`kin` (the step's
+        kinematics, set by :class:`DynamicBalance`) Pinocchio's centroidal map."""
         self.height = max(float(com[2]) - self.ground, 1e-3)
+        kin = self.kin
+        if kin is not None:
+            import pinocchio as pin
+
+            self.angular_map = pin.computeCentroidalMap(kin.model, kin.data, kin.q)[3:]
 
     def advance(self, com_step: np.ndarray, angular: np.ndarray) -> None:
         """The step solved: the CoM moves by ``com_step`` (3,) [m], with centroidal angular
@@ -143,6 +149,7 @@ class ZMPRows(InequalityConstraint):
 
     def fill(self, G_out: np.ndarray, h_out: np.ndarray, context: Any) -> None:
         hist = self.history
+        hist.update(context.com)  # this step's height and centroidal map
         dt = hist.dt
         poly = hist.polygon
         k = poly.n_edges
@@ -261,22 +268,24 @@ class DynamicBalance:
         self.accel = JointAccelBox(np.full(n_joints, joint_accel), 0.05)
         self._joint_accel = float(joint_accel)
 
-    def set_dt(self, dt: float) -> None:
-        """The control step [s] of the runs from now on (the acceleration box's scale)."""
-        self.accel.step = np.full(len(self.accel.step), self._joint_accel) * dt * dt
+    @classmethod
+    def of(cls, options: Any, balance: bool, n_joints: int) -> DynamicBalance | None:
+        """The dynamic balance of a controller with these balance options (None unless
+        ``balance`` and ``options.model == "zmp"``)."""
+        return cls(n_joints, options.joint_accel) if balance and options.model == "zmp" else None
 
-    def start(self, dt: float, ground: float, polygon: SupportPolygon, mass: float) -> None:
+    def start(self, dt: float, ground: float, polygon: SupportPolygon, kin: Any) -> None:
         """A run's first step: step ``dt`` [s], the ground's height [m], the held feet's
-        support (updated in place by the feet's part of the step), the robot's mass [kg]."""
+        support (updated in place by the feet's part of the step), the step's kinematics
+        (a :class:`~bodymap.control.step_kinematics.RigKinematics`)."""
+        import pinocchio as pin
+
         self.history.reset(dt, ground)
         self.history.polygon = polygon
-        self.history.mass = float(mass)
+        self.history.kin = kin
+        self.history.mass = float(pin.computeTotalMass(kin.model))
+        self.accel.step = np.full(len(self.accel.step), self._joint_accel) * dt * dt
         self.accel.reset()
-
-    def begin(self, com: np.ndarray, centroidal_map: np.ndarray) -> None:
-        """This step's CoM (3,) [m] and Pinocchio's centroidal map (6, n)."""
-        self.history.update(com)
-        self.history.angular_map = centroidal_map[3:]
 
     def finish(self, com: np.ndarray, com_jacobian: np.ndarray, x: np.ndarray,
                first: int) -> float:
