@@ -504,6 +504,9 @@ def build_parser() -> argparse.ArgumentParser:
     e.add_argument("body", help="body name (see `bodymap bodies`)")
     e.add_argument("-o", "--output", required=True, help="URDF file to write")
     e.set_defaults(func=_cmd_export_urdf)
+    from bodymap.view.command import add_view_parser
+
+    add_view_parser(sub)
     return p
 
 

@@ -72,14 +72,17 @@ class RunResult:
     def write(self, out: str | Path, figures: bool = True) -> Path:
         """Write the run folder ``out`` as a whole (:func:`bodymap.fileio.run_folder`: staged
         beside it, moved into place at the end, a previous run's files replaced as a set);
-        return its path."""
+        return its path. ``figures``: the PNG figures and ``report.html``."""
         with run_folder(out) as tmp:
             self.write_into(tmp, figures=figures)
         return Path(out)
 
-    def write_into(self, folder: str | Path, figures: bool = True) -> Path:
+    def write_into(self, folder: str | Path, figures: bool = True, view: bool | None = None
+                   ) -> Path:
         """Write the run's files into ``folder`` (created if absent), as they are: a part of
-        a run folder being staged (:meth:`write` stages it)."""
+        a run folder being staged (:meth:`write` stages it). ``figures``: the PNG figures;
+        ``view`` (default: as ``figures``): the replay page ``report.html``
+        (:mod:`bodymap.view`)."""
         out = make_folder(folder)
         arrays = dict(self.arrays)
         arrays["demonstrator_dofs"] = np.array(self.correspondence.rows)
@@ -96,7 +99,17 @@ class RunResult:
             plots.write_metrics_png(self, out / "metrics.png")
             plots.write_traces_png(self, out / "traces.png")
         write_json(out / "summary.json", self.summary)
+        if figures if view is None else view:
+            self.write_view(out)
         return out
+
+    def write_view(self, folder: str | Path, base: np.ndarray | None = None) -> Path:
+        """Write ``folder/report.html``, the replay page (:func:`bodymap.view.write_view`);
+        ``base``: (K, 7) base poses (quaternion xyzw) where the run observed none."""
+        from bodymap.view.folder import write_view
+
+        return write_view(folder, self.arrays, self.summary, self.demonstrator, self.imitator,
+                          self.fk, base)
 
 
 class Recorder:
