@@ -70,36 +70,93 @@ def annotate(result: RunResult, tracked: tuple[str, ...]) -> None:
 
 
 # ---------------------------------------------------------------------- the demo report
-def _claims(name: str, s: dict[str, Any]) -> list[tuple[str, str, bool]]:
-    """(claim, measured, holds) rows for one scenario."""
+#: The paper's own statements the report checks, verbatim (section, text).
+PAPER_QUOTES: dict[str, tuple[str, str]] = {
+    "metrics": ("Sec. VI-B", ("As the imitator tries to minimize the relative-state errors, the "
+                "value of the metric used by the system (here, in all cases, the relative-state "
+                "metric, middle plot) in all figures is shown to converge to zero. Depending on "
+                "the embodiment and the correspondence mapping, the value of the absolute-state "
+                "metric (top plot) also converges to a value that may (e.g., see Fig. 8) or may "
+                "not (e.g., see Fig. 9) be zero. The value of the action metric (bottom plot) "
+                "trivially converges to zero (since toward the end of each simulation, both the "
+                "demonstrator and the imitator stop performing any actions).")),
+    "impersistence": ("Sec. VII", ("in Fig. 6 (right), the demonstrator is moving its left arm "
+                      "in a loop trajectory, but since the imitator is continuously reacting "
+                      "but with a limited rate of movement, the imitator is unable to reach the "
+                      "current subgoal before it changes (until finally the demonstrator "
+                      "completes the entire demonstration).")),
+}
+
+#: Where a claim comes from: the paper (quoted above) or bodymap's own expectation.
+PAPER, OURS = "paper, Sec. VI-B", "bodymap"
+
+#: The absolute-state expectations the paper states itself (Figs. 8 and 9); the others
+#: (Figs. 10-15) are bodymap's.
+PAPER_ABSOLUTE = {"fig4-identity": "paper, Sec. VI-B (Fig. 8)",
+                  "fig4-mirror": "paper, Sec. VI-B (Fig. 9)"}
+
+
+def uncapped_options(options: RunOptions | None) -> RunOptions:
+    """The same run options without a rate cap (the impersistence contrast)."""
+    import dataclasses
+    import math
+
+    opt = options or RunOptions()
+    return dataclasses.replace(opt, controller=dataclasses.replace(opt.controller,
+                                                                   rate_limit=math.inf))
+
+
+def contrast(name: str, options: RunOptions | None = None) -> dict[str, Any]:
+    """The scenario run again without its rate cap: what the claims of impersistence compare
+    against (subgoals reached during the demonstration, tip paths)."""
+    s = run_scenario(name, uncapped_options(options)).summary
+    return {"rate_limit": "inf", "steps": s["steps"],
+            "subgoal_reached_during_demonstration": s["subgoal_reached_during_demonstration"],
+            "tip_path_length_m": s.get("tip_path_length_m", {})}
+
+
+def _claims(name: str, s: dict[str, Any]) -> list[tuple[str, str, str, bool]]:
+    """(claim, source, measured, holds) rows for one scenario; ``s`` its summary (with
+    ``uncapped``, :func:`contrast`, for a scenario whose claim is impersistence)."""
     m = s["metrics"]
     tol = s["tol"]
     rows = [
-        ("relative-state metric converges below tol",
+        ("relative-state metric converges below tol", PAPER,
          f"{m['relative_state']['final']:.2e} (tol {tol:g})",
          s["converged"] and m["relative_state"]["final"] <= tol),
-        ("action metric ends at 0 (within tol)", f"{m['action']['final']:.2e}",
+        ("action metric ends at 0 (within tol)", PAPER, f"{m['action']['final']:.2e}",
          m["action"]["final"] <= tol),
     ]
-    claim = get_scenario(name).absolute_claim
+    sc = get_scenario(name)
+    source = PAPER_ABSOLUTE.get(name, OURS)
     a = m["absolute_state"]["final"]
-    if claim == "zero":
+    if sc.absolute_claim == "zero":
         # an error e on a DOF shows up in the absolute angle of every DOF below it, so the
         # absolute metric is bounded by (chain depth) x (relative metric): 10 tol is the bar.
-        rows.append(("absolute-state metric converges to 0 (within 10 tol)", f"{a:.2e}",
-                     a <= 10 * tol))
+        rows.append(("absolute-state metric converges to 0 (within 10 tol)", source,
+                     f"{a:.2e}", a <= 10 * tol))
     else:
-        rows.append(("absolute-state metric ends non-zero (not the minimised metric)",
+        rows.append(("absolute-state metric ends non-zero (not the minimised metric)", source,
                      f"{a:.3f} rad", a > 100 * tol))
-    if name == "fig6-impersistence":
-        r = s["subgoal_reached_during_demonstration"]
-        rows.append(("subgoal not reached before it changes, most of the demonstration",
-                     f"reached at {r['steps']} of {r['of']} steps", r["steps"] < r["of"] / 2))
-        p = s.get("tip_path_length_m", {}).get("LW", {})
-        if p:
-            rows.append(("imitator's loop (left-hand tip path) shorter than the demonstrated one",
-                         f"{p['imitator']:.2f} m vs {p['demonstrator']:.2f} m",
-                         p["imitator"] < 0.8 * p["demonstrator"]))
+    free = s.get("uncapped")
+    if sc.impersistence and free:
+        r, rf = s["subgoal_reached_during_demonstration"], free[
+            "subgoal_reached_during_demonstration"]
+        rows.append((("without the rate cap, the same demonstration's subgoals are reached "
+                     "(the contrast)"), OURS, f"reached at {rf['steps']} of {rf['of']} steps",
+                     rf["steps"] >= rf["of"] / 2))
+        rows.append(((f"with the cap ({s['controller']['rate_limit']:g} rad/step) the subgoal is "
+                     "not reached before it changes: impersistence"), "paper, Sec. VII",
+                     f"reached at {r['steps']} of {r['of']} steps (uncapped {rf['steps']})",
+                     r["steps"] <= rf["steps"] / 4))
+        p = s.get("tip_path_length_m", {}).get(sc.tracked[0], {})
+        pf = free["tip_path_length_m"].get(sc.tracked[0], {})
+        if p and pf:
+            rows.append(((f"the capped imitator's loop ({sc.tracked[0]} tip path) is cut short, "
+                         "the uncapped one's is not"), OURS,
+                         (f"{p['imitator']:.2f} m (uncapped {pf['imitator']:.2f} m) vs "
+                         f"{p['demonstrator']:.2f} m demonstrated"),
+                         p["imitator"] < 0.8 * p["demonstrator"] <= pf["imitator"]))
     return rows
 
 
@@ -109,10 +166,18 @@ NONZERO_WHY = (
     "coincide when both bodies share the same chain above each mapped DOF. fig4-identity and "
     "fig6-partial (same upper body) end at 0. fig4-mirror ends non-zero because, as in the "
     "paper's Fig. 4, only the limbs are mirrored: the torso keeps its 10 deg lateral bend, so "
-    "the mirrored arms' absolute azimuths differ by twice that bend. fig5-* map human limbs "
-    "onto dog legs that hang from other offsets (different fixed angles on the path), and "
-    "fig7-* map one V segment onto whole chains (elbow 0.5, wrist 0.25): the wrist's absolute "
-    "angle is then 1 + 0.5 + 0.25 = 1.75 times the V's, not 0.25 times."
+    "the mirrored arms' absolute azimuths differ by twice that bend. fig5-quadruped-legs ends "
+    "at 0.698 rad = 4 x 10 deg: the demonstration ends with the torso bent 10 deg "
+    "(torso.theta), which the human's arms inherit in their absolute azimuths but the dog's "
+    "front legs (FL1, FL2, FR1, FR2, mapped from the arms' first two segments) do not: each of "
+    "those four DOFs is 10 deg off. fig7-* map one V segment onto whole chains, and the metric "
+    "is non-zero before anything moves: 5.45 rad at rest for fig7-v-arm (13.75 for "
+    "fig7-v-arm-leg), because the two bodies' rest offsets differ: the V's segment rests 40 deg "
+    "below the horizontal, the human's arm hangs at 90 deg, and the elbow and wrist rows "
+    "(weights 0.5, 0.25) ask for a half and a quarter of the V's absolute angles where the "
+    "human's are the whole chain's. As the V moves, the wrist's absolute angle changes by 1 + "
+    "0.5 + 0.25 = 1.75 times the V's, not 0.25 times, so the metric stays non-zero (2.27 rad "
+    "at the end of fig7-v-arm)."
 )
 
 
@@ -136,25 +201,36 @@ def _demo_into(out: Path, names: list[str] | None, options: RunOptions | None,
              ("Alissandrakis, Nehaniv and Dautenhahn (2007), Figs. 4-15. Each run: the paper's "
              "controller (half the componentwise error per step, rate-capped), immediate "
              "imitation, kinematic world. Regenerate with `bodymap demo`."), "",
-             "| scenario | figures | claim | measured | holds |", "|---|---|---|---|---|"]
+             ("The paper's own statements, quoted; the claims marked *bodymap* are this "
+              "reproduction's expectations, not the paper's (its text states the absolute-state "
+              "outcome for Figs. 8 and 9 only)."), "",
+             *[f"> {text} ({sec})\n" for sec, text in PAPER_QUOTES.values()],
+             "| scenario | figures | claim | source | measured | holds |",
+             "|---|---|---|---|---|---|"]
     sections = []
     for k, name in enumerate(names, 1):
         t0 = time.perf_counter()
         res = run_scenario(name, options)
+        sc = get_scenario(name)
+        if sc.impersistence:
+            res.summary["uncapped"] = contrast(name, options)
         res.write_into(out / name)
         s = res.summary
         results[name] = s
         rows = _claims(name, s)
-        s["claims"] = [{"claim": c, "measured": v, "holds": bool(h)} for c, v, h in rows]
+        s["claims"] = [{"claim": c, "source": src, "measured": v, "holds": bool(h)}
+                       for c, src, v, h in rows]
         write_json(out / name / "summary.json", s)
-        sc = get_scenario(name)
-        for c, v, h in rows:
-            lines.append(f"| {name} | {sc.figure} | {c} | {v} | {'yes' if h else '**no**'} |")
+        for c, src, v, h in rows:
+            src = f"*{src}*" if src == OURS else src
+            lines.append(f"| {name} | {sc.figure} | {c} | {src} | {v} | "
+                         f"{'yes' if h else '**no**'} |")
         sections += [f"## {name} ({sc.figure})", "", sc.description + ".", "",
                      (f"Steps: {s['steps']} ({s['demonstration_steps']} demonstrated), converged: "
                      f"{s['converged']}, rate cap {s['controller']['rate_limit']} rad/step."), "",
-                     f"![traces]({name}/traces.png)", "", f"![metrics]({name}/metrics.png)", ""]
-        held = sum(h for _, _, h in rows)
+                     f"![traces]({name}/traces.png)", "", f"![metrics]({name}/metrics.png)", "",
+                     f"3-D replay: [{name}/report.html]({name}/report.html)", ""]
+        held = sum(h for *_, h in rows)
         log(f"[{k}/{len(names)}] {name}: {s['steps']} steps, converged={s['converged']}, "
             f"claims {held}/{len(rows)} hold ({time.perf_counter() - t0:.1f} s)")
     lines += ["", "### Why the absolute-state metric ends non-zero", "", NONZERO_WHY, "", *sections]
@@ -163,4 +239,4 @@ def _demo_into(out: Path, names: list[str] | None, options: RunOptions | None,
     return results
 
 
-__all__ = ["RunOptions", "annotate", "demo_report", "run_scenario"]
+__all__ = ["PAPER_QUOTES", "RunOptions", "annotate", "contrast", "demo_report", "run_scenario"]

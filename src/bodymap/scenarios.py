@@ -89,7 +89,10 @@ class Scenario:
         demonstration: Builds the demonstration.
         rate_limit: Default rate cap [rad/step].
         tracked: Segments whose tip paths are measured (e.g. the loop of Fig. 6).
-        absolute_claim: ``"zero"`` or ``"nonzero"``: where the absolute-state metric ends.
+        absolute_claim: ``"zero"`` or ``"nonzero"``: where the absolute-state metric ends
+            (the paper states it for Figs. 8 and 9; for the others it is bodymap's own).
+        impersistence: The rate cap makes the imitator miss its subgoals (Fig. 6 right): the
+            report contrasts the run with the same demonstration uncapped.
     """
 
     name: str
@@ -100,6 +103,7 @@ class Scenario:
     rate_limit: float = RATE
     tracked: tuple[str, ...] = ()
     absolute_claim: str = "nonzero"
+    impersistence: bool = False
 
     @property
     def demonstrator(self) -> str:
@@ -128,7 +132,7 @@ SCENARIOS: dict[str, Scenario] = {s.name: s for s in [
     Scenario("fig6-impersistence", "Figs. 6 right, 13",
              "as fig6-partial, a left-arm loop under a severe rate cap: impersistence",
              "fig6-partial", left_arm_loop, rate_limit=SEVERE_RATE, tracked=("LW",),
-             absolute_claim="zero"),
+             absolute_claim="zero", impersistence=True),
     Scenario("fig7-v-arm", "Figs. 7 left, 14",
              "\"V\" (waist and hand markers) -> humanoid, one-to-many onto the left arm",
              "fig7-v-arm", v_left_rising, tracked=("LW",)),
