@@ -27,6 +27,9 @@ from typing import Any
 
 import numpy as np
 
+from bodymap.plots import fill_nan_rows as _fill_nan_rows
+from bodymap.plots import observed_base as _observed_base
+from bodymap.plots import segment_points
 from bodymap.view.meshes import VisualMeshes, visual_meshes
 
 __all__ = ["MAX_FRAMES", "Scene", "build_scene"]
@@ -73,30 +76,6 @@ class Scene:
     notes: list[str] = field(default_factory=list)
 
 
-def _fill_nan_rows(a: np.ndarray) -> np.ndarray:
-    """Each NaN row replaced by the nearest finite row before it, else after it."""
-    a = np.array(a, dtype=float)
-    ok = np.isfinite(a).all(axis=1)
-    if not ok.any():
-        return a
-    idx = np.where(ok, np.arange(len(a)), -1)
-    idx = np.maximum.accumulate(idx)
-    first = int(np.flatnonzero(ok)[0])
-    idx[idx < 0] = first
-    return a[idx]
-
-
-def _observed_base(arrays: dict[str, np.ndarray]) -> np.ndarray | None:
-    pos, quat = arrays.get("base_position"), arrays.get("base_orientation")
-    if pos is None or quat is None or len(pos) != len(quat):
-        return None
-    b = np.column_stack([np.asarray(pos, float).reshape(len(pos), -1)[:, :3],
-                         np.asarray(quat, float).reshape(len(quat), -1)[:, :4]])
-    if not np.isfinite(b).all(axis=1).any():
-        return None
-    return _fill_nan_rows(b)
-
-
 def _rows(K: int) -> np.ndarray:
     if K <= MAX_FRAMES:
         return np.arange(K)
@@ -104,8 +83,6 @@ def _rows(K: int) -> np.ndarray:
 
 
 def _segments(model: Any, states: np.ndarray, fk: str) -> tuple[np.ndarray, np.ndarray]:
-    from bodymap.plots import segment_points
-
     return segment_points(model, states, fk)
 
 
