@@ -305,7 +305,9 @@ def test_a_robot_table_is_accepted(tmp_path):
     (("--norm", "l1"), ("--norm 'l1'", "--controller qp only")),
     (("--margin", "0.01"), ("--margin 0.01", "--controller qp only")),
     (("--balance",), ("--balance", "--controller qp only")),
-    (("--video", "v.gif"), ("--video 'v.gif'", "--world pybullet only")),
+    (("--video", "v.avi"), ("v.avi", "must end in .gif or .mp4")),
+    (("--video", "v.gif", "--video-size", "2x2"), ("--video-size", "8..4096")),
+    (("--video", "v.gif", "--video-size", "big"), ("--video-size", "WIDTHxHEIGHT")),
 ])
 def test_a_bad_or_idle_option_is_refused_naming_it(tmp_path, cli, args, named):
     out = tmp_path / "out"

@@ -70,7 +70,9 @@ def options_from_args(args: argparse.Namespace) -> _Chosen:
     run = RunOptions(
         world=WorldOptions(getattr(args, "world", "kinematic"),
                            free_base=getattr(args, "free_base", None),
-                           video=getattr(args, "video", None)),
+                           video=getattr(args, "video", None),
+                           **given(video_size=getattr(args, "video_size", None),
+                                   video_view=getattr(args, "video_view", None))),
         controller=ControllerOptions(getattr(args, "controller", "paper"), gain=args.gain,
                                      rate_limit=args.rate_limit,
                                      weights=getattr(args, "weights", None),
@@ -392,6 +394,29 @@ def _add_memory_options(p: argparse.ArgumentParser, source: bool = True,
                         "reach)")
 
 
+def _video_size(text: str) -> tuple[int, int]:
+    from bodymap.errors import ConfigError as _Bad
+    from bodymap.sim.video import parse_video_size
+
+    try:
+        return parse_video_size(text)
+    except _Bad as e:
+        raise argparse.ArgumentTypeError(str(e).removeprefix(f"--video-size {text!r}: ")
+                                         ) from None
+
+
+def _add_video_options(p: argparse.ArgumentParser) -> None:
+    g = p.add_argument_group("video")
+    g.add_argument("--video", default=None, metavar="PATH",
+                   help="write an offscreen video of the run (.gif, or .mp4 with "
+                        "bodymap[video]); the kinematic world's poses are replayed in PyBullet")
+    g.add_argument("--video-size", type=_video_size, default=None, metavar="WxH",
+                   help="the video's size in pixels (default 480x360)")
+    g.add_argument("--video-view", choices=("front", "side", "iso", "back", "top"),
+                   default=None, help="the camera's angle (default front); it follows a "
+                                      "free-standing robot")
+
+
 class _Parser(argparse.ArgumentParser):
     """argparse's parser, its errors on one line (the usage is one ``--help`` away)."""
 
@@ -415,9 +440,7 @@ def build_parser() -> argparse.ArgumentParser:
     r.add_argument("scenario", help="scenario name (see `bodymap scenarios`)")
     r.add_argument("--out", required=True, help="output folder")
     _add_run_options(r)
-    r.add_argument("--video", default=None, metavar="PATH",
-                   help="with --world pybullet: write an offscreen video of the run "
-                        "(.gif, or .mp4 with imageio)")
+    _add_video_options(r)
     _add_memory_options(r)
     cm = sub.add_parser("compare", help="reactive versus memory imitation of one scenario, "
                         "or of a motion clip on a robot")
@@ -469,9 +492,7 @@ def build_parser() -> argparse.ArgumentParser:
                     help="run even if the map targets a joint outside its limits on more "
                     "than 5%% of the clip's frames (counts in summary.json)")
     _add_run_options(rt)
-    rt.add_argument("--video", default=None, metavar="PATH",
-                    help="with --world pybullet: write an offscreen video of the run "
-                         "(.gif, or .mp4 with imageio)")
+    _add_video_options(rt)
     _add_memory_options(rt)
     add_export_options(rt)
     rt.set_defaults(func=_cmd_retarget)

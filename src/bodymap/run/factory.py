@@ -41,18 +41,35 @@ def make_world(options: WorldOptions, model: Any, dt: float, *, urdf: str | Path
         rest_state: PyBullet: the rig's rest pose (m,) (default: zeros within the ranges).
         **rig: More :class:`~bodymap.sim.rig.PyBulletRig` options.
     """
+    video = {} if options.video is None else {"video_size": options.video_size,
+                                               "video_view": options.video_view}
     if options.kind == "kinematic":
         from bodymap.sim.kinematic import KinematicWorld
 
-        return KinematicWorld(model.lower, model.upper, dt)
+        world = KinematicWorld(model.lower, model.upper, dt)
+        if options.video is None:
+            return world
+        from bodymap.sim.film import FilmedWorld
+
+        # no pictures in this world: its poses are filmed in PyBullet when the run ends
+        return FilmedWorld(world, options.video, **_rig_options(
+            model, dt, urdf, free_base, demonstrator, rest_state, {**video, **rig}))
     from bodymap.sim.rig import PyBulletRig
 
-    return PyBulletRig(
-        urdf if urdf is not None else urdf_for(model), tuple(model.dof_names),
-        fixed_base=not free_base, control_dt=dt,
-        demonstrator_urdf=None if demonstrator is None else urdf_for(demonstrator),
-        demonstrator_dofs=None if demonstrator is None else tuple(demonstrator.dof_names),
-        video=options.video, rest_state=rest_state, **rig)
+    return PyBulletRig(video=options.video, **_rig_options(
+        model, dt, urdf, free_base, demonstrator, rest_state, {**video, **rig}))
+
+
+def _rig_options(model: Any, dt: float, urdf: str | Path | None, free_base: bool,
+                 demonstrator: Any, rest_state: Sequence[float] | None,
+                 rig: dict[str, Any]) -> dict[str, Any]:
+    """The :class:`~bodymap.sim.rig.PyBulletRig` arguments of a run's imitator."""
+    return {"urdf_path": urdf if urdf is not None else urdf_for(model),
+            "dof_names": tuple(model.dof_names), "fixed_base": not free_base, "control_dt": dt,
+            "demonstrator_urdf": None if demonstrator is None else urdf_for(demonstrator),
+            "demonstrator_dofs": None if demonstrator is None else tuple(
+                demonstrator.dof_names),
+            "rest_state": rest_state, **rig}
 
 
 def make_controller(options: ControllerOptions, balance: BalanceOptions, model: Any, *,

@@ -51,13 +51,17 @@ class WorldOptions:
         free_base: The imitator stands free on its feet (PyBullet) and has a floating base
             (the QP); None: the robot's own choice (a named robot, e.g. the a1, stands free;
             a paper body is mounted). ``--free-base``
-        video: With PyBullet, a ``.gif`` or ``.mp4`` path for an offscreen video (an error
-            in the kinematic world). ``--video``
+        video: A ``.gif`` or ``.mp4`` path for an offscreen video (in the kinematic world:
+            the run's poses replayed in PyBullet when it ends). ``--video``
+        video_size: ``(width, height)`` of the video [px]. ``--video-size WxH``
+        video_view: The camera's angle (:data:`bodymap.sim.video.VIEWS`). ``--video-view``
     """
 
     kind: str = "kinematic"
     free_base: bool | None = None
     video: str | None = None
+    video_size: tuple[int, int] = (480, 360)
+    video_view: str = "front"
 
     def __post_init__(self) -> None:
         if self.kind not in WORLDS:
@@ -66,9 +70,15 @@ class WorldOptions:
             object.__setattr__(self, "free_base", bool(self.free_base))
         if self.video is not None:
             object.__setattr__(self, "video", str(self.video))
-            if self.kind != "pybullet":
-                raise ConfigError(f"--video {self.video!r} applies to --world pybullet only "
-                                  f"(the {self.kind} world has no pictures to record)")
+        size = tuple(self.video_size)
+        if len(size) != 2 or not all(isinstance(v, int) and 8 <= v <= 4096 for v in size):
+            raise _bad("--video-size", self.video_size, "WIDTHxHEIGHT, each 8..4096 px")
+        object.__setattr__(self, "video_size", size)
+        if self.video is not None:
+            from bodymap.sim.video import VIEWS  # PyBullet's module: imported for a video only
+
+            if self.video_view not in VIEWS:
+                raise _bad("--video-view", self.video_view, " or ".join(map(repr, VIEWS)))
 
 
 @dataclass(frozen=True)
@@ -201,6 +211,9 @@ class RunOptions:
     def summary(self) -> dict[str, Any]:
         """The world and balance choices of the run (its summary's ``world_options``)."""
         out: dict[str, Any] = {"free_base": self.world.free_base, "video": self.world.video,
+                               **({"video_size": list(self.world.video_size),
+                                   "video_view": self.world.video_view}
+                                  if self.world.video else {}),
                                "balance": self.balance.enabled, "margin": self.balance.margin}
         c = self.controller
         if c.kind == "qp":

@@ -82,6 +82,7 @@ step 2-6 times dearer.
 
 from __future__ import annotations
 
+import math
 import os
 from collections.abc import Sequence
 from pathlib import Path
@@ -176,6 +177,8 @@ class PyBulletRig:
         lateral_friction: Friction coefficient of the rig's links, if given (PyBullet's default 0.5).
         video_every: Capture a frame every this many control steps.
         video_size: ``(width, height)`` of the video [px].
+        video_view: The camera's angle, a name of :data:`bodymap.sim.video.VIEWS`; a free
+            rig's camera follows its base.
         flags: ``loadURDF`` flags of the rig; default ``URDF_USE_INERTIA_FROM_FILE`` (PyBullet
             otherwise replaces the file's inertias by its own estimate from the shapes).
 
@@ -210,8 +213,14 @@ class PyBulletRig:
                  position_gain: float | None = DEFAULT_POSITION_GAIN,
                  velocity_gain: float | None = None, lateral_friction: float | None = None,
                  video_every: int = 2, video_size: tuple[int, int] = (320, 240),
+                 video_view: str = "front",
                  flags: int = p.URDF_USE_INERTIA_FROM_FILE) -> None:
+        from bodymap.sim.video import VIEWS
+
         control_dt = check_control_dt(control_dt, "control_dt")
+        if video_view not in VIEWS:
+            raise ConfigError(f"video view {video_view!r}; expected one of {', '.join(VIEWS)}")
+        self._view = video_view
         if not (clearance >= 0):
             raise ConfigError(f"clearance={clearance!r}; expected >= 0 [m]")
         if mount_height is not None and not fixed_base:
@@ -298,6 +307,8 @@ class PyBulletRig:
         lo, hi = _aabb(cid, rid)
         self._size = float(np.max(hi - lo))
         self._center = (lo + hi) / 2.0
+        self._box = (np.asarray(lo, float), np.asarray(hi, float))
+        self._video_aspect = float(video_size[0]) / float(video_size[1])
         if ghost is None:
             ghost = demonstrator_urdf is not None
         if ghost:
@@ -387,26 +398,38 @@ class PyBulletRig:
         self.ghost = ghost
         self.ghost_offset = float(offset)
         self._ghost_size = size
+        g = np.asarray(self._ghost_base, float)
+        self._ghost_box = (np.asarray(lo, float) + g, np.asarray(hi, float) + g)
 
     def _camera(self) -> tuple[tuple[float, float, float], float]:
-        """Camera target (3,) [m] and distance [m] that frame the rig and its ghost."""
-        x, y = self._xy
-        zc = float(self._center[2])
-        span = self._size
+        """Camera target (3,) [m] and distance [m] that frame the rig and its ghost: the
+        centre of their bounding boxes at rest, far enough (60 deg vertical field of view,
+        the video's aspect) for the boxes' extent across and up the picture from the view's
+        angle, with 10 % to spare."""
+        from bodymap.sim.video import VIEWS
+
+        lo, hi = self._box
         if self.ghost is not None:
-            y += self.ghost_offset / 2.0
-            span = max(self._size, self._ghost_size) + self.ghost_offset
-            zc = max(zc, self._ghost_base[2] + self._ghost_size / 2.0)
-        return (x, y, zc * 0.8), 0.9 * span + 0.3
+            lo, hi = np.minimum(lo, self._ghost_box[0]), np.maximum(hi, self._ghost_box[1])
+        lo = np.array([lo[0], lo[1], max(float(lo[2]), 0.0)])  # the plane is the floor
+        c, ext = (lo + hi) / 2.0, hi - lo
+        yaw, pitch = (math.radians(a) for a in VIEWS[self._view])
+        across = abs(ext[0] * math.cos(yaw)) + abs(ext[1] * math.sin(yaw))
+        depth = abs(ext[0] * math.sin(yaw)) + abs(ext[1] * math.cos(yaw))
+        up = abs(ext[2] * math.cos(pitch)) + abs(depth * math.sin(pitch))
+        half = math.tan(math.radians(30.0))
+        dist = 1.1 * max(up / 2.0 / half, across / 2.0 / (half * self._video_aspect)) + depth / 2.0
+        return (float(c[0]), float(c[1]), float(c[2])), max(dist, 0.3)
 
     def _add_video(self, path: Path, every: int, size: tuple[int, int]) -> None:
-        from bodymap.sim.video import VideoRecorder
+        from bodymap.sim.video import VIEWS, VideoRecorder
 
         target, distance = self._camera()
+        yaw, pitch = VIEWS[self._view]
         # checks the suffix and, for MP4, that imageio is there; writes nothing yet
         video = VideoRecorder(self.world, path, size=size, target=target, distance=distance,
-                              yaw=90.0, pitch=-12.0, every=every,
-                              fps=self.world.control_hz / every)
+                              yaw=yaw, pitch=pitch, every=every,
+                              fps=self.world.control_hz / every, follow=not self.fixed_base)
         try:
             path.parent.mkdir(parents=True, exist_ok=True)
         except OSError as e:
@@ -430,6 +453,17 @@ class PyBulletRig:
         ``base`` (a controller's own base pose) is ignored: physics moves the base."""
         self.world.apply(command if self._inv is None else command[self._inv])
         return self._read()
+
+    def pose(self, state: np.ndarray, base: np.ndarray | None = None) -> None:
+        """Show a recorded pose without a physics step (a replay): the joints at ``state``
+        (m,), the root at ``base`` (7,: position [m], quaternion xyzw, the root link's frame)
+        or, without one, where :meth:`reset` puts it."""
+        s = self._check(state, "state")
+        if base is None or self.fixed_base:
+            self._place(s)
+        else:
+            self.world.reset(s if self._inv is None else s[self._inv],
+                             base_position=base[:3], base_orientation=base[3:])
 
     def _read(self) -> Observation:
         """The joint positions (m,), the base pose (7,) and the joint velocities (m,) now.

@@ -2,9 +2,14 @@
 
 TinyRenderer (``p.ER_TINY_RENDERER``) is PyBullet's software rasteriser and needs no display.
 GIFs are written with Pillow (which comes with matplotlib); MP4 needs ``imageio`` with its
-ffmpeg plugin (``pip install imageio[ffmpeg]``), imported only when asked for. The file is
-written once, atomically, when the recorder closes without an error: an interrupted or
-failed run leaves no file that looks complete.
+ffmpeg plugin (``pip install 'bodymap[video]'``: imageio and imageio-ffmpeg), imported only
+when asked for. The file is written once, atomically, when the recorder closes without an
+error: an interrupted or failed run leaves no file that looks complete.
+
+The camera looks at a target from one of :data:`VIEWS` (``front`` by default); with
+``follow`` it moves with the robot's base, so a walking robot stays in the middle of the
+frame with its demonstrator's ghost beside it. :class:`bodymap.sim.film.FilmedWorld` films
+a world that has no pictures (the kinematic world) from the poses it went through.
 """
 
 from __future__ import annotations
@@ -23,7 +28,64 @@ from bodymap.sim.pybullet_world import p
 if TYPE_CHECKING:
     from bodymap.sim.pybullet_world import PyBulletWorld
 
-__all__ = ["VideoRecorder", "render_frame"]
+__all__ = ["DEFAULT_VIDEO_SIZE", "VIEWS", "VideoRecorder", "check_video_target",
+           "parse_video_size", "render_frame"]
+
+#: Camera angles (yaw, pitch) [deg] of the named views, PyBullet's convention (z up): the
+#: robot faces +x, its demonstrator's ghost stands at its left (+y).
+VIEWS: dict[str, tuple[float, float]] = {
+    "front": (90.0, -12.0),  # facing the robot, the ghost on the right of the picture
+    "side": (0.0, -12.0),  # from the robot's right
+    "iso": (50.0, -25.0),  # in front, to the robot's right, from above
+    "back": (-90.0, -12.0),
+    "top": (90.0, -75.0),
+}
+
+#: Default ``(width, height)`` of a video [px].
+DEFAULT_VIDEO_SIZE = (480, 360)
+
+
+def parse_video_size(text: str) -> tuple[int, int]:
+    """``"WxH"`` as ``(width, height)`` [px], each 8 to 4096.
+
+    Raises:
+        ConfigError: not of that form or out of range.
+    """
+    parts = str(text).lower().split("x")
+    try:
+        w, h = (int(x) for x in parts)
+    except ValueError:
+        raise ConfigError(f"--video-size {text!r}: expected WIDTHxHEIGHT in pixels, such as "
+                          "640x480") from None
+    if not (8 <= w <= 4096 and 8 <= h <= 4096):
+        raise ConfigError(f"--video-size {text!r}: expected each side in 8..4096 px")
+    return w, h
+
+
+def check_video_target(path: str | os.PathLike[str]) -> Path:
+    """The checks a video file passes before a run: a ``.gif`` or ``.mp4`` name, and for MP4
+    imageio with its ffmpeg plugin installed.
+
+    Raises:
+        ConfigError: another extension, or MP4 without imageio / imageio-ffmpeg.
+    """
+    out = Path(path)
+    kind = out.suffix.lower()
+    if kind not in (".gif", ".mp4"):
+        raise ConfigError(f"video file {out} must end in .gif or .mp4")
+    if kind == ".mp4":
+        try:
+            import imageio  # noqa: F401
+        except ImportError as exc:
+            raise ConfigError("MP4 output needs imageio with ffmpeg: pip install "
+                              "'bodymap[video]' (imageio, imageio-ffmpeg), or write a .gif"
+                              ) from exc
+        try:
+            import imageio_ffmpeg  # noqa: F401
+        except ImportError as exc:
+            raise ConfigError("MP4 output needs imageio's ffmpeg plugin: pip install "
+                              "imageio-ffmpeg (or write a .gif)") from exc
+    return out
 
 
 def render_frame(world: PyBulletWorld, size: tuple[int, int] = (320, 240),
@@ -65,6 +127,8 @@ class VideoRecorder:
         size: ``(width, height)`` [px].
         target: Point looked at (3,) [m]; None follows the rig's base.
         distance, yaw, pitch: Camera placement, [m] and [deg].
+        follow: Move ``target`` with the base: by the base's horizontal displacement since
+            the first frame (the framing of the robot and its ghost kept).
         every: Capture every k-th control step; default ``round(world.control_hz / fps)``
             (real-time playback), or 1 when ``fps`` is not given either.
 
@@ -75,18 +139,12 @@ class VideoRecorder:
     def __init__(self, world: PyBulletWorld, path: str | os.PathLike[str], fps: float | None = None,
                  size: tuple[int, int] = (320, 240), target: Sequence[float] | None = None,
                  distance: float = 1.5, yaw: float = 45.0, pitch: float = -25.0,
-                 every: int | None = None) -> None:
+                 every: int | None = None, follow: bool = False) -> None:
         self.world = world
-        self.path = Path(path)
+        self.path = check_video_target(path)
         self.kind = self.path.suffix.lower()
-        if self.kind not in (".gif", ".mp4"):
-            raise ConfigError(f"video file {self.path} must end in .gif or .mp4")
-        if self.kind == ".mp4":
-            try:
-                import imageio  # noqa: F401
-            except ImportError as exc:
-                raise ConfigError("MP4 output needs imageio with ffmpeg: pip install "
-                                  "'imageio[ffmpeg]' (or write a .gif)") from exc
+        self.follow = bool(follow)
+        self._origin: np.ndarray | None = None
         if len(size) != 2 or min(size) < 8:
             raise ConfigError(f"size must be (width, height) >= 8 px, got {size}")
         if every is None:
@@ -109,6 +167,12 @@ class VideoRecorder:
         if self.target is None:
             pos, _ = self.world.base_pose()
             target = (pos[0], pos[1], max(pos[2], 0.2))
+        elif self.follow:
+            pos = np.asarray(self.world.base_pose()[0], dtype=float)
+            if self._origin is None:
+                self._origin = pos
+            d = pos - self._origin
+            target = (self.target[0] + d[0], self.target[1] + d[1], self.target[2])
         else:
             target = self.target
         frame = render_frame(self.world, self.size, target, self.distance, self.yaw, self.pitch)
@@ -166,3 +230,4 @@ class VideoRecorder:
 
     def __len__(self) -> int:
         return len(self.frames)
+
