@@ -245,3 +245,30 @@ def test_page_renders_in_headless_chromium(a1_page, tmp_path):
         np.testing.assert_allclose(np.reshape(st["links"], (-1, 3)), robot.link_positions(),
                                    atol=1e-5)
     assert np.abs(np.subtract(states[0]["links"], states[1]["links"])).max() > 0.01
+
+
+def test_simplified_meshes_are_cached_by_file_version(tmp_path, monkeypatch):
+    import os
+
+    import pybullet_data
+
+    from bodymap.view import meshes
+
+    monkeypatch.setenv("BODYMAP_CACHE", str(tmp_path / "cache"))
+    src = Path(pybullet_data.getDataPath()) / "a1"
+    shutil.copytree(src, tmp_path / "a1")
+    urdf = (tmp_path / "a1" / "a1.urdf").resolve()
+    fresh = meshes._read_meshes(urdf, 12)
+    files = list((tmp_path / "cache" / "view-meshes").iterdir())
+    assert len(files) == 1
+    again = meshes._read_meshes(urdf, 12)  # from the cache file
+    assert [m.link for m in again.links] == [m.link for m in fresh.links]
+    for a, b in zip(fresh.links, again.links):
+        np.testing.assert_array_equal(a.vertices, b.vertices)
+        np.testing.assert_array_equal(a.faces, b.faces)
+        assert a.rgba == b.rgba
+    mesh = next((tmp_path / "a1" / "meshes").glob("*.obj"))
+    st = mesh.stat()
+    os.utime(mesh, ns=(st.st_atime_ns, st.st_mtime_ns + 10**9))  # a mesh file changed
+    meshes._read_meshes(urdf, 12)
+    assert len(list((tmp_path / "cache" / "view-meshes").iterdir())) == 2

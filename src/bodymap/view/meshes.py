@@ -9,6 +9,9 @@ does not know) is left out and named in :attr:`VisualMeshes.skipped`: the replay
 link as a line from its parent instead.
 
 The file is read with yourdfpy (as :mod:`bodymap.urdf_reader` does, which leaves visuals out).
+The simplified meshes are kept in the user's cache folder (``$BODYMAP_CACHE`` or
+``~/.cache/bodymap``, ``view-meshes/``), keyed by the URDF's bytes, ``cells`` and each mesh
+file's path, size and modification time: a robot's meshes are simplified once, not per run.
 """
 
 from __future__ import annotations
@@ -180,12 +183,78 @@ def visual_meshes(urdf: str | os.PathLike[str], cells: int = DEFAULT_CELLS) -> V
     return _CACHE[key]
 
 
+#: Bumped when the simplification changes: older cache files are then not read.
+_CACHE_FORMAT = "bodymap-view-meshes/1"
+
+
+def _cache_file(path: Path, cells: int, robot: object) -> Path | None:
+    """The cache file of these meshes, or None (no cache folder)."""
+    import hashlib
+
+    from bodymap.robots import _cache_dir
+
+    h = hashlib.sha256(f"{_CACHE_FORMAT}|{cells}|".encode())
+    h.update(path.read_bytes())
+    for ln in robot.links:
+        for vis in ln.visuals:
+            g = vis.geometry
+            if g is not None and g.mesh is not None:
+                f = _resolve(g.mesh.filename, path)
+                st = f.stat() if f is not None else None
+                h.update(f"|{f}|{st.st_size if st else -1}|{st.st_mtime_ns if st else -1}"
+                         .encode())
+    try:
+        d = _cache_dir() / "view-meshes"
+        d.mkdir(parents=True, exist_ok=True)
+    except OSError:
+        return None
+    return d / f"{path.stem}-{h.hexdigest()[:16]}.npz"
+
+
+def _load_cached(f: Path) -> VisualMeshes | None:
+    try:
+        with np.load(f, allow_pickle=False) as z:
+            names = [str(n) for n in z["links"]]
+            links = tuple(LinkMesh(n, z[f"v{i}"], z[f"f{i}"],
+                                   tuple(float(x) for x in z[f"c{i}"]))  # type: ignore[arg-type]
+                          for i, n in enumerate(names))
+            return VisualMeshes(links, tuple(str(s) for s in z["skipped"]))
+    except (OSError, KeyError, ValueError):
+        return None
+
+
+def _store(f: Path, meshes: VisualMeshes) -> None:
+    from bodymap.fileio import write_with
+
+    arrays: dict[str, np.ndarray] = {"links": np.array([m.link for m in meshes.links]),
+                                     "skipped": np.array(meshes.skipped, dtype=str)}
+    for i, m in enumerate(meshes.links):
+        arrays[f"v{i}"], arrays[f"f{i}"] = m.vertices, m.faces
+        arrays[f"c{i}"] = np.array(m.rgba)
+    try:
+        write_with(f, lambda fh: np.savez(fh, **arrays))
+    except OSError:
+        pass  # a cache that cannot be written is only slower
+
+
 def _read_meshes(path: Path, cells: int) -> VisualMeshes:
     import yourdfpy
 
     robot = yourdfpy.URDF.load(str(path), build_scene_graph=False, load_meshes=False,
                                build_collision_scene_graph=False,
                                load_collision_meshes=False).robot
+    cached = _cache_file(path, cells, robot)
+    if cached is not None and cached.is_file():
+        found = _load_cached(cached)
+        if found is not None:
+            return found
+    out = _simplify(path, cells, robot)
+    if cached is not None:
+        _store(cached, out)
+    return out
+
+
+def _simplify(path: Path, cells: int, robot: object) -> VisualMeshes:
     links: list[LinkMesh] = []
     skipped: list[str] = []
     for ln in robot.links:
