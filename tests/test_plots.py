@@ -31,6 +31,8 @@ def test_traces_panels_share_one_scale(monkeypatch, tmp_path):
     np.testing.assert_allclose(spans, spans[0], rtol=1e-9)
     # the humanoid (~1.6 m) sets the scale: the quadruped panel is not zoomed in on it
     assert spans[0] > 1.2
+    # the humanoid seen from the front, the quadruped from its side
+    assert (ax_demo.azim, ax_im.azim) == (25, -60)
 
 
 def test_robot_links_in_the_world_frame():

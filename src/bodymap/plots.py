@@ -157,17 +157,30 @@ def observed_base(arrays: dict[str, np.ndarray]) -> np.ndarray | None:
     return fill_nan_rows(b)
 
 
-def _world_base(result: Any) -> np.ndarray | None:
-    """(K, 7) base poses (xyzw) the run observed, NaN rows from the nearest observed one."""
+def _four_legged(model: Any) -> bool:
+    """A paper body with four legs (FL, FR, BL, BR), or a URDF robot with four feet."""
+    names = getattr(model, "segment_names", None)
+    if names is not None:
+        return {"FL1", "FR1", "BL1", "BR1"} <= set(names)
+    return len(getattr(model, "feet", ()) or ()) >= 4
+
+
+def _world_base(result: Any, base: np.ndarray | None = None) -> np.ndarray | None:
+    """(K, 7) base poses (xyzw) the run observed, NaN rows from the nearest observed one;
+    else ``base`` (a retarget's robot standing where it started)."""
     obs = observed_base(result.arrays)
     if obs is None and getattr(result, "base", None) is not None:
         obs = fill_nan_rows(np.asarray(result.base, float))
+    if obs is None and base is not None and np.isfinite(base).all():
+        obs = np.asarray(base, float)
     return obs
 
 
-def write_traces_png(result: Any, path: str | Path, max_traces: int = 400) -> None:
+def write_traces_png(result: Any, path: str | Path, max_traces: int = 400,
+                     base: np.ndarray | None = None) -> None:
     """Demonstrator and imitator side by side in 3-D on one scale, grey traces of the segment
-    tips; the start (light), the end (black) and a fall (red) drawn."""
+    tips; the start (light), the end (black) and a fall (red) drawn. ``base``: (K, 7) base
+    poses (xyzw) of the robot where the run observed none."""
     plt = _pyplot()
     a = result.arrays
     K = len(a["t"])
@@ -175,7 +188,7 @@ def write_traces_png(result: Any, path: str | Path, max_traces: int = 400) -> No
     k_fall = fall_step(result)
     if k_fall is not None:
         sel = np.union1d(sel, [k_fall])
-    base_pose = _world_base(result)
+    base_pose = _world_base(result, base)
     fig = plt.figure(figsize=(10, 5))
     agents = (("demonstrator", result.demonstrator, a["demonstrator_state"], None),
               ("imitator", result.imitator, a["imitator_state"],
@@ -203,10 +216,9 @@ def write_traces_png(result: Any, path: str | Path, max_traces: int = 400) -> No
         ax.set_ylim(c[1] - r, c[1] + r)
         ax.set_zlim(c[2] - r, c[2] + r)
         ax.set_box_aspect((1, 1, 1))
-        # seen from the front a little to its left; a body longer than wide (a quadruped,
-        # x forward) from its side, where its legs do not hide each other
-        ext = hi - lo
-        ax.view_init(elev=15, azim=-60 if ext[0] > 1.3 * ext[1] else 25)
+        # seen from the front a little to its left; a quadruped (x forward) from its side,
+        # where its legs do not hide each other
+        ax.view_init(elev=15, azim=-60 if _four_legged(model) else 25)
         ax.set_xlabel("x [m]")
         ax.set_ylabel("y [m]")
         ax.set_zlabel("z [m]")

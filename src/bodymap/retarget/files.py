@@ -109,11 +109,12 @@ class Retargeting:
     def write_into(self, folder: str | os.PathLike[str], figures: bool = True) -> Path:
         """Write the run folder's files into ``folder`` (created if absent), as they are: a
         part of a folder being staged (:meth:`write` stages it)."""
-        out = self.run.write_into(folder, figures=figures, view=False)
+        xyzw = self.base[:, [0, 1, 2, 4, 5, 6, 3]]  # the robot standing if unobserved
+        out = self.run.write_into(folder, figures=figures, view=False, base=xyzw)
         write_text(out / "joints.csv", self.csv_text())
         write_text(out / "motion.json", self.motion_text())
-        if figures:  # the replay page: the robot standing where it started if unobserved
-            self.run.write_view(out, self.base[:, [0, 1, 2, 4, 5, 6, 3]])
+        if figures:  # the replay page
+            self.run.write_view(out, xyzw)
         return out
 
 

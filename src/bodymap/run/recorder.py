@@ -77,12 +77,13 @@ class RunResult:
             self.write_into(tmp, figures=figures)
         return Path(out)
 
-    def write_into(self, folder: str | Path, figures: bool = True, view: bool | None = None
-                   ) -> Path:
+    def write_into(self, folder: str | Path, figures: bool = True, view: bool | None = None,
+                   base: np.ndarray | None = None) -> Path:
         """Write the run's files into ``folder`` (created if absent), as they are: a part of
         a run folder being staged (:meth:`write` stages it). ``figures``: the PNG figures;
         ``view`` (default: as ``figures``): the replay page ``report.html``
-        (:mod:`bodymap.view`)."""
+        (:mod:`bodymap.view`); ``base``: (K, 7) base poses (quaternion xyzw) the figures and
+        the page place the robot at where the run observed none."""
         out = make_folder(folder)
         arrays = dict(self.arrays)
         arrays["demonstrator_dofs"] = np.array(self.correspondence.rows)
@@ -97,10 +98,10 @@ class RunResult:
             from bodymap import plots
 
             plots.write_metrics_png(self, out / "metrics.png")
-            plots.write_traces_png(self, out / "traces.png")
+            plots.write_traces_png(self, out / "traces.png", base=base)
         write_json(out / "summary.json", self.summary)
         if figures if view is None else view:
-            self.write_view(out)
+            self.write_view(out, base)
         return out
 
     def write_view(self, folder: str | Path, base: np.ndarray | None = None) -> Path:
