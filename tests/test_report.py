@@ -93,3 +93,5 @@ def test_demo_index_marks_the_sources(tmp_path):
     for sec, quote in PAPER_QUOTES.values():
         assert f"> {quote} ({sec})" in text
     assert (tmp_path / "demo" / "fig7-v-arm" / "report.html").is_file()
+    index = (tmp_path / "demo" / "report.html").read_text()  # the demo's own page links them
+    assert "href='fig4-mirror/report.html'" in index and "href='fig7-v-arm/report.html'" in index

@@ -174,6 +174,19 @@ def test_view_command_prints_the_path_and_rebuilds(tmp_path, capsys):
     assert "not a run folder" in capsys.readouterr().err
 
 
+def test_compare_folder_links_both_runs(tmp_path, capsys):
+    from bodymap.compare import compare_scenario
+
+    cmp = compare_scenario("fig4-identity", RunOptions(max_steps=30))
+    cmp.write(tmp_path / "cmp")
+    for role in ("reactive", "memory"):
+        assert (tmp_path / "cmp" / role / REPORT_FILE).is_file()
+    page = (tmp_path / "cmp" / REPORT_FILE).read_text()
+    assert "href='reactive/report.html'" in page and "href='memory/report.html'" in page
+    assert main(["view", str(tmp_path / "cmp")]) == 0  # the index page's path
+    assert capsys.readouterr().out.strip() == str((tmp_path / "cmp" / REPORT_FILE).resolve())
+
+
 # ----------------------------------------------------------------------------- the browser
 def _chromium() -> str:
     exe = shutil.which("chromium") or shutil.which("chromium-browser")

@@ -289,6 +289,13 @@ class Comparison:
             self.memory.write_into(tmp / "memory", figures=figures)
             if figures:
                 write_compare_png(self, tmp / "compare.png")
+                from bodymap.view.index import write_index
+
+                write_index(tmp, f"bodymap compare: {self.summary.get('scenario', '')}", [
+                    (role, role, (f"{r.summary['steps']} steps, converged "
+                                 f"{r.summary['converged']}"))
+                    for role, r in (("reactive", self.reactive), ("memory", self.memory))],
+                    self.headline())
             write_json(tmp / "summary.json", self.summary)
         return Path(out)
 

@@ -236,6 +236,14 @@ def _demo_into(out: Path, names: list[str] | None, options: RunOptions | None,
     lines += ["", "### Why the absolute-state metric ends non-zero", "", NONZERO_WHY, "", *sections]
     write_text(out / "index.md", "\n".join(lines) + "\n")
     write_json(out / "report.json", results)
+    if all((out / n / "report.html").exists() for n in results):
+        from bodymap.view.index import write_index
+
+        write_index(out, "bodymap: the paper's examples reproduced", [
+            (n, n, (f"{get_scenario(n).figure}: {s['steps']} steps, claims "
+                   f"{sum(c['holds'] for c in s['claims'])}/{len(s['claims'])} hold"))
+            for n, s in results.items()], "Each name opens that run's 3-D replay; index.md "
+                                          "has the claims and the figures.")
     return results
 
 

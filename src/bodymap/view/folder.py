@@ -78,8 +78,8 @@ def view_folder(folder: str | os.PathLike[str], rebuild: bool = False) -> Path:
 
     d = Path(folder)
     out = d / REPORT_FILE
-    if out.exists() and not rebuild:
-        return out
+    if out.exists() and (not rebuild or not (d / "trace.npz").is_file()):
+        return out  # a run's page, or the index page of a demo or compare folder
     missing = [n for n in ("trace.npz", "summary.json") if not (d / n).is_file()]
     if missing:
         raise ConfigError(f"{d} is not a run folder: no {' or '.join(missing)} (expected the "
