@@ -163,6 +163,14 @@ def test_run_folder_has_a_deterministic_self_contained_page(tmp_path):
                                                               "absolute-state", "action"]
 
 
+def test_the_same_run_twice_gives_the_same_page(tmp_path):
+    for k in (1, 2):  # wall-clock times differ between the two runs' summaries
+        assert main(["run", "fig4-identity", "--max-steps", "15", "--out",
+                     str(tmp_path / f"r{k}")]) == 1  # cut short: not converged
+    a, b = ((tmp_path / f"r{k}" / REPORT_FILE).read_bytes() for k in (1, 2))
+    assert a == b
+
+
 def test_view_command_prints_the_path_and_rebuilds(tmp_path, capsys):
     res = run_scenario("fig4-identity", RunOptions(max_steps=10))
     res.write(tmp_path / "run", figures=False)

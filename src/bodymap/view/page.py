@@ -134,11 +134,18 @@ def _fmt(v: Any) -> str:
     return str(v)
 
 
+#: Summary entries the page leaves out: measured wall-clock times (the page is the same for
+#: the same run, whatever the machine's load).
+_TIMES = ("wall_time_s", "timing")
+
+
 def summary_rows(summary: dict[str, Any], prefix: str = "") -> list[tuple[str, str]]:
     """The summary as ``(dotted key, value)`` rows; a mapping of more than 12 numbers (per-joint
-    rate limits, standing poses) in one row."""
+    rate limits, standing poses) in one row; wall-clock times left out."""
     rows: list[tuple[str, str]] = []
     for k, v in summary.items():
+        if k in _TIMES:
+            continue
         key = f"{prefix}{k}"
         if isinstance(v, dict):
             if len(v) > 12 and all(isinstance(x, (int, float)) for x in v.values()):
