@@ -128,6 +128,24 @@ def test_contacts_and_effects_drawn_when_the_trace_has_them():
     np.testing.assert_array_equal(_f32(d["effects"]["position"]), 0.5)
 
 
+def test_effect_positions_checked_against_the_replayed_frames():
+    im = load_imitator("a1")
+    K = 3
+    states = np.tile(im.standing, (K, 1))
+    base = np.tile([0.0, 0.0, 0.3, 0, 0, 0, 1], (K, 1))
+    arrays = {"imitator_state": states, "t": np.arange(K) * 0.1,
+              "base_position": base[:, :3], "base_orientation": base[:, 3:]}
+    robot = im.model
+    robot.update(states[0], base[0])
+    toe = robot.frame_position("FR_toe")
+    good = dict(arrays, effect_names=np.array(["RE->FR_toe"]),
+                effect_target=np.tile(toe, (K, 1, 1)), effect_position=np.tile(toe, (K, 1, 1)))
+    assert not build_scene(good, {"dt": 0.1}, None, robot).notes
+    low = dict(good, effect_position=good["effect_position"] - [0, 0, 0.3])  # identity base
+    notes = build_scene(low, {"dt": 0.1}, None, robot).notes
+    assert len(notes) == 1 and "0.300 m" in notes[0] and "FR_toe" in notes[0]
+
+
 def test_side_by_side_on_the_ground_on_one_scale():
     res = run_scenario("fig5-quadruped-legs", RunOptions(max_steps=10))
     d = scene_json(build_scene(res.arrays, res.summary, res.demonstrator, res.imitator,

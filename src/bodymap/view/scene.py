@@ -210,6 +210,11 @@ def build_scene(arrays: dict[str, np.ndarray], summary: dict[str, Any], demonstr
                          tgt.shape[1])))
             scene_kw.update(effect_names=names, effect_target=tgt[rows].astype(np.float32),
                             effect_position=pos[rows].astype(np.float32))
+            off = _effect_mismatch(names, pos[rows], scene_kw)
+            if off is not None:
+                notes.append(f"the recorded effect positions are up to {off[1]:.3f} m from "
+                             f"the replayed robot's frames ({off[0]}): they were computed at "
+                             "another base pose than the one drawn")
         else:
             notes.append(f"effect arrays of shape {tgt.shape} / {pos.shape} not drawn "
                          f"(expected ({K}, P, 3) each)")
@@ -231,6 +236,23 @@ def build_scene(arrays: dict[str, np.ndarray], summary: dict[str, Any], demonstr
                  series=series, fall_row=fall_row,
                  demonstration_steps=summary.get("demonstration_steps"), notes=notes,
                  **scene_kw)
+
+
+def _effect_mismatch(names: tuple[str, ...], pos: np.ndarray, scene_kw: dict[str, Any]
+                     ) -> tuple[str, float] | None:
+    """(frame, distance [m]) of the recorded effect position farthest (> 1 cm) from the
+    replayed robot's frame of that name (``point->frame``), or None."""
+    links, poses = scene_kw.get("link_names", ()), scene_kw.get("link_poses")
+    worst: tuple[str, float] | None = None
+    for k, name in enumerate(names):
+        frame = name.split("->")[-1]
+        if poses is None or frame not in links:
+            continue
+        d = np.linalg.norm(pos[:, k] - poses[:, links.index(frame), :3], axis=1)
+        d = d[np.isfinite(d)]
+        if len(d) and d.max() > 0.01 and (worst is None or d.max() > worst[1]):
+            worst = (frame, float(d.max()))
+    return worst
 
 
 def base_from_motion(folder: Path) -> np.ndarray | None:
