@@ -103,3 +103,14 @@ def test_a_large_perception_residual_is_on_the_printed_line(tmp_path, capsys):
     assert f"{worst} {per['max_residual_deg']:.0f}" in line
     main(["retarget", WALK, "--robot", "a1", "--max-steps", "5", "--out", str(tmp_path / "w")])
     assert "perception clipped" not in capsys.readouterr().out
+
+
+def test_a_run_without_observed_base_measures_its_frames_where_it_stands():
+    # the paper's rule moves no base: the robot stands where it started, and its frames'
+    # positions (the effect metric's) are measured there, as the run folder's base poses say
+    r = Retargeter("g1", None, RunOptions()).run(WALK)
+    a = r.run.arrays
+    assert r.run.base is None
+    pelvis = a["effect_position"][:, list(a["effect_names"]).index("root->pelvis")]
+    np.testing.assert_allclose(pelvis, r.base[:, :3], atol=1e-12)
+    assert pelvis[:, 2].min() > 0.7  # on its feet, not at the origin

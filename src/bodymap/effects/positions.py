@@ -18,15 +18,19 @@ __all__ = ["effect_arrays", "frame_positions"]
 
 
 def frame_positions(robot: Any, states: np.ndarray, bases: np.ndarray | None,
-                    frames: tuple[str, ...]) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+                    frames: tuple[str, ...], default_base: np.ndarray | None = None
+                    ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """World positions (T, P, 3) [m] of ``frames`` over a motion, and the root link's
     positions (T, 3) and heading yaws (T,) [rad].
 
     Args:
         robot: The imitator (:class:`bodymap.robot.Robot`).
         states: (T, m) joint states in the robot's DOF order.
-        bases: (T, 7) base poses (a free-standing robot; a NaN row: the identity), or None.
+        bases: (T, 7) base poses (a free-standing robot), or None.
         frames: The frames' names.
+        default_base: (7,) the base pose of the rows ``bases`` has none for (NaN, or no
+            ``bases``: a run whose world observed no base stands where it started); default
+            the identity.
     """
     ids = [robot.frame_id(f) for f in frames]
     root = robot.frame_id(robot.root_link)
@@ -36,7 +40,8 @@ def frame_positions(robot: Any, states: np.ndarray, bases: np.ndarray | None,
     out = np.zeros((T, len(ids), 3))
     root_p = np.zeros((T, 3))
     yaw = np.zeros(T)
-    identity = np.array([0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 1.0])
+    identity = (np.array([0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 1.0]) if default_base is None
+                else np.asarray(default_base, dtype=float))
     for t in range(T):
         base = None
         if floating:
@@ -62,7 +67,7 @@ def effect_arrays(targets: EffectTargets, robot: Any, states: np.ndarray,
         p: The L^p exponent of the metrics.
     """
     out = targets.arrays(idx)
-    x, root, yaw = frame_positions(robot, states, bases, targets.frames)
+    x, root, yaw = frame_positions(robot, states, bases, targets.frames, targets.base)
     out["effect_position"] = x
     out["effect_heading"] = yaw
     w = targets.weights

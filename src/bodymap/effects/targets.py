@@ -143,6 +143,8 @@ class EffectTargets:
             for none.
         source: (T, P, 3) the demonstrator's points in the world (unscaled) [m].
         source_heading: (T,) the demonstrator's heading yaw ``psi_a`` [rad].
+        base: (7,) the base pose the imitator stands on at the start (a free-standing
+            robot; the pose of the rows of a run whose world observed no base), or None.
     """
 
     pairs: tuple[EffectPair, ...]
@@ -159,6 +161,7 @@ class EffectTargets:
     pair_contact: np.ndarray
     source: np.ndarray
     source_heading: np.ndarray
+    base: np.ndarray | None = None
 
     @property
     def names(self) -> tuple[str, ...]:
@@ -305,4 +308,5 @@ def effect_targets(pairs: Sequence[EffectPair], demonstration: Any, robot: Any,
         absolute[on, k, 2] = r0[2] + offsets[k, 2]
     weights = np.array([p.weight for p in pairs], dtype=float)
     return EffectTargets(pairs, weights, scales, offsets, relative, absolute, root, heading,
-                         s_r, names, contact, pair_contact, source, psi_a)
+                         s_r, names, contact, pair_contact, source, psi_a,
+                         None if not floating else np.asarray(standing_base, dtype=float))
