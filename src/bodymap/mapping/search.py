@@ -55,6 +55,11 @@ MAX_SEARCH_WEIGHT = 2.0
 FALL_PENALTY = 10.0
 LIMIT_PENALTY = 5.0
 PULL = 0.5
+#: The quality section's figures the score adds (skating [m/s], penetration [m], shares).
+QUALITY_FIGURES = (("skating", "median_mps"), ("penetration", "max_depth_m"),
+                   ("floating", "frames_share"), ("self_collision", "frames_share"),
+                   ("joint_limits", "saturation_share"))
+
 #: Weight of the balance term: the largest tilt over 60 deg, plus how far the CoM left the
 #: support polygon (its least margin below 0) over 5 cm.
 BALANCE = 2.0
@@ -149,12 +154,13 @@ def score(summary: dict[str, Any], arrays: dict[str, np.ndarray], frames: int,
     if "metric_effect" in arrays:
         t["effect"] = float(np.mean(arrays["metric_effect"]))
     q = summary.get("quality", r.get("quality"))
-    if isinstance(q, dict):
-        from bodymap.mapping.evaluate import _flatten
-
-        flat: dict[str, float] = {}
-        _flatten("", q, flat)
-        t["quality"] = float(sum(abs(v) for v in flat.values()))
+    if isinstance(q, dict):  # the figures: skating, floating, penetration, ...
+        total = 0.0
+        for section, key in QUALITY_FIGURES:
+            v = (q.get(section) or {}).get(key) if isinstance(q.get(section), dict) else None
+            if isinstance(v, (int, float)) and math.isfinite(v):
+                total += abs(float(v))
+        t["quality"] = total
     rms = r.get("tracking", {}).get("rms_error_rad")
     t["tracking"] = float(rms) if rms is not None else 0.0
     t["pull"] = pull
