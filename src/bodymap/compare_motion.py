@@ -41,7 +41,7 @@ from typing import Any
 
 import numpy as np
 
-from bodymap.compare import discrete_frechet, resample, subgoals_reached
+from bodymap.compare import _json_safe, discrete_frechet, resample, subgoals_reached
 from bodymap.errors import ConfigError
 from bodymap.fileio import run_folder, write_json
 from bodymap.point_paths import SOURCES, PointPaths, point_paths, with_default_pairs
@@ -324,17 +324,6 @@ def _ratios(variants: dict[str, Any], key: str) -> dict[str, float | None]:
             out[name] = react["mean_m"] / m if m > 0 else (math.inf if react["mean_m"] > 0
                                                           else None)
     return out
-
-
-def _json_safe(v: Any) -> Any:
-    """``v`` with infinite floats as ``"inf"`` (JSON has none), nested dicts and lists too."""
-    if isinstance(v, dict):
-        return {k: _json_safe(x) for k, x in v.items()}
-    if isinstance(v, (list, tuple)):
-        return [_json_safe(x) for x in v]
-    if isinstance(v, float) and math.isinf(v):
-        return "inf" if v > 0 else "-inf"
-    return v
 
 
 __all__ = ["DEFINITIONS", "MAX_SAMPLES", "SPACING", "ClipComparison", "compare_motion",
