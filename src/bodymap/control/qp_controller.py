@@ -114,6 +114,7 @@ from bodymap.control.step_kinematics import RigKinematics
 from bodymap.control.step_record import STATUS_CODES, StepRecord
 from bodymap.control.tasks import TaskContext
 from bodymap.control.zmp import DynamicBalance
+from bodymap.effects.pairs import contact_names
 from bodymap.errors import ConfigError, UnknownNameError
 from bodymap.robot import match_dofs
 
@@ -537,7 +538,7 @@ def _foot_labels(effects: Sequence[Any], feet: Sequence[tuple[str, ...]]) -> tup
     points (in order of first mention, as :class:`bodymap.effects.targets.EffectTargets`
     numbers them), of the label of the pair whose frame is one of the foot's links; -1 for
     a foot no pair with a label names."""
-    names = list(dict.fromkeys(p.contact for p in effects if p.contact is not None))
+    names = list(contact_names(effects))
     labels = []
     for links in feet:
         found = [names.index(p.contact) for p in effects

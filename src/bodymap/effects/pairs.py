@@ -26,7 +26,8 @@ from typing import Any
 
 from bodymap.errors import CorrespondenceError
 
-__all__ = ["FOOT_POINTS", "ROOT", "EffectPair", "effects_to_dicts", "parse_effects"]
+__all__ = ["FOOT_POINTS", "ROOT", "EffectPair", "contact_names", "effects_to_dicts",
+           "parse_effects"]
 
 #: The demonstrator point that names the body's root (the pelvis of the humanoid).
 ROOT = "root"
@@ -133,3 +134,9 @@ def parse_effects(table: Any, source: str = "<map>") -> tuple[EffectPair, ...]:
 def effects_to_dicts(pairs: Sequence[EffectPair]) -> list[dict[str, Any]]:
     """The pairs as the file's ``[[effects]]`` entries."""
     return [p.to_dict() for p in pairs]
+
+
+def contact_names(pairs: Sequence[EffectPair]) -> tuple[str, ...]:
+    """The demonstrator foot points the pairs follow, in order of first mention: the
+    columns of a run's contact labels (the index a foot's label is found by)."""
+    return tuple(dict.fromkeys(p.contact for p in pairs if p.contact is not None))

@@ -50,7 +50,7 @@ import numpy as np
 
 from bodymap.body import Body
 from bodymap.effects.contacts import source_contacts
-from bodymap.effects.pairs import FOOT_POINTS, ROOT, EffectPair
+from bodymap.effects.pairs import FOOT_POINTS, ROOT, EffectPair, contact_names
 from bodymap.errors import ConfigError, UnknownNameError
 
 #: Steps before a demonstrator foot lands from which the frame that follows it is aimed at the
@@ -274,7 +274,7 @@ def effect_targets(pairs: Sequence[EffectPair], demonstration: Any, robot: Any,
     heading = psi0 + (psi_a - psi_a[0])
     absolute = root[:, None, :] + np.einsum("tij,tpj->tpi", _rz(heading), relative)
     # the contact labels of the demonstrator's feet
-    names = tuple(dict.fromkeys(p.contact for p in pairs if p.contact is not None))
+    names = contact_names(pairs)
     if names:
         if placement is not None and all(n in placement.tips for n in names):
             foot_points = np.stack([placement.tips[n] for n in names], axis=1)
